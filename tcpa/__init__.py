@@ -1,0 +1,14 @@
+"""tcpa: mechanics of twisted and coiled polymer actuators (artificial muscles).
+
+Scenes describe a muscle and a test; :func:`equilibrium` solves the uniform-helix model of
+MODEL.md for any loads and temperatures; the stages fit, simulate and sweep, writing HDF5
+results with provenance.
+"""
+
+from ._version import __version__
+from .model import Model, build_model, rest_constants
+from .scene import Scene, SceneError, load_scene
+from .solver import DEFAULT_TOL, EquilibriumResult, Status, equilibrium
+
+__all__ = ["__version__", "Scene", "SceneError", "load_scene", "Model", "build_model",
+           "rest_constants", "equilibrium", "EquilibriumResult", "Status", "DEFAULT_TOL"]

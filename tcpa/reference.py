@@ -1,0 +1,104 @@
+"""A per-point reference solver: ``scipy.optimize.root`` on the equations of MODEL.md section 3.
+
+Written separately from the energy terms (the torsional couple T and bending couple M are
+coded directly from the printed equations), so that tests compare two computations that share
+only the scene. Slow by design: one scipy call per point.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import root
+
+from .model import Model, build_model
+from .scene import Scene
+
+
+def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: float):
+    """Torsional couple T and bending couple M [N m], and the twist-equation coupling part."""
+    sc, r = model.scene, model.rest
+    rig = model.rigidities(temperature)
+    kappa = math.cos(alpha) / l
+    tau = tau_i + math.sin(alpha) / l
+    dk = kappa - r.kappa_p
+    if sc.model.torsion == "A":
+        T = float(rig.C_tot) * (tau - r.tau_0)
+    else:
+        T = rig.C * (tau - r.tau_p) + float(rig.C_am) * (tau - r.tau_0)
+        if sc.model.torsion == "C":
+            T += float(rig.C_3) * (tau - r.tau_c) ** 2
+    b1 = sc.coupling.B_C1 if sc.model.coupling >= 1 else 0.0
+    b2 = sc.coupling.B_C2 if sc.model.coupling == 2 else 0.0
+    M = float(rig.B) * dk + b1 * (tau_i - r.tau_i1) + 2 * b2 * (tau_i - sc.coupling.tau_i2) * dk
+    twist_coupling = b1 * dk + b2 * dk * dk
+    return T, M, twist_coupling
+
+
+def reference_point(scene: Scene | Model, temperature: float, load: float, torque: float = None,
+                    end_rotation: float = None, guess=None, tol: float = 1e-13):
+    """Solve one point; returns dict(alpha, l, tau_i, force, torque, success)."""
+    model = scene if isinstance(scene, Model) else build_model(scene)
+    sc, r = model.scene, model.rest
+    K = sc.boundary.torque if torque is None else torque
+    rot = sc.boundary.end_rotation if end_rotation is None else end_rotation
+    link = r.link_0 + rot / sc.geometry.fiber_length
+    force_ctrl = sc.boundary.axial == "force"
+    clamped = sc.boundary.torsion == "clamped"
+    material = sc.model.bending_frame == "material"
+    l0 = r.l_0
+    scale = (sc.material.bending_rigidity + sc.material.torsional_rigidity) / l0
+    alpha_fix = None if force_ctrl else math.asin(math.sin(r.alpha_0) * (1 + load))
+    R = load if force_ctrl else None
+
+    def unpack(z):
+        i = 0
+        alpha = alpha_fix
+        if force_ctrl:
+            alpha, i = z[0], 1
+        if material:
+            tau_i = r.tau_00
+            l = 1.0 / (link - r.tau_00) if clamped else z[i] * l0
+        else:
+            l = z[i] * l0
+            tau_i = link - 1.0 / l if clamped else z[i + 1] / l0
+        return alpha, l, tau_i
+
+    def equations(z):
+        alpha, l, tau_i = unpack(z)
+        T, M, tc = couples(model, temperature, alpha, l, tau_i)
+        F1 = T + tc - K
+        F3 = T * math.sin(alpha) + M * math.cos(alpha) - K
+        eqs = []
+        if force_ctrl:
+            eqs.append(T * math.cos(alpha) - M * math.sin(alpha) - R * l * math.cos(alpha))
+        if material:
+            if not clamped:
+                eqs.append(F3)
+        elif clamped:
+            eqs.append(F1 - F3)  # the end torque does no work on the clamped path: K cancels
+        else:
+            eqs += [F1, F3]
+        return np.array(eqs) / scale
+
+    if guess is None:
+        guess = (r.alpha_0, r.l_0, r.tau_00 if not clamped else link - 1 / r.l_0)
+    z0 = []
+    if force_ctrl:
+        z0.append(guess[0])
+    if not (material and clamped):
+        z0.append(guess[1] / l0)
+    if not material and not clamped:
+        z0.append(guess[2] * l0)
+    if z0:
+        sol = root(equations, np.array(z0, dtype=float), method="hybr", tol=tol)
+        z, ok = sol.x, bool(sol.success)
+    else:
+        z, ok = np.array([]), True
+    alpha, l, tau_i = unpack(z)
+    T, M, tc = couples(model, temperature, alpha, l, tau_i)
+    force = R if force_ctrl else (T * math.cos(alpha) - M * math.sin(alpha)) / (l * math.cos(alpha))
+    torque_out = K if not clamped else T * math.sin(alpha) + M * math.cos(alpha)
+    return dict(alpha=float(alpha), l=float(l), tau_i=float(tau_i), force=float(force),
+                torque=float(torque_out), success=ok)

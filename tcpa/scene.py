@@ -1,0 +1,387 @@
+"""Scenes: the material table, geometry, model effects, boundary conditions and temperatures.
+
+A scene is read from a TOML file with :func:`load_scene`. Every table forbids unknown fields
+and suggests the closest valid name; every effect is named explicitly; cross-field rules are
+checked in validators that never rewrite another field. All quantities are SI unless the field
+says otherwise (temperatures in degrees Celsius).
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+
+class SceneError(ValueError):
+    """A scene that cannot be used, with a message naming the field, the value and the reason."""
+
+
+class _Table(BaseModel):
+    """Base of every scene table: unknown fields are refused with the closest valid name."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _refuse_unknown(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            known = set(cls.model_fields)
+            for key in data:
+                if key not in known:
+                    close = difflib.get_close_matches(str(key), sorted(known), n=3, cutoff=0.5)
+                    hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+                    raise ValueError(
+                        f"unknown field {key!r} in [{cls._section}]{hint} "
+                        f"(valid: {', '.join(sorted(known))})"
+                    )
+        return data
+
+    _section: str = "scene"
+
+
+def _finite(name: str, value: float | None) -> float | None:
+    if value is not None and not math.isfinite(value):
+        raise ValueError(f"{name} = {value!r} is not a finite number")
+    return value
+
+
+class Material(_Table):
+    """A material table of the paper. Rigidities in N m^2 (cubic in N m^3), slopes per degree C."""
+
+    _section = "material"
+    source: str = Field("", description="which table of which paper (or lab) these values come from")
+    T_ref: float = Field(25.0, description="reference temperature of the table [C]")
+    fiber_diameter: float = Field(1.0e-3, gt=0, description="fibre diameter d [m]")
+    density: float = Field(1000.0, gt=0, description="fibre density [kg/m^3]")
+    bending_rigidity: float | None = Field(None, gt=0, description="bending rigidity B at T_ref [N m^2]")
+    torsional_rigidity: float = Field(..., gt=0, description="total linear torsional rigidity C_tot at T_ref [N m^2]")
+    crystallinity: float = Field(0.3, ge=0, lt=1, description="crystalline fraction Lambda: C = Lambda C_tot [-]")
+    cubic_torsional_rigidity: float = Field(0.0, description="second-order torsional rigidity C_3 at T_ref [N m^3]")
+    bending_rigidity_slope: float = Field(0.0, description="dB/dT [N m^2 / C]")
+    amorphous_rigidity_slope: float = Field(0.0, description="zeta_C = dC_am/dT [N m^2 / C]")
+    cubic_rigidity_slope: float = Field(0.0, description="zeta_C3 = dC_3/dT [N m^3 / C]")
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _check_finite(cls, v: Any, info: Any) -> Any:
+        if isinstance(v, float):
+            _finite(f"material.{info.field_name}", v)
+        return v
+
+
+class Geometry(_Table):
+    """The as-made rest helix, in exactly one of three forms, plus the fibre length and tau_00."""
+
+    _section = "geometry"
+    helix_angle: float | None = Field(None, gt=0, lt=math.pi / 2, description="alpha_0 [rad]")
+    fiber_length_per_coil: float | None = Field(None, gt=0, description="l_0, fibre length of one turn / 2 pi [m]")
+    spring_index: float | None = Field(None, gt=0, description="SI = D/d, mean coil diameter over fibre diameter [-]")
+    pitch_ratio: float | None = Field(None, gt=0, description="P/d, pitch over fibre diameter [-]")
+    coil_radius: float | None = Field(None, gt=0, description="coil radius a to the fibre centre line [m]")
+    coils_per_length: float | None = Field(None, gt=0, description="coils per muscle length n [1/m]")
+    fiber_length: float = Field(0.4, gt=0, description="fibre length S [m]")
+    initial_internal_twist: float = Field(0.0, description="tau_00, the as-made internal twist [rad/m]")
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _check_finite(cls, v: Any, info: Any) -> Any:
+        if isinstance(v, float):
+            _finite(f"geometry.{info.field_name}", v)
+        return v
+
+    @model_validator(mode="after")
+    def _one_form(self) -> "Geometry":
+        forms = {
+            "helix_angle + fiber_length_per_coil": (self.helix_angle, self.fiber_length_per_coil),
+            "spring_index + pitch_ratio": (self.spring_index, self.pitch_ratio),
+            "coil_radius + coils_per_length": (self.coil_radius, self.coils_per_length),
+        }
+        complete = [k for k, (a, b) in forms.items() if a is not None and b is not None]
+        partial = [k for k, (a, b) in forms.items() if (a is None) != (b is None)]
+        if partial:
+            raise ValueError(f"geometry form '{partial[0]}' is incomplete: give both fields")
+        if len(complete) != 1:
+            raise ValueError(
+                "geometry needs exactly one rest-helix form, one of: "
+                + "; ".join(forms) + f" (got {len(complete)})"
+            )
+        return self
+
+    def rest_helix(self, fiber_diameter: float) -> tuple[float, float]:
+        """The as-made ``(alpha_0 [rad], l_0 [m])`` from whichever form the scene gives."""
+        if self.helix_angle is not None:
+            return float(self.helix_angle), float(self.fiber_length_per_coil)
+        if self.spring_index is not None:
+            a = self.spring_index * fiber_diameter / 2.0
+            b = self.pitch_ratio * fiber_diameter / (2.0 * math.pi)
+        else:
+            a = float(self.coil_radius)
+            b = 1.0 / (2.0 * math.pi * self.coils_per_length)
+        return math.atan2(b, a), math.hypot(a, b)
+
+
+class Coupling(_Table):
+    """Bend-twist coupling constants: B_C1 [N m^2], B_C2 [N m^3], tau_i2 [rad/m]."""
+
+    _section = "coupling"
+    B_C1: float = Field(0.0, description="first-order bend-twist coupling [N m^2]")
+    B_C2: float = Field(0.0, description="second-order bend-twist coupling [N m^3]")
+    tau_i2: float = Field(0.0, description="internal-twist centre of the second-order coupling [rad/m]")
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _check_finite(cls, v: Any, info: Any) -> Any:
+        return _finite(f"coupling.{info.field_name}", v)
+
+
+SOFTENING = ("bending", "amorphous", "cubic")
+
+
+class ModelEffects(_Table):
+    """Which physics the scene calls for; every effect is named, none is inferred."""
+
+    _section = "model"
+    torsion: Literal["A", "B", "C"] = Field("B", description="A one phase; B two phases; C two phases + cubic")
+    coupling: Literal[0, 1, 2] = Field(1, description="bend-twist coupling order: 0 none, 1, 2")
+    cubic_center: Literal["rest", "zero"] = Field("rest", description="centre of the cubic term: rest total twist, or zero (appendix)")
+    softening: list[Literal["bending", "amorphous", "cubic"]] = Field(
+        default_factory=lambda: list(SOFTENING), description="rigidities that vary with temperature"
+    )
+    rest: Literal["as_made", "straight"] = Field("as_made", description="rest constants: as-made helix, or straight untwisted rod")
+    bending_frame: Literal["normal", "material"] = Field(
+        "normal", description="rest curvature turning with the normal (paper) or fixed in the material frame"
+    )
+
+    @field_validator("softening")
+    @classmethod
+    def _unique(cls, v: list[str]) -> list[str]:
+        if len(set(v)) != len(v):
+            raise ValueError(f"model.softening = {v!r} names an effect twice")
+        return v
+
+
+class Boundary(_Table):
+    """End conditions: axial force or displacement control; torsionally free or clamped."""
+
+    _section = "boundary"
+    axial: Literal["force", "displacement"] = Field("force", description="which axial quantity is imposed")
+    torsion: Literal["free", "clamped"] = Field("clamped", description="free end (torque given) or clamped (rotation held)")
+    torque: float = Field(0.0, description="end torque K on a free end [N m]")
+    end_rotation: float = Field(0.0, description="end rotation imposed on a clamped end, from the as-made state [rad]")
+
+    @field_validator("torque", "end_rotation")
+    @classmethod
+    def _f(cls, v: float, info: Any) -> float:
+        return _finite(f"boundary.{info.field_name}", v)
+
+
+class Temperatures(_Table):
+    """The two temperatures of a test [C]."""
+
+    _section = "temperatures"
+    low: float = Field(25.0, description="passive (low) temperature [C]")
+    actuation: float = Field(62.0, description="actuation temperature [C]")
+
+    @field_validator("low", "actuation")
+    @classmethod
+    def _f(cls, v: float, info: Any) -> float:
+        return _finite(f"temperatures.{info.field_name}", v)
+
+
+class TorsionTest(_Table):
+    """The torsion test of the straight twisted fibre."""
+
+    _section = "torsion_test"
+    length: float = Field(0.1, gt=0, description="test length L of the straight fibre [m]")
+    initial_internal_twist: float = Field(50.0, description="tau_00 of the straight fibre [rad/m]")
+
+
+class Fit(_Table):
+    """What a fit frees, and how it searches."""
+
+    _section = "fit"
+    free: dict[str, tuple[float, float]] = Field(default_factory=dict, description="dotted scene name -> [low, high] bounds")
+    case: str = Field("B1", description="formulation: torsion letter + coupling digit (A1 ... C2), or 'all'")
+    trials: int = Field(5000, gt=0, description="optuna trials (paper protocol)")
+    seed: int = Field(0, description="random seed; the same seed repeats a fit")
+    method: Literal["paper", "fast"] = Field("fast", description="paper: TPE + Hyperband; fast: multistart + least squares")
+    starts: int = Field(24, gt=0, description="multistart points of the fast route")
+
+    @field_validator("free")
+    @classmethod
+    def _bounds(cls, v: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+        for k, (lo, hi) in v.items():
+            if not (math.isfinite(lo) and math.isfinite(hi)) or not lo < hi:
+                raise ValueError(f"fit.free.{k} = [{lo}, {hi}]: bounds must be finite with low < high")
+        return v
+
+
+class Protocol(_Table):
+    """Loads of a simulated test (N or strain, as the axial boundary condition says)."""
+
+    _section = "protocol"
+    preload: float = Field(0.01, ge=0, description="preload of the free-contraction step [N]")
+    max_force: float = Field(2.0, gt=0, description="top of the tensile ramp [N]")
+    max_strain: float = Field(0.3, gt=0, description="top of a displacement ramp [-]")
+    points: int = Field(41, ge=2, description="points of a ramp")
+    loads: list[float] = Field(default_factory=list, description="isobaric loads [N]; empty: a ramp to max_force")
+    twists: list[float] = Field(default_factory=list, description="tau_00 values for work against tau_00 [rad/m]")
+
+
+class Sweep(_Table):
+    """Grids of the design study."""
+
+    _section = "sweep"
+    spring_index: tuple[float, float, int] = Field((1.0, 3.0, 50), description="SI range and count")
+    pitch_ratio: tuple[float, float, int] = Field((1.0, 2.0, 50), description="P/d range and count")
+    twist: tuple[float, float, int] = Field((0.0, 200.0, 50), description="tau_00 range [rad/m] and count")
+    pitch_ratio_fixed: float = Field(1.1, gt=0, description="P/d of the (SI, tau_00) map")
+    twist_fixed: float = Field(50.0, description="tau_00 of the (P/d, SI) map [rad/m]")
+    loads: int = Field(100, ge=2, description="loads scanned per geometry")
+    max_force: float = Field(2.0, gt=0, description="largest load scanned [N]")
+
+
+class Scene(_Table):
+    """A whole scene. ``geometry`` may be absent only for a straight-fibre torsion scene."""
+
+    _section = "scene"
+    material: Material
+    geometry: Geometry | None = None
+    coupling: Coupling = Field(default_factory=Coupling)
+    model: ModelEffects = Field(default_factory=ModelEffects)
+    boundary: Boundary = Field(default_factory=Boundary)
+    temperatures: Temperatures = Field(default_factory=Temperatures)
+    torsion_test: TorsionTest = Field(default_factory=TorsionTest)
+    fit: Fit = Field(default_factory=Fit)
+    protocol: Protocol = Field(default_factory=Protocol)
+    sweep: Sweep = Field(default_factory=Sweep)
+
+    @model_validator(mode="after")
+    def _rigidities_positive(self) -> "Scene":
+        for name, value, temp in self.rigidities_over_range():
+            if value <= 0:
+                raise ValueError(
+                    f"{name} = {value:.4g} at {temp:g} C is not positive: the temperature range "
+                    f"[{self.temperature_range[0]:g}, {self.temperature_range[1]:g}] C of this scene "
+                    "would make it non-positive (check its slope or the temperatures)"
+                )
+        return self
+
+    @property
+    def temperature_range(self) -> tuple[float, float]:
+        ts = (self.material.T_ref, self.temperatures.low, self.temperatures.actuation)
+        return min(ts), max(ts)
+
+    def rigidities_over_range(self) -> list[tuple[str, float, float]]:
+        """(name, value, temperature) at both ends of the temperature range, for the checks."""
+        m, soft = self.material, set(self.model.softening)
+        out = []
+        for t in self.temperature_range:
+            dt = t - m.T_ref
+            if m.bending_rigidity is not None:
+                b = m.bending_rigidity + (m.bending_rigidity_slope * dt if "bending" in soft else 0.0)
+                out.append(("material.bending_rigidity (B)", b, t))
+            cam = (1 - m.crystallinity) * m.torsional_rigidity + (
+                m.amorphous_rigidity_slope * dt if "amorphous" in soft else 0.0
+            )
+            label = "amorphous rigidity C_am" if self.model.torsion != "A" else "torsional rigidity C_tot"
+            out.append((f"{label} (material.torsional_rigidity, amorphous_rigidity_slope)",
+                        cam + (m.crystallinity * m.torsional_rigidity if self.model.torsion == "A" else 0.0), t))
+        return out
+
+    def rest_helix(self) -> tuple[float, float]:
+        """As-made ``(alpha_0 [rad], l_0 [m])``; a clear error if the scene has no geometry."""
+        if self.geometry is None:
+            raise SceneError("this stage needs a coiled muscle: the scene has no [geometry] table")
+        return self.geometry.rest_helix(self.material.fiber_diameter)
+
+    def to_toml(self) -> str:
+        """The resolved scene as TOML text (``None`` fields left out)."""
+        return tomli_w.dumps(_drop_none(self.model_dump(mode="json")))
+
+    def sha256(self) -> str:
+        return hashlib.sha256(self.to_toml().encode()).hexdigest()
+
+    def with_values(self, values: dict[str, Any]) -> "Scene":
+        """A new, validated scene with dotted-path values replaced (this scene is unchanged)."""
+        data = self.model_dump(mode="python")
+        for key, value in values.items():
+            _set_dotted(data, key, value)
+        return _validate(data, source="overrides")
+
+
+def _drop_none(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _drop_none(v) for k, v in obj.items() if v is not None}
+    if isinstance(obj, list):
+        return [_drop_none(v) for v in obj]
+    return obj
+
+
+def _set_dotted(data: dict, key: str, value: Any) -> None:
+    parts = key.split(".")
+    node = data
+    for i, part in enumerate(parts[:-1]):
+        if node.get(part) is None:
+            if part in ("geometry",) and i == 0:
+                node[part] = {}
+            else:
+                raise SceneError(f"override {key!r}: no table {part!r} in the scene")
+        node = node[part]
+        if not isinstance(node, dict):
+            raise SceneError(f"override {key!r}: {part!r} is not a table")
+    node[parts[-1]] = value
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse one ``--set dotted.name=value`` (value read as TOML, else as a bare string)."""
+    if "=" not in text:
+        raise SceneError(f"--set {text!r}: expected dotted.name=value")
+    key, raw = text.split("=", 1)
+    key, raw = key.strip(), raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def _validate(data: dict, source: str) -> Scene:
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as exc:
+        lines = []
+        for err in exc.errors():
+            loc = ".".join(str(p) for p in err["loc"] if p not in ("function-after",))
+            value = err.get("input")
+            shown = "" if isinstance(value, dict) else f" (value {value!r})"
+            lines.append(f"{loc or 'scene'}{shown}: {err['msg']}")
+        raise SceneError(f"{source}: invalid scene:\n  " + "\n  ".join(lines)) from None
+
+
+def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Scene:
+    """Read a scene TOML file, apply dotted-path ``overrides``, validate, and return it.
+
+    ``overrides`` maps dotted names to values, e.g. ``{"model.torsion": "A",
+    "coupling.B_C1": -1e-5}``; the CLI takes the same as repeated ``--set name=value``.
+    Raises :class:`SceneError` naming the field, the value and the reason.
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise SceneError(f"{path}: no such scene file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML: {exc}") from None
+    data = copy.deepcopy(data)
+    for key, value in (overrides or {}).items():
+        _set_dotted(data, key, value)
+    return _validate(data, source=str(path))
