@@ -38,7 +38,11 @@ def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: flo
 
 def reference_point(scene: Scene | Model, temperature: float, load: float, torque: float = None,
                     end_rotation: float = None, guess=None, tol: float = 1e-13):
-    """Solve one point; returns dict(alpha, l, tau_i, force, torque, success)."""
+    """Solve one point; returns dict(alpha, l, tau_i, force, torque, success, residual).
+
+    ``residual`` is the largest equation of section 3 at the returned point, in units of
+    (B + C_tot)/l_0 (scipy may report failure when started at a solution it cannot improve).
+    """
     model = scene if isinstance(scene, Model) else build_model(scene)
     sc, r = model.scene, model.rest
     K = sc.boundary.torque if torque is None else torque
@@ -96,9 +100,11 @@ def reference_point(scene: Scene | Model, temperature: float, load: float, torqu
         z, ok = sol.x, bool(sol.success)
     else:
         z, ok = np.array([]), True
+    resid = float(np.max(np.abs(equations(z)))) if z.size else 0.0
+    ok = ok or resid < 1e-12  # hybr may flag slow progress at a point that already solves the equations
     alpha, l, tau_i = unpack(z)
     T, M, tc = couples(model, temperature, alpha, l, tau_i)
     force = R if force_ctrl else (T * math.cos(alpha) - M * math.sin(alpha)) / (l * math.cos(alpha))
     torque_out = K if not clamped else T * math.sin(alpha) + M * math.cos(alpha)
     return dict(alpha=float(alpha), l=float(l), tau_i=float(tau_i), force=float(force),
-                torque=float(torque_out), success=ok)
+                torque=float(torque_out), success=ok, residual=resid)

@@ -320,17 +320,20 @@ def _stability(p: _Problem, y: np.ndarray, b: _Batch):
     return mins, neg
 
 
+_STRAIGHT = 1e-4  # [rad] margin below pi/2 where a helix counts as straightened
 _STABLE_EPS = 1e-9  # scaled eigenvalues are O(1); a zero mode shows as ~1e-16
 
 
 def _classify(p: _Problem, y, res, conv, finite, tol):
     x = p.helix(y)
-    admissible = (x[0] > 0) & (x[0] < _HALF_PI) & (x[1] > 0) & np.all(np.isfinite(x), axis=0)
+    # Within 1e-4 rad of pi/2 the coil has straightened: every equation carries a factor
+    # cos(alpha), so a small residual there no longer certifies a helical equilibrium.
+    admissible = (x[0] > 0) & (x[0] < _HALF_PI - _STRAIGHT) & (x[1] > 0) & np.all(np.isfinite(x), axis=0)
     status = np.full(y.shape[1], Status.NO_CONVERGENCE, dtype=np.int8)
     status[conv & admissible] = Status.CONVERGED
     status[conv & ~admissible] = Status.INADMISSIBLE
     # Not converged but pushed out of the domain (alpha -> 0 or pi/2, l -> 0): no admissible helix.
-    edge = ~conv & ((x[0] <= 1e-6) | (x[0] >= _HALF_PI - 1e-6) | ~np.isfinite(x[1]))
+    edge = ~conv & ((x[0] <= 1e-6) | (x[0] >= _HALF_PI - _STRAIGHT) | ~np.isfinite(x[1]))
     status[edge] = Status.INADMISSIBLE
     return status
 
