@@ -3,7 +3,6 @@ the energy assembled from exactly the terms the scene names (MODEL.md sections 2
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,15 +20,22 @@ class RestConstants:
     link_0 = tau_00 + 1/l_0, the as-made linking rate [rad/m].
     """
 
-    alpha_0: float
-    l_0: float
-    tau_00: float
-    kappa_p: float
-    tau_p: float
-    tau_0: float
-    tau_c: float
-    tau_i1: float
-    link_0: float
+    alpha_0: float | np.ndarray
+    l_0: float | np.ndarray
+    tau_00: float | np.ndarray
+    kappa_p: float | np.ndarray
+    tau_p: float | np.ndarray
+    tau_0: float | np.ndarray
+    tau_c: float | np.ndarray
+    tau_i1: float | np.ndarray
+    link_0: float | np.ndarray
+
+    def take(self, idx) -> "RestConstants":
+        return RestConstants(*(np.asarray(getattr(self, f))[idx] for f in self.__dataclass_fields__))
+
+    def broadcast(self, n: int) -> "RestConstants":
+        return RestConstants(*(np.broadcast_to(np.asarray(getattr(self, f), dtype=float), (n,)).copy()
+                               for f in self.__dataclass_fields__))
 
 
 @dataclass(frozen=True)
@@ -79,18 +85,25 @@ class Model:
         return Rigidities(B=B, C=C, C_am=C_am, C_tot=C + C_am, C_3=C_3)
 
 
-def rest_constants(scene: Scene) -> RestConstants:
-    """Derive the rest constants of MODEL.md section 4 (or the straight rest of ``model.rest``)."""
-    alpha_0, l_0 = scene.rest_helix()
-    tau_00 = scene.geometry.initial_internal_twist
+def rest_constants(scene: Scene, alpha_0=None, l_0=None, tau_00=None) -> RestConstants:
+    """Derive the rest constants of MODEL.md section 4 (or the straight rest of ``model.rest``).
+
+    ``alpha_0`` [rad], ``l_0`` [m], ``tau_00`` [rad/m] replace the scene's as-made helix when
+    given (arrays broadcast: one rest state per point, as a design sweep needs).
+    """
+    a_s, l_s = scene.rest_helix()
+    alpha_0 = a_s if alpha_0 is None else alpha_0
+    l_0 = l_s if l_0 is None else l_0
+    tau_00 = scene.geometry.initial_internal_twist if tau_00 is None else tau_00
     mat, eff = scene.material, scene.model
     if eff.rest == "straight":
         # An isotropic rod straight and untwisted at rest (the paper's isotropic analysis).
-        return RestConstants(alpha_0, l_0, tau_00, 0.0, 0.0, 0.0, 0.0, tau_00, tau_00 + 1.0 / l_0)
-    kappa_p = math.cos(alpha_0) / l_0
-    tau_p = math.sin(alpha_0) / l_0
+        zero = 0.0 * (alpha_0 + l_0 + tau_00)
+        return RestConstants(alpha_0, l_0, tau_00, zero, zero, zero, zero, tau_00, tau_00 + 1.0 / l_0)
+    kappa_p = np.cos(alpha_0) / l_0
+    tau_p = np.sin(alpha_0) / l_0
     tau_r = tau_00 + tau_p
-    tau_c = tau_r if eff.cubic_center == "rest" else 0.0
+    tau_c = tau_r if eff.cubic_center == "rest" else 0.0 * tau_r
     if eff.torsion == "A":
         tau_0 = tau_r
     else:

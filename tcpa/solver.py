@@ -22,7 +22,7 @@ import numpy as np
 
 from .energy.base import TermContext, strain_map, strains_to_helix
 from .energy.terms import AxialForceWork, EndTorqueWork
-from .model import Model, build_model
+from .model import Model, RestConstants, build_model, rest_constants
 from .scene import Scene
 
 #: Default residual tolerance (scaled gradient). Newton converges quadratically, so the last
@@ -40,6 +40,7 @@ class Status(IntEnum):
     NO_HELICAL_EQUILIBRIUM = 3  #: provably none (free end, no coupling, K and R not of one sign)
     NONFINITE_INPUT = 4  #: NaN or inf among the inputs of this point
     FOLD = 5  #: converged, but the path to it passed a fold or branch point (stability changed)
+    LIMIT_POINT = 6  #: on a path: no equilibrium near the previous one (the path folded back: a limit load)
 
 
 STATUS_TEXT = {
@@ -49,6 +50,7 @@ STATUS_TEXT = {
     Status.NO_HELICAL_EQUILIBRIUM: "no helical equilibrium exists (free end without coupling: needs K R > 0)",
     Status.NONFINITE_INPUT: "non-finite input",
     Status.FOLD: "converged past a fold (stability changed along the path)",
+    Status.LIMIT_POINT: "past a limit point: the load path folds back before this point (no nearby equilibrium)",
 }
 
 
@@ -108,16 +110,20 @@ class _Batch:
     torque: np.ndarray
     link: np.ndarray
     alpha_fix: np.ndarray
+    rest: RestConstants  # one rest state per point (1-D arrays)
+    Ls: np.ndarray  # length scale l_0 [m]
+    Es: np.ndarray  # energy scale (B + C_tot) / l_0^2 [J/m]
 
     def take(self, idx: np.ndarray) -> "_Batch":
-        return _Batch(self.T[idx], self.force[idx], self.torque[idx], self.link[idx], self.alpha_fix[idx])
+        return _Batch(self.T[idx], self.force[idx], self.torque[idx], self.link[idx],
+                      self.alpha_fix[idx], self.rest.take(idx), self.Ls[idx], self.Es[idx])
 
     def toward(self, t: np.ndarray, model: Model) -> "_Batch":
         """The homotopy from the unloaded rest state (t = 0) to this batch (t = 1)."""
-        r, T_ref = model.rest, model.scene.material.T_ref
+        r, T_ref = self.rest, model.scene.material.T_ref
         return _Batch(T_ref + t * (self.T - T_ref), t * self.force, t * self.torque,
                       r.link_0 + t * (self.link - r.link_0),
-                      r.alpha_0 + t * (self.alpha_fix - r.alpha_0))
+                      r.alpha_0 + t * (self.alpha_fix - r.alpha_0), r, self.Ls, self.Es)
 
 
 class _Problem:
@@ -142,46 +148,44 @@ class _Problem:
             self.work_terms.append(AxialForceWork())
         if not self.clamped:
             self.work_terms.append(EndTorqueWork())
-        self.Ls, self.Es = model.length_scale, model.energy_scale
 
     # -- coordinates ---------------------------------------------------------------------
-    def helix(self, y: np.ndarray) -> np.ndarray:
+    def helix(self, y: np.ndarray, b: _Batch) -> np.ndarray:
         """Helix variables x = (alpha, l, tau_i) of scaled coordinates y."""
-        l = self.Ls * y[1]
+        l = b.Ls * y[1]
         if self.material_frame:
-            ti = np.full_like(l, self.model.rest.tau_00)
+            ti = b.rest.tau_00 * np.ones_like(l)
         else:
-            ti = y[2] / self.Ls - 1.0 / l
+            ti = y[2] / b.Ls - 1.0 / l
         return np.stack([y[0], l, ti])
 
-    def coords(self, alpha, l, tau_i) -> np.ndarray:
-        return np.stack([alpha, l / self.Ls, (tau_i + 1.0 / l) * self.Ls])
+    def coords(self, alpha, l, tau_i, b: _Batch) -> np.ndarray:
+        return np.stack([alpha, l / b.Ls, (tau_i + 1.0 / l) * b.Ls])
 
     def start(self, b: _Batch) -> np.ndarray:
         """The as-made rest helix adapted to the fixed coordinates of each point."""
-        r = self.model.rest
-        n = b.T.shape[0]
-        alpha = b.alpha_fix if not self.force_control else np.full(n, r.alpha_0)
-        l = np.full(n, r.l_0)
+        r = b.rest
+        alpha = b.alpha_fix if not self.force_control else r.alpha_0.copy()
+        l = r.l_0.copy()
         if self.material_frame and self.clamped:
             l = 1.0 / (b.link - r.tau_00)
-        link = b.link if self.clamped else np.full(n, r.link_0)
-        return np.stack([alpha, l / self.Ls, link * self.Ls])
+        link = b.link if self.clamped else r.link_0
+        return np.stack([alpha, l / b.Ls, link * b.Ls])
 
     def fix(self, y: np.ndarray, b: _Batch) -> np.ndarray:
         """Impose the fixed coordinates of the boundary condition on y (in place)."""
         if not self.force_control:
             y[0] = b.alpha_fix
         if self.clamped:
-            y[2] = b.link * self.Ls
+            y[2] = b.link * b.Ls
             if self.material_frame:
-                y[1] = 1.0 / ((b.link - self.model.rest.tau_00) * self.Ls)
+                y[1] = 1.0 / ((b.link - b.rest.tau_00) * b.Ls)
         return y
 
     # -- derivatives -----------------------------------------------------------------------
     def context(self, b: _Batch) -> TermContext:
         m = self.model
-        return TermContext(rig=m.rigidities(b.T), rest=m.rest, coupling=m.scene.coupling,
+        return TermContext(rig=m.rigidities(b.T), rest=b.rest, coupling=m.scene.coupling,
                            force=b.force, torque=b.torque)
 
     def elastic(self, x: np.ndarray, ctx: TermContext):
@@ -197,7 +201,7 @@ class _Problem:
 
     def derivatives(self, y: np.ndarray, b: _Batch):
         """Scaled gradient (3, n) and Hessian (3, 3, n) in y, and the elastic gradient in x."""
-        x = self.helix(y)
+        x = self.helix(y, b)
         ctx = self.context(b)
         ge, He = self.elastic(x, ctx)
         g, H = ge.copy(), He.copy()
@@ -205,7 +209,7 @@ class _Problem:
             _, gw, hw = term.evaluate(x, ctx)
             g += gw
             H += hw
-        Ls, u = self.Ls, y[1]
+        Ls, u = b.Ls, y[1]
         n = y.shape[1]
         Jy = np.zeros((3, 3, n))
         Jy[0, 0] = 1.0
@@ -217,7 +221,7 @@ class _Problem:
         Hy = np.einsum("ia...,ij...,jb...->ab...", Jy, H, Jy)
         if not self.material_frame:
             Hy[1, 1] += g[2] * (-2.0 / (Ls * u * u * u))
-        return gy / self.Es, Hy / self.Es, x, ge
+        return gy / b.Es, Hy / b.Es, x, ge
 
 
 def _free_parts(self_free, g, H):
@@ -245,6 +249,7 @@ def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
         conv[:] = np.all(np.isfinite(x), axis=0)
         return y, res, it, conv, conv.copy()
     act = np.arange(n)
+    stall = np.zeros(n, dtype=np.int64)
     g, H, _, _ = p.derivatives(y, b)
     gf, Hf = _free_parts(free, g, H)
     for k in range(max_iter + 1):
@@ -254,7 +259,9 @@ def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
         finite[act[~fin]] = False
         done = (r < tol) & fin
         conv[act[done]] = True
-        keep = fin & ~done
+        # A point whose line search found no decrease three times running has stalled (no
+        # solution near): stop iterating it rather than spend the whole budget.
+        keep = fin & ~done & (stall[act] < 3)
         if k == max_iter or not keep.any():
             break
         act, gf, Hf = act[keep], gf[:, keep], Hf[:, :, keep]
@@ -286,7 +293,7 @@ def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
         ynew = ya + t * full
         g2, H2, _, _ = p.derivatives(ynew, ba)
         gf2, Hf2 = _free_parts(free, g2, H2)
-        for _ in range(8):
+        for _ in range(6):
             r2 = np.sqrt(np.sum(gf2 * gf2, axis=0))
             bad = ~(r2 <= (1.0 - 1e-4 * t) * r0)
             if not bad.any():
@@ -297,6 +304,8 @@ def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
             ynew[:, bad] = yb
             gfb, Hfb = _free_parts(free, gb, Hb)
             gf2[:, bad], Hf2[:, :, bad] = gfb, Hfb
+        r2 = np.sqrt(np.sum(gf2 * gf2, axis=0))
+        stall[act] = np.where(r2 < r0, 0, stall[act] + 1)
         y[:, act] = ynew
         gf, Hf = gf2, Hf2
         it[act] += 1
@@ -324,8 +333,8 @@ _STRAIGHT = 1e-4  # [rad] margin below pi/2 where a helix counts as straightened
 _STABLE_EPS = 1e-9  # scaled eigenvalues are O(1); a zero mode shows as ~1e-16
 
 
-def _classify(p: _Problem, y, res, conv, finite, tol):
-    x = p.helix(y)
+def _classify(p: _Problem, y, b: _Batch, conv):
+    x = p.helix(y, b)
     # Within 1e-4 rad of pi/2 the coil has straightened: every equation carries a factor
     # cos(alpha), so a small residual there no longer certifies a helical equilibrium.
     admissible = (x[0] > 0) & (x[0] < _HALF_PI - _STRAIGHT) & (x[1] > 0) & np.all(np.isfinite(x), axis=0)
@@ -338,7 +347,8 @@ def _classify(p: _Problem, y, res, conv, finite, tol):
     return status
 
 
-def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: int = 400):
+def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: int = 40,
+                  dt_min: float = 5e-3):
     """Adaptive homotopy from the unloaded rest state to each point (the fallback path).
 
     Returns (y, res, iterations, converged, fold) where ``fold`` flags a change of the number of
@@ -359,7 +369,7 @@ def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: 
             break
         tt = np.minimum(t[act] + dt[act], 1.0)
         bt = b.take(act).toward(tt, p.model)
-        ys, r, it, c, _ = _newton(p, bt, y[:, act], tol, min(max_iter, 25))
+        ys, r, it, c, _ = _newton(p, bt, y[:, act], tol, min(max_iter, 15))
         its[act] += it
         if c.any():
             ok = act[c]
@@ -370,15 +380,15 @@ def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: 
             neg_prev[ok] = neg
         bad = act[~c]
         dt[bad] *= 0.25
-        failed[bad[dt[bad] < 1e-6]] = True
+        failed[bad[dt[bad] < dt_min]] = True
     conv = (t >= 1.0) & ~failed
     res[~conv] = np.inf
     return y, res, its, conv, fold
 
 
-def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha):
+def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha,
+             rest_helix=None):
     sc = model.scene
-    r = model.rest
     force_control = sc.boundary.axial == "force"
     if force_control and (force is None or strain is not None):
         raise ValueError("boundary.axial = 'force': give force= (not strain=)")
@@ -387,26 +397,37 @@ def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gau
     torque = sc.boundary.torque if torque is None else torque
     end_rotation = sc.boundary.end_rotation if end_rotation is None else end_rotation
     load = force if force_control else strain
-    arrs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (temperature, load, torque, end_rotation)))
+    geo = dict(rest_helix or {})
+    extra = [geo.get(k) for k in ("alpha_0", "l_0", "tau_00")]
+    given = [v for v in extra if v is not None]
+    arrs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (temperature, load, torque, end_rotation, *given)))
     shape = arrs[0].shape
-    T, load, K, rot = (a.ravel().copy() for a in arrs)
-    ga = r.alpha_0 if gauge_alpha is None else float(gauge_alpha)
+    T, load, K, rot = (a.ravel().copy() for a in arrs[:4])
+    it = iter(a.ravel().copy() for a in arrs[4:])
+    extra = [None if v is None else next(it) for v in extra]
+    if given:
+        r = rest_constants(sc, *extra).broadcast(T.size)
+    else:
+        r = model.rest.broadcast(T.size)
+    ga = r.alpha_0 if gauge_alpha is None else np.full(T.size, float(gauge_alpha))
     link = r.link_0 + rot / sc.geometry.fiber_length
     if force_control:
         R, alpha_fix = load, np.full(T.shape, r.alpha_0)
     else:
         R = np.zeros_like(T)
         with np.errstate(invalid="ignore"):
-            alpha_fix = np.arcsin(np.clip(math.sin(ga) * (1.0 + load), -2, 2).clip(-1, 1))
+            alpha_fix = np.arcsin(np.clip(np.sin(ga) * (1.0 + load), -1, 1))
     if sc.boundary.torsion == "clamped":
         K = np.zeros_like(T)
-    return shape, _Batch(T, R, K, link, alpha_fix), load, ga
+    m = sc.material
+    Es = (m.bending_rigidity + m.torsional_rigidity) / r.l_0**2
+    return shape, _Batch(T, R, K, link, alpha_fix, r, r.l_0.copy(), Es), load, ga
 
 
 def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, torque=None,
                 end_rotation=None, tol: float = DEFAULT_TOL, max_iter: int = 50,
                 path_axis: int | None = None, gauge_alpha: float | None = None,
-                fallback: bool = True) -> EquilibriumResult:
+                fallback: bool = True, rest_helix: dict | None = None) -> EquilibriumResult:
     """Equilibria of the scene's helix at every point of the broadcast inputs.
 
     Parameters
@@ -424,11 +445,15 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         ``Status.FOLD``
     gauge_alpha : helix angle of the strain gauge state [rad] (default: the as-made rest)
     fallback : continue failed points from the unloaded rest state (adaptive homotopy)
+    rest_helix : optional ``{"alpha_0": [rad], "l_0": [m], "tau_00": [rad/m]}`` arrays that
+        replace the scene's as-made helix per point (a design sweep); they broadcast with the
+        other inputs
     """
     model = scene if isinstance(scene, Model) else build_model(scene)
     p = _Problem(model)
     sc = model.scene
-    shape, batch, load, ga = _prepare(model, temperature, force, strain, torque, end_rotation, gauge_alpha)
+    shape, batch, load, ga = _prepare(model, temperature, force, strain, torque, end_rotation,
+                                      gauge_alpha, rest_helix)
     n = batch.T.shape[0]
     inputs_ok = np.isfinite(batch.T) & np.isfinite(load) & np.isfinite(batch.torque) & np.isfinite(batch.link)
     out_y = np.full((3, n), np.nan)
@@ -446,7 +471,7 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     bad_strain = inputs_ok & ~p.force_control & ~np.isfinite(batch.alpha_fix)
     if not p.force_control:
         with np.errstate(invalid="ignore"):
-            s = math.sin(ga) * (1.0 + np.where(np.isfinite(load), load, 0.0))
+            s = np.sin(ga) * (1.0 + np.where(np.isfinite(load), load, 0.0))
         bad_strain = inputs_ok & ((s <= 0) | (s >= 1))
         status[bad_strain] = Status.INADMISSIBLE
     todo = np.flatnonzero(inputs_ok & ~impossible & ~bad_strain)
@@ -455,12 +480,12 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         b = batch.take(todo)
         if path_axis is None:
             y, r_, it, conv, finite = _newton(p, b, p.start(b), tol, max_iter)
-            st = _classify(p, y, r_, conv, finite, tol)
+            st = _classify(p, y, b, conv)
             if fallback:
                 retry = np.flatnonzero(st != Status.CONVERGED)
                 if retry.size:
                     y2, r2, it2, c2, fold2 = _continuation(p, b.take(retry), tol, max_iter)
-                    st2 = _classify(p, y2, r2, c2, c2, tol)
+                    st2 = _classify(p, y2, b.take(retry), c2)
                     better = st2 == Status.CONVERGED
                     idx = retry[better]
                     y[:, idx], r_[idx] = y2[:, better], r2[better]
@@ -470,7 +495,7 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         else:
             _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status)
 
-    x = p.helix(np.where(np.isfinite(out_y), out_y, 1.0))
+    x = p.helix(np.where(np.isfinite(out_y), out_y, 1.0), batch)
     conv = (status == Status.CONVERGED) | (status == Status.FOLD)
     alpha, l, ti = (np.where(conv, x[i], np.nan) for i in range(3))
     torque_out = np.full(n, np.nan)
@@ -489,7 +514,7 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         mins, _ = _stability(p, yc, bc)
         min_eig[ci] = mins
         stable[ci] = mins > _STABLE_EPS
-    strain_out = np.where(conv, np.sin(alpha) / math.sin(ga) - 1.0, np.nan)
+    strain_out = np.where(conv, np.sin(alpha) / np.sin(ga) - 1.0, np.nan)
     if not p.force_control:
         strain_out = np.where(conv, load, np.nan)
     if not p.clamped:
@@ -517,6 +542,7 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
     prev_y = None
     prev_neg = None
     prev_ok = None
+    limit = None
     for j in range(grid.shape[1]):
         idx = grid[:, j]
         sel = valid[idx]
@@ -533,13 +559,18 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
             y0[:, use] = py[:, use]
             warm = use
         y, r_, it, conv, finite = _newton(p, b, y0, tol, max_iter)
-        st = _classify(p, y, r_, conv, finite, tol)
+        st = _classify(p, y, b, conv)
         jumped = np.zeros(cols.size, dtype=bool)
+        # A warm start that fails where its predecessor converged: the path reached a limit
+        # load (fold). Walking again from rest would meet the same fold, so say so instead.
+        lane_limit = limit[sel] if limit is not None else np.zeros(cols.size, dtype=bool)
+        at_limit = (warm | lane_limit) & (st != Status.CONVERGED)
+        st[at_limit] = Status.LIMIT_POINT
         if fallback:
-            retry = np.flatnonzero(st != Status.CONVERGED)
+            retry = np.flatnonzero((st != Status.CONVERGED) & ~at_limit)
             if retry.size:
                 y2, r2, it2, c2, fold2 = _continuation(p, b.take(retry), tol, max_iter)
-                st2 = _classify(p, y2, r2, c2, c2, tol)
+                st2 = _classify(p, y2, b.take(retry), c2)
                 better = st2 == Status.CONVERGED
                 ii = retry[better]
                 y[:, ii], r_[ii], st[ii] = y2[:, better], r2[better], Status.CONVERGED
@@ -559,4 +590,6 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
         ok_full[sel] = okm | (st == Status.FOLD)
         neg_full = np.zeros(idx.size, dtype=np.int64)
         neg_full[sel] = neg
-        prev_y, prev_ok, prev_neg = py_full, ok_full, neg_full
+        lim_full = np.zeros(idx.size, dtype=bool) if limit is None else limit.copy()
+        lim_full[sel] = st == Status.LIMIT_POINT
+        prev_y, prev_ok, prev_neg, limit = py_full, ok_full, neg_full, lim_full

@@ -227,7 +227,7 @@ def test_gradient_is_the_equilibrium_equations_of_section_3(dma):
     R, K = 0.3, 1e-3
     _, b, _, _ = _prepare(m, np.array([50.0]), np.array([R]), None, np.array([K]), None, None)
     x = np.array([[0.3], [1.5e-3], [80.0]])
-    y = p.coords(*x)
+    y = p.coords(*x, b)
     from tcpa.reference import couples
     T, M, tc = couples(m, 50.0, 0.3, 1.5e-3, 80.0)
     g, _, xh, _ = p.derivatives(y, b)

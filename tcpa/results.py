@@ -1,0 +1,195 @@
+"""HDF5 results with provenance (schema documented in README "Result files").
+
+One file per run. Root attributes carry the provenance; every dataset carries ``units``;
+per-point status travels with the data as an int8 dataset whose ``codes`` attribute maps codes
+to text. Writes are atomic (temporary file in the same folder, then rename) and never replace an
+existing file unless asked.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ._version import __version__
+from .solver import STATUS_TEXT
+
+SCHEMA_VERSION = 1
+_DEPENDENCIES = ("numpy", "scipy", "pandas", "h5py", "optuna", "pydantic", "typer", "matplotlib", "rich")
+
+
+class ResultExistsError(FileExistsError):
+    """The output file exists and overwriting was not asked for."""
+
+
+@dataclass
+class Dataset:
+    """An array and its units (and optional extra attributes)."""
+
+    data: Any
+    units: str
+    attrs: dict = field(default_factory=dict)
+
+
+def file_sha256(path: str | Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def git_state() -> tuple[str, bool]:
+    """(commit, dirty) of the source tree this package runs from ("unknown" outside git)."""
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                                text=True, timeout=5).stdout.strip()
+        dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                                    capture_output=True, text=True, timeout=5).stdout.strip())
+        return (commit or "unknown"), dirty
+    except (OSError, subprocess.SubprocessError):
+        return "unknown", False
+
+
+def versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in _DEPENDENCIES:
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = "absent"
+    return out
+
+
+def provenance(kind: str, scene=None, inputs: dict[str, str | Path] | None = None, seed=None,
+               wall_time_s: float | None = None, command: str | None = None) -> dict[str, Any]:
+    commit, dirty = git_state()
+    attrs: dict[str, Any] = {
+        "schema_version": SCHEMA_VERSION,
+        "kind": kind,
+        "tcpa_version": __version__,
+        "git_commit": commit,
+        "git_dirty": dirty,
+        "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "command": command if command is not None else " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
+        "seed": -1 if seed is None else int(seed),
+        "wall_time_s": float("nan") if wall_time_s is None else float(wall_time_s),
+        "versions": json.dumps(versions()),
+    }
+    if scene is not None:
+        attrs["scene_toml"] = scene.to_toml()
+        attrs["scene_sha256"] = scene.sha256()
+    for name, path in (inputs or {}).items():
+        attrs[f"input_{name}_path"] = str(Path(path).resolve())
+        attrs[f"input_{name}_sha256"] = file_sha256(path)
+    if inputs:
+        attrs["data_sha256"] = json.dumps({k: file_sha256(v) for k, v in inputs.items()})
+    return attrs
+
+
+def _write_group(g: h5py.Group, content: dict) -> None:
+    for key, val in content.items():
+        if isinstance(val, dict):
+            _write_group(g.create_group(key), val)
+        elif isinstance(val, Dataset):
+            arr = np.asarray(val.data)
+            if arr.dtype.kind in "US" or arr.dtype == object:
+                arr = np.asarray(arr, dtype=h5py.string_dtype())
+            ds = g.create_dataset(key, data=arr)
+            ds.attrs["units"] = val.units
+            for k, v in val.attrs.items():
+                ds.attrs[k] = v
+            if key == "status":
+                ds.attrs["codes"] = json.dumps({int(k): v for k, v in STATUS_TEXT.items()})
+        else:
+            g.attrs[key] = val
+
+
+def write_result(path: str | Path, kind: str, content: dict, *, scene=None, inputs=None, seed=None,
+                 wall_time_s=None, overwrite: bool = False, command: str | None = None,
+                 attrs: dict | None = None) -> Path:
+    """Write one result atomically. ``content`` maps names to :class:`Dataset`, nested dicts
+    (groups) or plain values (attributes)."""
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise ResultExistsError(f"{path} exists; pass --force (overwrite=True) to replace it")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            for k, v in provenance(kind, scene, inputs, seed, wall_time_s, command).items():
+                f.attrs[k] = v
+            for k, v in (attrs or {}).items():
+                f.attrs[k] = v
+            _write_group(f, content)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_result(path: str | Path) -> dict:
+    """The whole file as nested dicts: ``attrs`` and, per dataset, a numpy array."""
+
+    def walk(g):
+        out = {"attrs": {k: _plain(v) for k, v in g.attrs.items()}}
+        for k, v in g.items():
+            if isinstance(v, h5py.Group):
+                out[k] = walk(v)
+            else:
+                data = v[()]
+                if v.dtype.kind == "O" or h5py.check_string_dtype(v.dtype):
+                    data = v.asstr()[()]
+                out[k] = data
+                out.setdefault("units", {})[k] = v.attrs.get("units", "")
+        return out
+
+    with h5py.File(path, "r") as f:
+        return walk(f)
+
+
+def _plain(v):
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def fitted_params(path: str | Path) -> dict[str, float]:
+    """The fitted parameters of a fit result (group ``params``; best case of a multi-case fit)."""
+    with h5py.File(path, "r") as f:
+        if "params" not in f:
+            raise ValueError(f"{path}: not a fit result (no 'params' group)")
+        out: dict = {k: float(v) for k, v in f["params"].attrs.items()}
+        case = f.attrs.get("best_case")
+        if case is not None:
+            case = case.decode() if isinstance(case, bytes) else str(case)
+            out.update({"model.torsion": case[0], "model.coupling": int(case[1])})
+    return out
+
+
+class Timer:
+    def __enter__(self):
+        self.t0 = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc):
+        self.elapsed = time.perf_counter() - self.t0

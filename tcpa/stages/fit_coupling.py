@@ -1,0 +1,363 @@
+"""fit-coupling: tau_00 and the coupling constants from tensile data at both temperatures.
+
+Objective (the paper's): the sum over the two states (temperatures) of the mean squared error of
+the measured quantity (strain under force control, force under displacement control). A point
+whose equilibrium fails counts with a miss of ``max|data| + range(data)`` (a penalty, reported
+in the per-point status), never as a silent NaN.
+
+Two routes:
+
+- ``paper``: optuna, TPE sampler, Hyperband pruner, ``fit.trials`` trials (5000 in the paper).
+  The low-temperature state's error is reported at step 0 so the pruner can stop a trial before
+  the second state is solved. The study lives in storage beside the result (a journal file by
+  default, or ``storage=`` any optuna URL), so an interrupted fit resumes where it stopped.
+- ``fast``: a scrambled Sobol multistart in the bounds, then a bounded least-squares polish of
+  the best starts (scipy ``least_squares``, trust-region reflective).
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.stats import qmc
+
+from ..data import TensileData, read_tensile_csv
+from ..results import Dataset, write_result
+from ..solver import Status, equilibrium
+from .common import StageResult, default_output
+
+ALL_CASES = ("A1", "A2", "B1", "B2", "C1", "C2")
+DEFAULT_BOUNDS = {
+    "geometry.initial_internal_twist": (0.0, 500.0),
+    "coupling.B_C1": (-1e-3, 1e-3),
+    "coupling.B_C2": (-1e-6, 1e-6),
+    "coupling.tau_i2": (-500.0, 500.0),
+}
+
+
+def case_overrides(case: str) -> dict:
+    if len(case) != 2 or case[0] not in "ABC" or case[1] not in "012":
+        raise ValueError(f"fit.case = {case!r}: expected a torsion letter A/B/C and a coupling digit 0/1/2, or 'all'")
+    return {"model.torsion": case[0], "model.coupling": int(case[1])}
+
+
+def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
+    """Dotted names and bounds fitted for ``case``: the case's own plus the scene's ``fit.free``."""
+    names = ["geometry.initial_internal_twist"]
+    if case[1] in "12":
+        names.append("coupling.B_C1")
+    if case[1] == "2":
+        names += ["coupling.B_C2", "coupling.tau_i2"]
+    free = {n: tuple(scene.fit.free.get(n, DEFAULT_BOUNDS[n])) for n in names}
+    for n, b in scene.fit.free.items():
+        if n not in free and not (n in DEFAULT_BOUNDS and n not in names):
+            free[n] = tuple(b)
+    return free
+
+
+class Objective:
+    """The fit objective for one case, with its per-state parts and residual vector."""
+
+    def __init__(self, scene, data: TensileData, case: str):
+        self.base = scene.with_values(case_overrides(case))
+        self.data = data
+        self.case = case
+        self.free = free_parameters(scene, case)
+        self.names = list(self.free)
+        self.lo = np.array([b[0] for b in self.free.values()])
+        self.hi = np.array([b[1] for b in self.free.values()])
+        self.states = data.states()
+        self.rows = [np.flatnonzero(data.temperature == t) for t in self.states]
+        v = data.values
+        self.penalty = float(np.max(np.abs(v)) + np.ptp(v) + 1e-12)
+        self.evaluations = 0
+
+    def params(self, u: np.ndarray) -> dict[str, float]:
+        x = self.lo + np.clip(u, 0.0, 1.0) * (self.hi - self.lo)
+        return dict(zip(self.names, map(float, x)))
+
+    def predict(self, params: dict[str, float], states=None):
+        """Predicted measured quantity and status per row (NaN where the point failed)."""
+        self.evaluations += 1
+        try:
+            sc = self.base.with_values(params)
+        except Exception:
+            n = self.data.temperature.size
+            return np.full(n, np.nan), np.full(n, Status.NO_CONVERGENCE, dtype=np.int8)
+        d = self.data
+        pred = np.full(d.temperature.size, np.nan)
+        status = np.full(d.temperature.size, Status.NO_CONVERGENCE, dtype=np.int8)
+        for i in (range(len(self.states)) if states is None else states):
+            rows = self.rows[i]
+            T = d.temperature[rows]
+            if d.measured == "strain":
+                r = equilibrium(sc, T, force=d.force[rows])
+                out = r.strain
+            else:
+                r = equilibrium(sc, T, strain=d.strain[rows])
+                out = r.force
+            pred[rows] = np.where(r.converged, out, np.nan)
+            status[rows] = r.status
+        return pred, status
+
+    def state_errors(self, params, states=None) -> list[float]:
+        pred, _ = self.predict(params, states)
+        v = self.data.values
+        out = []
+        for i in (range(len(self.states)) if states is None else states):
+            rows = self.rows[i]
+            miss = np.where(np.isfinite(pred[rows]), pred[rows] - v[rows], self.penalty)
+            out.append(float(np.mean(miss**2)))
+        return out
+
+    def value(self, params) -> float:
+        return float(sum(self.state_errors(params)))
+
+    def residuals(self, u: np.ndarray) -> np.ndarray:
+        """Residuals whose squared sum is the objective: (pred - data)/sqrt(n_state)."""
+        pred, _ = self.predict(self.params(u))
+        v = self.data.values
+        miss = np.where(np.isfinite(pred), pred - v, self.penalty)
+        w = np.empty_like(v)
+        for rows in self.rows:
+            w[rows] = 1.0 / math.sqrt(rows.size)
+        return miss * w
+
+
+@dataclass
+class CaseFit:
+    case: str
+    method: str
+    params: dict[str, float]
+    objective: float
+    state_mse: list[float]
+    prediction: np.ndarray
+    point_status: np.ndarray
+    wall_time_s: float
+    evaluations: int
+    trials: int = 0
+    pruned: int = 0
+    at_bound: list[str] = field(default_factory=list)
+    status: str = "converged"
+
+
+def _finish(obj: Objective, method, params, t0, trials=0, pruned=0, status="converged") -> CaseFit:
+    pred, st = obj.predict(params)
+    errs = obj.state_errors(params)
+    at_bound = [n for n, v in params.items()
+                if min(abs(v - obj.free[n][0]), abs(v - obj.free[n][1])) < 1e-6 * (obj.free[n][1] - obj.free[n][0])]
+    if not np.all((st == Status.CONVERGED) | (st == Status.FOLD)):
+        status = f"{int(np.sum((st != Status.CONVERGED) & (st != Status.FOLD)))} data points without equilibrium"
+    return CaseFit(obj.case, method, params, float(sum(errs)), errs, pred, st, time.perf_counter() - t0,
+                   obj.evaluations, trials, pruned, at_bound, status)
+
+
+def fit_fast(obj: Objective, seed: int = 0, starts: int = 24, polish: int = 4) -> CaseFit:
+    """Sobol multistart, then bounded least squares from the best ``polish`` starts."""
+    t0 = time.perf_counter()
+    k = len(obj.names)
+    m = int(2 ** math.ceil(math.log2(max(starts, 2))))
+    U = qmc.Sobol(d=k, scramble=True, seed=seed).random(m)
+    vals = np.array([obj.value(obj.params(u)) for u in U])
+    best = None
+    for i in np.argsort(vals)[:polish]:
+        sol = least_squares(obj.residuals, U[i], bounds=(0.0, 1.0), method="trf", x_scale=1.0,
+                            diff_step=1e-7, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)
+        f = float(np.sum(sol.fun**2))
+        if best is None or f < best[0]:
+            best = (f, sol.x)
+    return _finish(obj, "fast", obj.params(best[1]), t0)
+
+
+# --- the paper's protocol: optuna TPE + Hyperband -----------------------------------------
+
+def _optuna():
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    return optuna
+
+
+def storage_for(url_or_path: str | Path):
+    """An optuna storage: a URL (``sqlite:///...``, ``postgresql://...``) or a journal file path."""
+    optuna = _optuna()
+    s = str(url_or_path)
+    if "://" in s:
+        return s if not s.startswith("journal://") else storage_for(s[len("journal://"):])
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    return JournalStorage(JournalFileBackend(s))
+
+
+def _study(obj: Objective, storage, study_name: str, seed: int, fingerprint: str):
+    optuna = _optuna()
+    sampler = optuna.samplers.TPESampler(seed=seed)
+    pruner = optuna.pruners.HyperbandPruner(min_resource=1, max_resource=2, reduction_factor=3)
+    study = optuna.create_study(study_name=study_name, storage=storage, sampler=sampler, pruner=pruner,
+                                direction="minimize", load_if_exists=True)
+    old = study.user_attrs.get("fingerprint")
+    if old is None:
+        study.set_user_attr("fingerprint", fingerprint)
+    elif old != fingerprint:
+        raise ValueError(f"study {study_name!r} in this storage was made for another scene, data or "
+                         "case; use a new output path or another --storage")
+    return study
+
+
+def _objective_fn(obj: Objective):
+    optuna = _optuna()
+
+    def fn(trial):
+        params = {n: trial.suggest_float(n, lo, hi) for n, (lo, hi) in obj.free.items()}
+        first = obj.state_errors(params, states=[0])[0]
+        trial.report(first, step=1)
+        if trial.should_prune():
+            raise optuna.TrialPruned()
+        rest = obj.state_errors(params, states=list(range(1, len(obj.states))))
+        total = first + sum(rest)
+        trial.report(total, step=2)
+        return total
+
+    return fn
+
+
+def _finished(study):
+    optuna = _optuna()
+    return study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED))
+
+
+def _worker(args):
+    scene_toml, data_path, case, storage, study_name, seed, trials, fingerprint = args
+    import tomllib
+
+    from ..scene import Scene
+
+    scene = Scene.model_validate(tomllib.loads(scene_toml))
+    obj = Objective(scene, read_tensile_csv(data_path, scene), case)
+    study = _study(obj, storage_for(storage), study_name, seed, fingerprint)
+    optuna = _optuna()
+    cb = optuna.study.MaxTrialsCallback(trials, states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED))
+    if len(_finished(study)) < trials:
+        study.optimize(_objective_fn(obj), n_trials=trials, callbacks=[cb])
+    return len(_finished(study))
+
+
+def fit_paper(obj: Objective, storage, study_name: str, seed: int, trials: int, fingerprint: str,
+              workers: int = 1, scene=None, data_path=None, local: bool = True, progress=None) -> CaseFit:
+    """The paper's protocol on one optuna study; resumes whatever the storage already holds."""
+    optuna = _optuna()
+    t0 = time.perf_counter()
+    store = storage_for(storage)
+    study = _study(obj, store, study_name, seed, fingerprint)
+    if local:
+        # A run killed mid-trial leaves it RUNNING; in a local single-run storage nothing else
+        # can own it, so mark it failed (it is not counted, and is redone).
+        for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+            study._storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
+    done = len(_finished(study))
+    if done < trials:
+        if workers > 1:
+            args = [(scene.to_toml(), str(data_path), obj.case, str(storage), study_name, seed + i, trials, fingerprint)
+                    for i in range(workers)]
+            with mp.get_context("spawn").Pool(workers) as pool:
+                pool.map(_worker, args)
+        else:
+            cb = optuna.study.MaxTrialsCallback(trials, states=(optuna.trial.TrialState.COMPLETE,
+                                                                optuna.trial.TrialState.PRUNED))
+            callbacks = [cb] + ([progress] if progress else [])
+            study.optimize(_objective_fn(obj), n_trials=trials - done, callbacks=callbacks)
+    fin = _finished(study)
+    pruned = sum(t.state == optuna.trial.TrialState.PRUNED for t in fin)
+    best = study.best_trial
+    return _finish(obj, "paper", dict(best.params), t0, trials=len(fin), pruned=pruned)
+
+
+def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *, case: str | None = None,
+                 method: str | None = None, trials: int | None = None, seed: int | None = None,
+                 storage: str | None = None, workers: int = 1, overwrite: bool = False,
+                 command: str | None = None, progress=None) -> StageResult:
+    """Fit one case, or ``case="all"`` (A1 A2 B1 B2 C1 C2); ``method`` = paper | fast | compare."""
+    t_start = time.perf_counter()
+    case = case or scene.fit.case
+    method = method or scene.fit.method
+    trials = trials or scene.fit.trials
+    seed = scene.fit.seed if seed is None else seed
+    if method not in ("paper", "fast", "compare"):
+        raise ValueError(f"method = {method!r}: expected paper, fast or compare")
+    cases = list(ALL_CASES) if case == "all" else [case]
+    for c in cases:
+        case_overrides(c)
+    out = Path(out) if out is not None else default_output("fit-coupling")
+    if out.exists() and not overwrite:
+        from ..results import ResultExistsError
+
+        raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
+    data = read_tensile_csv(data_path, scene)
+    if len(data.states()) < 2:
+        raise ValueError(f"{data_path}: fit-coupling needs data at two temperatures (found {data.states()})")
+    local = storage is None
+    storage = storage or str(out.with_suffix(".optuna.journal"))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    from ..results import file_sha256
+
+    fits: dict[str, dict[str, CaseFit]] = {}
+    for c in cases:
+        fits[c] = {}
+        if method in ("fast", "compare"):
+            fits[c]["fast"] = fit_fast(Objective(scene, data, c), seed=seed, starts=scene.fit.starts)
+        if method in ("paper", "compare"):
+            fp = f"{scene.sha256()}:{file_sha256(data_path)}:{c}:{trials}"
+            fits[c]["paper"] = fit_paper(Objective(scene, data, c), storage, f"fit-coupling-{c}", seed, trials, fp,
+                                         workers=workers, scene=scene, data_path=data_path, local=local,
+                                         progress=progress)
+    chosen = {c: min(f.values(), key=lambda x: x.objective) for c, f in fits.items()}
+    best_case = min(chosen, key=lambda c: chosen[c].objective)
+    unit = "-" if data.measured == "strain" else "N"
+    content: dict = {
+        "data": {"temperature": Dataset(data.temperature, "C"), "strain": Dataset(data.strain, "-"),
+                 "force": Dataset(data.force, "N")},
+        "measured": data.measured,
+        "best_case": best_case,
+        "storage": str(storage),
+        "cases": {},
+    }
+    table = []
+    for c, per in fits.items():
+        g = {}
+        for m, f in per.items():
+            g[m] = {
+                "params": dict(f.params),
+                "prediction": Dataset(f.prediction, unit),
+                "status": Dataset(f.point_status, ""),
+                "objective": f.objective, "rmse": math.sqrt(f.objective / len(f.state_mse)),
+                "wall_time_s": f.wall_time_s, "evaluations": f.evaluations, "trials": f.trials,
+                "pruned": f.pruned, "at_bound": ",".join(f.at_bound), "fit_status": f.status,
+            }
+            table.append({"case": c, "method": m, "objective": f.objective, "wall_time_s": f.wall_time_s,
+                          "trials": f.trials, "evaluations": f.evaluations, "params": f.params,
+                          "at_bound": f.at_bound, "status": f.status})
+        best_m = min(per, key=lambda m: per[m].objective)
+        g["params"] = dict(per[best_m].params)
+        g["best_method"] = best_m
+        content["cases"][c] = g
+    best = chosen[best_case]
+    content["params"] = dict(best.params)
+    content["prediction"] = Dataset(best.prediction, unit)
+    content["status"] = Dataset(best.point_status, "")
+    rmse = math.sqrt(float(np.mean((np.where(np.isfinite(best.prediction), best.prediction, 0) - data.values) ** 2)))
+    wall = time.perf_counter() - t_start
+    path = write_result(out, "fit-coupling", content, scene=scene, inputs={"tensile": data_path}, seed=seed,
+                        wall_time_s=wall, overwrite=overwrite, command=command,
+                        attrs={"rmse": rmse, "rmse_units": unit, "method": method, "case": case})
+    params = dict(best.params)
+    params.update(case_overrides(best_case))
+    return StageResult("fit-coupling", best.status, path, params, best.prediction, rmse,
+                       summary={"best_case": best_case, "table": table, "wall_time_s": wall,
+                                "measured": data.measured, "unit": unit})
