@@ -20,8 +20,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from .energy.base import TermContext, strain_map, strains_to_helix
-from .energy.terms import AxialForceWork, EndTorqueWork
+from . import kernel as kern
 from .model import Model, RestConstants, build_model, rest_constants
 from .scene import Scene
 
@@ -127,7 +126,8 @@ class _Batch:
 
 
 class _Problem:
-    """Scaled derivatives of the potential for one model and boundary condition."""
+    """Flags and coordinates of one model and boundary condition; derivatives come from the
+    compiled kernel (:mod:`tcpa.kernel`), which evaluates only the terms the scene names."""
 
     def __init__(self, model: Model):
         self.model = model
@@ -143,11 +143,12 @@ class _Problem:
         if not self.material_frame and not self.clamped:
             free.append(2)
         self.free = tuple(free)
-        self.work_terms = []
-        if self.force_control:
-            self.work_terms.append(AxialForceWork())
-        if not self.clamped:
-            self.work_terms.append(EndTorqueWork())
+        # The kernel's flags come from the assembled terms: it adds exactly these, no others.
+        names = set(model.term_names)
+        self.torsion = (kern.ONE_PHASE if "torsion_one_phase" in names else
+                        kern.TWO_PHASE_CUBIC if "torsion_cubic" in names else kern.TWO_PHASE)
+        self.coupling = 2 if "coupling_quadratic" in names else 1 if "coupling_linear" in names else 0
+        self.flags = (self.torsion, self.coupling, self.force_control, self.clamped, self.material_frame)
 
     # -- coordinates ---------------------------------------------------------------------
     def helix(self, y: np.ndarray, b: _Batch) -> np.ndarray:
@@ -172,161 +173,68 @@ class _Problem:
         link = b.link if self.clamped else r.link_0
         return np.stack([alpha, l / b.Ls, link * b.Ls])
 
-    def fix(self, y: np.ndarray, b: _Batch) -> np.ndarray:
-        """Impose the fixed coordinates of the boundary condition on y (in place)."""
-        if not self.force_control:
-            y[0] = b.alpha_fix
-        if self.clamped:
-            y[2] = b.link * b.Ls
-            if self.material_frame:
-                y[1] = 1.0 / ((b.link - b.rest.tau_00) * b.Ls)
-        return y
-
-    # -- derivatives -----------------------------------------------------------------------
-    def context(self, b: _Batch) -> TermContext:
-        m = self.model
-        return TermContext(rig=m.rigidities(b.T), rest=b.rest, coupling=m.scene.coupling,
-                           force=b.force, torque=b.torque)
-
-    def elastic(self, x: np.ndarray, ctx: TermContext):
-        """Elastic energy's gradient and Hessian in x: the sum of the scene's terms only."""
-        q, J, k2, t2 = strain_map(x)
-        gq = np.zeros_like(q)
-        hq = np.zeros((3,) + q.shape)
-        for term in self.model.terms:
-            _, g, h = term.in_strains(q, ctx)
-            gq += g
-            hq += h
-        return strains_to_helix(gq, hq, J, k2, t2)
+    # -- the kernel's inputs -----------------------------------------------------------------
+    def matrix(self, b: _Batch) -> np.ndarray:
+        """The per-point parameter matrix P (n, kernel.NP)."""
+        return pack(self.model.rigidities(b.T), b.rest, self.model.scene.coupling, b.force, b.torque,
+                    b.link, b.alpha_fix, b.Ls, b.Es)
 
     def derivatives(self, y: np.ndarray, b: _Batch):
-        """Scaled gradient (3, n) and Hessian (3, 3, n) in y, and the elastic gradient in x."""
-        x = self.helix(y, b)
-        ctx = self.context(b)
-        ge, He = self.elastic(x, ctx)
-        g, H = ge.copy(), He.copy()
-        for term in self.work_terms:
-            _, gw, hw = term.evaluate(x, ctx)
-            g += gw
-            H += hw
-        Ls, u = b.Ls, y[1]
-        n = y.shape[1]
-        Jy = np.zeros((3, 3, n))
-        Jy[0, 0] = 1.0
-        Jy[1, 1] = Ls
-        if not self.material_frame:
-            Jy[2, 1] = 1.0 / (Ls * u * u)
-            Jy[2, 2] = 1.0 / Ls
-        gy = np.einsum("i...,ij...->j...", g, Jy)
-        Hy = np.einsum("ia...,ij...,jb...->ab...", Jy, H, Jy)
-        if not self.material_frame:
-            Hy[1, 1] += g[2] * (-2.0 / (Ls * u * u * u))
-        return gy / b.Es, Hy / b.Es, x, ge
+        """Scaled gradient (3, n) and Hessian (3, 3, n) in y, the helix x, and dU/d(alpha, l)."""
+        W = kern.derivatives(np.ascontiguousarray(y, dtype=float), self.matrix(b), *self.flags)
+        g = W[0:3]
+        H = np.empty((3, 3, y.shape[1]))
+        for (i, j), k in {(0, 0): 3, (1, 1): 4, (2, 2): 5, (0, 1): 6, (0, 2): 7, (1, 2): 8}.items():
+            H[i, j] = H[j, i] = W[k]
+        return g, H, W[9:12], W[12:14]
 
 
-def _free_parts(self_free, g, H):
-    f = list(self_free)
-    gf = g[f]
-    Hf = H[np.ix_(f, f)]
-    return gf, Hf
+def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> np.ndarray:
+    """Assemble the kernel's parameter matrix from rigidities, rest constants and loads."""
+    cols = {
+        kern.B: rig.B, kern.C: rig.C, kern.CAM: rig.C_am, kern.CTOT: rig.C_tot, kern.C3: rig.C_3,
+        kern.A0: rest.alpha_0, kern.L0: rest.l_0, kern.T00: rest.tau_00, kern.KP: rest.kappa_p,
+        kern.TP: rest.tau_p, kern.TAU0: rest.tau_0, kern.TC: rest.tau_c, kern.TI1: rest.tau_i1,
+        kern.LINK0: rest.link_0, kern.R: force, kern.K: torque, kern.LINK: link, kern.AFIX: alpha_fix,
+        kern.BC1: coupling.B_C1, kern.BC2: coupling.B_C2, kern.TI2: coupling.tau_i2, kern.LS: Ls, kern.ES: Es,
+    }
+    n = max(np.size(v) for v in cols.values())
+    P = np.empty((n, kern.NP))
+    for k, v in cols.items():
+        P[:, k] = v
+    return P
 
 
 def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
-    """Damped Newton on the free coordinates of every point at once.
+    """Damped Newton on the free coordinates of every point (compiled, parallel over points).
 
     Returns (y, residual, iterations, converged, finite).
     """
     n = y.shape[1]
-    free = list(p.free)
-    res = np.full(n, np.inf)
-    it = np.zeros(n, dtype=np.int64)
-    conv = np.zeros(n, dtype=bool)
-    finite = np.ones(n, dtype=bool)
-    y = p.fix(y.copy(), b)
-    if not free:
-        g, H, x, _ = p.derivatives(y, b)
-        res[:] = 0.0
-        conv[:] = np.all(np.isfinite(x), axis=0)
-        return y, res, it, conv, conv.copy()
-    act = np.arange(n)
-    stall = np.zeros(n, dtype=np.int64)
-    g, H, _, _ = p.derivatives(y, b)
-    gf, Hf = _free_parts(free, g, H)
-    for k in range(max_iter + 1):
-        r = np.max(np.abs(gf), axis=0)
-        fin = np.isfinite(r) & np.all(np.isfinite(Hf), axis=(0, 1))
-        res[act] = np.where(fin, r, np.inf)
-        finite[act[~fin]] = False
-        done = (r < tol) & fin
-        conv[act[done]] = True
-        # A point whose line search found no decrease three times running has stalled (no
-        # solution near): stop iterating it rather than spend the whole budget.
-        keep = fin & ~done & (stall[act] < 3)
-        if k == max_iter or not keep.any():
-            break
-        act, gf, Hf = act[keep], gf[:, keep], Hf[:, :, keep]
-        ya, ba = y[:, act], b.take(act)
-        # Newton step; a singular Jacobian gets a tiny Levenberg shift rather than a crash.
-        A = np.moveaxis(Hf, -1, 0)
-        rhs = -gf.T[..., None]
-        try:
-            step = np.linalg.solve(A, rhs)[..., 0].T
-        except np.linalg.LinAlgError:
-            shift = 1e-12 * (1.0 + np.abs(A).max(axis=(1, 2)))[:, None, None] * np.eye(len(free))
-            step = np.linalg.solve(A + shift, rhs)[..., 0].T
-        full = np.zeros_like(ya)
-        full[free] = step
-        # Keep the step inside the domain: |d alpha| <= 0.3, l stays positive, alpha in (-pi/2, pi/2).
-        s = np.ones(act.size)
-        da, du, dw = full[0], full[1], full[2]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.minimum(s, np.where(np.abs(da) > 0.3, 0.3 / np.abs(da), 1.0))
-            s = np.minimum(s, np.where(du < -0.5 * ya[1], -0.5 * ya[1] / du, 1.0))
-            s = np.minimum(s, np.where(np.abs(dw) > 0.5 * (np.abs(ya[2]) + 0.1),
-                                       0.5 * (np.abs(ya[2]) + 0.1) / np.abs(dw), 1.0))
-            room = np.where(da > 0, _HALF_PI - ya[0], ya[0] + _HALF_PI)
-            s = np.minimum(s, np.where(np.abs(da) * s > 0.9 * room, 0.9 * room / np.abs(da), 1.0))
-        s = np.where(np.isfinite(s), s, 0.0)
-        # Backtracking on the residual norm (saddles are equilibria too: no energy descent).
-        r0 = np.sqrt(np.sum(gf * gf, axis=0))
-        t = s.copy()
-        ynew = ya + t * full
-        g2, H2, _, _ = p.derivatives(ynew, ba)
-        gf2, Hf2 = _free_parts(free, g2, H2)
-        for _ in range(6):
-            r2 = np.sqrt(np.sum(gf2 * gf2, axis=0))
-            bad = ~(r2 <= (1.0 - 1e-4 * t) * r0)
-            if not bad.any():
-                break
-            t[bad] *= 0.5
-            yb = ya[:, bad] + t[bad] * full[:, bad]
-            gb, Hb, _, _ = p.derivatives(yb, ba.take(np.flatnonzero(bad)))
-            ynew[:, bad] = yb
-            gfb, Hfb = _free_parts(free, gb, Hb)
-            gf2[:, bad], Hf2[:, :, bad] = gfb, Hfb
-        r2 = np.sqrt(np.sum(gf2 * gf2, axis=0))
-        stall[act] = np.where(r2 < r0, 0, stall[act] + 1)
-        y[:, act] = ynew
-        gf, Hf = gf2, Hf2
-        it[act] += 1
-    return y, res, it, conv, finite
+    Y = np.array(y, dtype=float, order="C", copy=True)
+    res = np.empty(n)
+    its = np.empty(n, dtype=np.int64)
+    conv = np.empty(n, dtype=np.bool_)
+    finite = np.empty(n, dtype=np.bool_)
+    if n:
+        kern.newton(Y, p.matrix(b), *p.flags, float(tol), int(max_iter), res, its, conv, finite)
+    return Y, res, its, conv, finite
+
+
+def _inspect(p: _Problem, y: np.ndarray, b: _Batch):
+    """Helix variables, elastic gradient (dU/dalpha, dU/dl), smallest scaled Hessian eigenvalue
+    in the free directions (+inf when none is free) and the number of negative ones."""
+    n = y.shape[1]
+    X, GE = np.empty((3, n)), np.empty((2, n))
+    eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
+    if n:
+        kern.inspect(np.ascontiguousarray(y, dtype=float), p.matrix(b), *p.flags, X, GE, eig, neg)
+    return X, GE, eig, neg
 
 
 def _stability(p: _Problem, y: np.ndarray, b: _Batch):
-    """Smallest eigenvalue of the scaled Hessian in the free directions, and its sign count."""
-    n = y.shape[1]
-    if not p.free or n == 0:
-        return np.full(n, np.inf), np.zeros(n, dtype=np.int64)
-    _, H, _, _ = p.derivatives(y, b)
-    _, Hf = _free_parts(p.free, np.zeros((3, n)), H)
-    A = np.moveaxis(Hf, -1, 0)
-    ok = np.all(np.isfinite(A), axis=(1, 2))
-    ev = np.full((n, len(p.free)), np.nan)
-    if ok.any():
-        ev[ok] = np.linalg.eigvalsh(A[ok])
-    mins = np.where(ok, ev[:, 0] if ev.size else np.inf, -np.inf)
-    neg = np.sum(ev < 0, axis=1)
-    return mins, neg
+    _, _, eig, neg = _inspect(p, y, b)
+    return eig, neg
 
 
 _STRAIGHT = 1e-4  # [rad] margin below pi/2 where a helix counts as straightened
@@ -506,12 +414,11 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     if ci.size:
         bc = batch.take(ci)
         yc = out_y[:, ci]
-        _, _, xc, ge = p.derivatives(yc, bc)
+        xc, ge, mins, _ = _inspect(p, yc, bc)
         # End torque: the axial moment -l^2 dU/dl (equal to dU/dtau_i on a clamped normal end).
         torque_out[ci] = -xc[1] ** 2 * ge[1] if p.clamped else bc.torque
         if not p.force_control:
             force_out[ci] = ge[0] / np.cos(xc[0])
-        mins, _ = _stability(p, yc, bc)
         min_eig[ci] = mins
         stable[ci] = mins > _STABLE_EPS
     strain_out = np.where(conv, np.sin(alpha) / np.sin(ga) - 1.0, np.nan)

@@ -131,17 +131,29 @@ def test_assembly_names_exactly_the_chosen_terms():
         "bending", "torsion_two_phase", "torsion_cubic", "coupling_linear", "coupling_quadratic"]
 
 
-def test_an_effect_that_is_off_is_not_evaluated(monkeypatch):
-    # Case B1 never calls the cubic or quadratic-coupling terms, even with their constants set.
-    calls = []
-    for cls in (T.CubicTorsion, T.QuadraticCoupling):
-        orig = cls.in_strains
-        monkeypatch.setattr(cls, "in_strains", lambda self, q, ctx, _o=orig: calls.append(self.name) or _o(self, q, ctx))
-    sc = tcpa.load_scene(CONFIGS / "dma.toml", {"coupling.B_C2": 1e-8})
-    tcpa.equilibrium(sc, 62.0, force=[0.0, 1.0])
-    assert calls == []
-    tcpa.equilibrium(sc.with_values({"model.torsion": "C", "model.coupling": 2}), 62.0, force=[0.0, 1.0])
-    assert set(calls) == {"torsion_cubic", "coupling_quadratic"}
+def test_an_effect_that_is_off_is_not_evaluated():
+    # Case B1 with NaN in the cubic and second-order coupling constants: if the kernel multiplied
+    # an off term by zero, NaN would reach the result. It must not even read them.
+    from tcpa import kernel as kern
+    from tcpa.solver import _newton, _prepare, _Problem
+
+    sc = tcpa.load_scene(CONFIGS / "dma.toml")
+    m = build_model(sc)
+    p = _Problem(m)
+    assert p.flags[:2] == (kern.TWO_PHASE, 1)
+    _, b, _, _ = _prepare(m, np.array([62.0, 62.0]), np.array([0.0, 1.0]), None, None, None, None)
+    ref = _newton(p, b, p.start(b), 1e-12, 50)
+    P = p.matrix(b)
+    P[:, [kern.C3, kern.BC2, kern.TI2, kern.TC]] = np.nan
+    Y = p.start(b)
+    res, its = np.empty(2), np.empty(2, dtype=np.int64)
+    conv, fin = np.empty(2, dtype=bool), np.empty(2, dtype=bool)
+    kern.newton(Y, P, *p.flags, 1e-12, 50, res, its, conv, fin)
+    assert conv.all() and fin.all()
+    np.testing.assert_array_equal(Y, ref[0])
+    # Turned on, the same NaN does reach the result (the check above can fail).
+    kern.newton(p.start(b), P, kern.TWO_PHASE_CUBIC, 2, *p.flags[2:], 1e-12, 50, res, its, conv, fin)
+    assert not fin.any()
 
 
 def test_rest_constants_follow_model_md_section_4():

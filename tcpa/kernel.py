@@ -1,0 +1,475 @@
+"""The compiled core: energy-term formulas and the per-point damped Newton solver (numba).
+
+Each energy term of MODEL.md section 2 is written once, as a scalar function of the strains
+``q = (kappa, tau, tau_i)`` and one point's parameter row ``p`` (columns below), returning
+``(energy, g_kappa, g_tau, g_taui, H_kk, H_tt, H_ii, H_kt, H_ki, H_ti)``. The solver kernel
+adds exactly the terms the scene's flags name (a term that is off is never called), maps the
+sum to the helix variables ``x = (alpha, l, tau_i)`` and then to the solver's scaled
+coordinates ``y = (alpha, l/l_0, lambda l_0)``, and runs a damped Newton iteration per point,
+in parallel over points. The vectorised :mod:`tcpa.energy` classes call the same functions.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+# Columns of the per-point parameter matrix P (n, NP).
+B, C, CAM, CTOT, C3 = 0, 1, 2, 3, 4
+A0, L0, T00, KP, TP, TAU0, TC, TI1, LINK0 = 5, 6, 7, 8, 9, 10, 11, 12, 13
+R, K, LINK, AFIX = 14, 15, 16, 17
+BC1, BC2, TI2 = 18, 19, 20
+LS, ES = 21, 22
+NP = 23
+
+# Torsion flags.
+ONE_PHASE, TWO_PHASE, TWO_PHASE_CUBIC = 0, 1, 2
+
+_opts = dict(cache=True, fastmath=False, nogil=True)
+
+
+# --- energy terms (per point, in the strains) --------------------------------------------
+
+@njit(**_opts)
+def bending(k, t, i, p):
+    dk = k - p[KP]
+    b = p[B]
+    return 0.5 * b * dk * dk, b * dk, 0.0, 0.0, b, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@njit(**_opts)
+def torsion_one_phase(k, t, i, p):
+    d = t - p[TAU0]
+    c = p[CTOT]
+    return 0.5 * c * d * d, 0.0, c * d, 0.0, 0.0, c, 0.0, 0.0, 0.0, 0.0
+
+
+@njit(**_opts)
+def torsion_two_phase(k, t, i, p):
+    d1 = t - p[TP]
+    d2 = t - p[TAU0]
+    c, cam = p[C], p[CAM]
+    return (0.5 * (c * d1 * d1 + cam * d2 * d2), 0.0, c * d1 + cam * d2, 0.0,
+            0.0, c + cam, 0.0, 0.0, 0.0, 0.0)
+
+
+@njit(**_opts)
+def torsion_cubic(k, t, i, p):
+    d = t - p[TC]
+    c3 = p[C3]
+    return c3 * d * d * d / 3.0, 0.0, c3 * d * d, 0.0, 0.0, 2.0 * c3 * d, 0.0, 0.0, 0.0, 0.0
+
+
+@njit(**_opts)
+def coupling_linear(k, t, i, p):
+    dk = k - p[KP]
+    di = i - p[TI1]
+    b = p[BC1]
+    return b * di * dk, b * di, 0.0, b * dk, 0.0, 0.0, 0.0, 0.0, b, 0.0
+
+
+@njit(**_opts)
+def coupling_quadratic(k, t, i, p):
+    dk = k - p[KP]
+    di = i - p[TI2]
+    b = p[BC2]
+    return (b * di * dk * dk, 2.0 * b * di * dk, 0.0, b * dk * dk,
+            2.0 * b * di, 0.0, 0.0, 0.0, 2.0 * b * dk, 0.0)
+
+
+@njit(**_opts)
+def work_force(a, p):
+    """W_R = R (sin alpha_0 - sin alpha): (energy, dW/dalpha, d2W/dalpha2)."""
+    return p[R] * (math.sin(p[A0]) - math.sin(a)), -p[R] * math.cos(a), p[R] * math.sin(a)
+
+
+@njit(**_opts)
+def work_torque(l, ti, p):
+    """W_K = -K (tau_i + 1/l - link_0): (energy, dW/dl, dW/dtau_i, d2W/dl2)."""
+    return -p[K] * (ti + 1.0 / l - p[LINK0]), p[K] / (l * l), -p[K], -2.0 * p[K] / (l * l * l)
+
+
+# --- the potential in the solver's coordinates -------------------------------------------
+
+@njit(**_opts)
+def _elastic_q(k, t, i, p, torsion, coupling):
+    """Sum of exactly the named terms: (e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti)."""
+    e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti = bending(k, t, i, p)
+    if torsion == ONE_PHASE:
+        r = torsion_one_phase(k, t, i, p)
+    else:
+        r = torsion_two_phase(k, t, i, p)
+    e += r[0]; gt += r[2]; htt += r[5]
+    if torsion == TWO_PHASE_CUBIC:
+        r = torsion_cubic(k, t, i, p)
+        e += r[0]; gt += r[2]; htt += r[5]
+    if coupling >= 1:
+        r = coupling_linear(k, t, i, p)
+        e += r[0]; gk += r[1]; gi += r[3]; hki += r[8]
+    if coupling == 2:
+        r = coupling_quadratic(k, t, i, p)
+        e += r[0]; gk += r[1]; gi += r[3]; hkk += r[4]; hki += r[8]
+    return e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti
+
+
+@njit(**_opts)
+def elastic_x(a, l, ti, p, torsion, coupling):
+    """Elastic energy, gradient (3) and Hessian (aa, ll, ii, al, ai, li) in x = (alpha, l, tau_i)."""
+    c, s = math.cos(a), math.sin(a)
+    il = 1.0 / l
+    il2 = il * il
+    kap = c * il
+    tau = ti + s * il
+    e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti = _elastic_q(kap, tau, ti, p, torsion, coupling)
+    # Columns of dq/dx: (d kappa, d tau, d tau_i) / d(alpha, l, tau_i).
+    ka, ta = -s * il, c * il
+    kl, tl = -c * il2, -s * il2
+    ga = gk * ka + gt * ta
+    gl = gk * kl + gt * tl
+    gti = gt + gi
+    # u^T Hq v for the columns u, v (the tau_i column is (0, 1, 1)).
+    qa_k = hkk * ka + hkt * ta
+    qa_t = hkt * ka + htt * ta
+    qa_i = hki * ka + hti * ta
+    ql_k = hkk * kl + hkt * tl
+    ql_t = hkt * kl + htt * tl
+    ql_i = hki * kl + hti * tl
+    haa = ka * qa_k + ta * qa_t
+    hal = kl * qa_k + tl * qa_t
+    hll = kl * ql_k + tl * ql_t
+    hai = qa_t + qa_i
+    hli = ql_t + ql_i
+    hii_x = htt + 2.0 * hti + hii
+    # Second derivatives of kappa and tau in (alpha, l).
+    il3 = il2 * il
+    haa += gk * (-c * il) + gt * (-s * il)
+    hal += gk * (s * il2) + gt * (-c * il2)
+    hll += gk * (2.0 * c * il3) + gt * (2.0 * s * il3)
+    return e, ga, gl, gti, haa, hll, hii_x, hal, hai, hli
+
+
+@njit(**_opts)
+def _derivs(y0, y1, y2, p, torsion, coupling, force_control, clamped, material, out):
+    """Scaled gradient out[0:3] and Hessian out[3:9] (00,11,22,01,02,12) in y; out[9:12] = x;
+    out[12:14] = elastic (dU/dalpha, dU/dl) for the reactions."""
+    Ls = p[LS]
+    a = y0
+    l = Ls * y1
+    if material:
+        ti = p[T00]
+    else:
+        ti = y2 / Ls - 1.0 / l
+    e, ga, gl, gti, haa, hll, hii, hal, hai, hli = elastic_x(a, l, ti, p, torsion, coupling)
+    out[12] = ga
+    out[13] = gl
+    if force_control:
+        _, wa, waa = work_force(a, p)
+        ga += wa
+        haa += waa
+    if not clamped:  # on a clamped end the linking rate is held: W_K is constant
+        _, wl, wi, wll = work_torque(l, ti, p)
+        gl += wl
+        gti += wi
+        hll += wll
+    if material:
+        m1 = 0.0
+        m2 = 0.0
+    else:
+        m1 = 1.0 / (Ls * y1 * y1)
+        m2 = 1.0 / Ls
+    iE = 1.0 / p[ES]
+    out[0] = ga * iE
+    out[1] = (Ls * gl + m1 * gti) * iE
+    out[2] = m2 * gti * iE
+    h11 = Ls * Ls * hll + 2.0 * Ls * m1 * hli + m1 * m1 * hii
+    if not material:
+        h11 += gti * (-2.0 / (Ls * y1 * y1 * y1))
+    out[3] = haa * iE
+    out[4] = h11 * iE
+    out[5] = m2 * m2 * hii * iE
+    out[6] = (Ls * hal + m1 * hai) * iE
+    out[7] = m2 * hai * iE
+    out[8] = (Ls * m2 * hli + m1 * m2 * hii) * iE
+    out[9] = a
+    out[10] = l
+    out[11] = ti
+
+
+@njit(**_opts)
+def _h(w, i, j):
+    """Entry (i, j) of the symmetric Hessian stored in w[3:9]."""
+    if i == j:
+        return w[3 + i]
+    if i + j == 1:
+        return w[6]
+    if i + j == 2:
+        return w[7]
+    return w[8]
+
+
+@njit(**_opts)
+def _free_system(w, free, nf, A, g):
+    for a in range(nf):
+        g[a] = w[free[a]]
+        for b in range(nf):
+            A[a, b] = _h(w, free[a], free[b])
+
+
+@njit(**_opts)
+def _solve_small(A, g, nf, d):
+    """Solve A d = -g for nf <= 3 by Gaussian elimination with partial pivoting (A, g kept)."""
+    M = np.empty((3, 4))
+    scale = 0.0
+    for i in range(nf):
+        for j in range(nf):
+            M[i, j] = A[i, j]
+            scale = max(scale, abs(A[i, j]))
+        M[i, 3] = -g[i]
+    tiny = 1e-14 * (scale + 1e-300)
+    for c in range(nf):
+        piv = c
+        for r in range(c + 1, nf):
+            if abs(M[r, c]) > abs(M[piv, c]):
+                piv = r
+        if piv != c:
+            for j in range(4):
+                M[c, j], M[piv, j] = M[piv, j], M[c, j]
+        if abs(M[c, c]) < tiny:
+            M[c, c] = tiny if M[c, c] >= 0 else -tiny  # a singular direction: a tiny shift
+        for r in range(c + 1, nf):
+            f = M[r, c] / M[c, c]
+            for j in range(c, 4):
+                M[r, j] -= f * M[c, j]
+    for c in range(nf - 1, -1, -1):
+        s = M[c, 3]
+        for j in range(c + 1, nf):
+            s -= M[c, j] * d[j]
+        d[c] = s / M[c, c]
+
+
+@njit(**_opts)
+def _eig_min(A, nf):
+    """(smallest eigenvalue, number of negative eigenvalues) of a symmetric nf x nf matrix."""
+    if nf == 1:
+        return A[0, 0], 1 if A[0, 0] < 0 else 0
+    if nf == 2:
+        tr = A[0, 0] + A[1, 1]
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[0, 1]
+        disc = math.sqrt(max(0.25 * tr * tr - det, 0.0))
+        lo, hi = 0.5 * tr - disc, 0.5 * tr + disc
+        return lo, (1 if lo < 0 else 0) + (1 if hi < 0 else 0)
+    p1 = A[0, 1] ** 2 + A[0, 2] ** 2 + A[1, 2] ** 2
+    q = (A[0, 0] + A[1, 1] + A[2, 2]) / 3.0
+    if p1 == 0.0:
+        e0, e1, e2 = A[0, 0], A[1, 1], A[2, 2]
+    else:
+        p2 = (A[0, 0] - q) ** 2 + (A[1, 1] - q) ** 2 + (A[2, 2] - q) ** 2 + 2.0 * p1
+        pp = math.sqrt(p2 / 6.0)
+        b00, b11, b22 = (A[0, 0] - q) / pp, (A[1, 1] - q) / pp, (A[2, 2] - q) / pp
+        b01, b02, b12 = A[0, 1] / pp, A[0, 2] / pp, A[1, 2] / pp
+        detb = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02)
+        r = min(max(0.5 * detb, -1.0), 1.0)
+        phi = math.acos(r) / 3.0
+        e0 = q + 2.0 * pp * math.cos(phi)
+        e2 = q + 2.0 * pp * math.cos(phi + 2.0 * math.pi / 3.0)
+        e1 = 3.0 * q - e0 - e2
+    lo = min(e0, min(e1, e2))
+    neg = (1 if e0 < 0 else 0) + (1 if e1 < 0 else 0) + (1 if e2 < 0 else 0)
+    return lo, neg
+
+
+_HALF_PI = 0.5 * math.pi
+
+
+@njit(**_opts)
+def _fix(y, p, force_control, clamped, material):
+    if not force_control:
+        y[0] = p[AFIX]
+    if clamped:
+        y[2] = p[LINK] * p[LS]
+        if material:
+            y[1] = 1.0 / ((p[LINK] - p[T00]) * p[LS])
+
+
+@njit(**_opts)
+def _norms(w, free, nf):
+    mx = 0.0
+    s2 = 0.0
+    for a in range(nf):
+        v = w[free[a]]
+        if not math.isfinite(v):  # max() would silently drop a NaN
+            return np.inf, np.inf
+        mx = max(mx, abs(v))
+        s2 += v * v
+    return mx, math.sqrt(s2)
+
+
+@njit(parallel=True, **_opts)
+def newton(Y, P, torsion, coupling, force_control, clamped, material, tol, max_iter,
+           res, its, conv, finite):
+    """Damped Newton for every point (columns of Y, rows of P), in place on Y.
+
+    res: final max-norm of the scaled gradient in the free directions; its: iterations;
+    conv: residual below tol; finite: no NaN/inf met.
+    """
+    n = Y.shape[1]
+    free = np.empty(3, dtype=np.int64)
+    nf = 0
+    if force_control:
+        free[nf] = 0
+        nf += 1
+    if not (material and clamped):
+        free[nf] = 1
+        nf += 1
+    if not material and not clamped:
+        free[nf] = 2
+        nf += 1
+    for i in prange(n):
+        p = P[i]
+        y = np.empty(3)
+        yt = np.empty(3)
+        w = np.empty(14)
+        w2 = np.empty(14)
+        A = np.empty((3, 3))
+        g = np.empty(3)
+        d = np.zeros(3)
+        full = np.zeros(3)
+        y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
+        _fix(y, p, force_control, clamped, material)
+        _derivs(y[0], y[1], y[2], p, torsion, coupling, force_control, clamped, material, w)
+        r, r0 = _norms(w, free, nf)
+        ok = math.isfinite(r)
+        k = 0
+        stall = 0
+        while ok and r >= tol and k < max_iter and stall < 3 and nf > 0:
+            _free_system(w, free, nf, A, g)
+            _solve_small(A, g, nf, d)
+            for a in range(3):
+                full[a] = 0.0
+            for a in range(nf):
+                full[free[a]] = d[a]
+            # Keep the step in the domain: |d alpha| <= 0.3, l > 0, |alpha| < pi/2.
+            s = 1.0
+            da, du, dw = full[0], full[1], full[2]
+            if abs(da) > 0.3:
+                s = min(s, 0.3 / abs(da))
+            if du < -0.5 * y[1]:
+                s = min(s, -0.5 * y[1] / du)
+            lim = 0.5 * (abs(y[2]) + 0.1)
+            if abs(dw) > lim:
+                s = min(s, lim / abs(dw))
+            room = (_HALF_PI - y[0]) if da > 0 else (y[0] + _HALF_PI)
+            if abs(da) * s > 0.9 * room:
+                s = 0.9 * room / abs(da)
+            if not math.isfinite(s):
+                ok = False
+                break
+            t = s
+            rt = r
+            rt2 = r0
+            for ls in range(7):
+                for a in range(3):
+                    yt[a] = y[a] + t * full[a]
+                _derivs(yt[0], yt[1], yt[2], p, torsion, coupling, force_control, clamped, material, w2)
+                rt, rt2 = _norms(w2, free, nf)
+                if rt2 <= (1.0 - 1e-4 * t) * r0:
+                    break
+                t *= 0.5
+            stall = 0 if rt2 < r0 else stall + 1
+            for a in range(3):
+                y[a] = yt[a]
+            for a in range(14):
+                w[a] = w2[a]
+            r, r0 = rt, rt2
+            k += 1
+            if not math.isfinite(r):
+                ok = False
+        Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
+        res[i] = r if ok else np.inf
+        its[i] = k
+        finite[i] = ok
+        conv[i] = ok and r < tol
+
+
+@njit(parallel=True, **_opts)
+def inspect(Y, P, torsion, coupling, force_control, clamped, material, X, GE, EIG, NEG):
+    """Helix variables X (3, n), elastic gradient GE (2, n) = (dU/dalpha, dU/dl), smallest
+    eigenvalue EIG and negative count NEG of the scaled Hessian in the free directions."""
+    n = Y.shape[1]
+    free = np.empty(3, dtype=np.int64)
+    nf = 0
+    if force_control:
+        free[nf] = 0
+        nf += 1
+    if not (material and clamped):
+        free[nf] = 1
+        nf += 1
+    if not material and not clamped:
+        free[nf] = 2
+        nf += 1
+    for i in prange(n):
+        w = np.empty(14)
+        A = np.empty((3, 3))
+        g = np.empty(3)
+        _derivs(Y[0, i], Y[1, i], Y[2, i], P[i], torsion, coupling, force_control, clamped, material, w)
+        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
+        GE[0, i], GE[1, i] = w[12], w[13]
+        if nf == 0:
+            EIG[i] = np.inf
+            NEG[i] = 0
+        else:
+            _free_system(w, free, nf, A, g)
+            ok = True
+            for a in range(nf):
+                for b in range(nf):
+                    if not math.isfinite(A[a, b]):
+                        ok = False
+            if ok:
+                EIG[i], NEG[i] = _eig_min(A, nf)
+            else:
+                EIG[i], NEG[i] = -np.inf, 3
+
+
+# --- vectorised access to single terms (the energy-term interface) --------------------------
+
+def _vectorise(fn):
+    @njit
+    def loop(q, P):
+        n = q.shape[1]
+        out = np.empty((10, n))
+        for i in range(n):
+            r = fn(q[0, i], q[1, i], q[2, i], P[i])
+            for k in range(10):
+                out[k, i] = r[k]
+        return out
+
+    return loop
+
+
+TERM_LOOPS = {f.py_func.__name__: _vectorise(f) for f in (
+    bending, torsion_one_phase, torsion_two_phase, torsion_cubic, coupling_linear, coupling_quadratic)}
+
+
+@njit
+def work_loop(x, P):
+    """(W_R, dW_R/dalpha, d2W_R/dalpha2, W_K, dW_K/dl, dW_K/dtau_i, d2W_K/dl2) per point."""
+    n = x.shape[1]
+    out = np.empty((7, n))
+    for i in range(n):
+        out[0, i], out[1, i], out[2, i] = work_force(x[0, i], P[i])
+        out[3, i], out[4, i], out[5, i], out[6, i] = work_torque(x[1, i], x[2, i], P[i])
+    return out
+
+
+@njit(**_opts)
+def derivatives(Y, P, torsion, coupling, force_control, clamped, material):
+    """The 14 per-point quantities of ``_derivs`` for every column of Y (for tests and tools)."""
+    n = Y.shape[1]
+    W = np.empty((14, n))
+    w = np.empty(14)
+    for i in range(n):
+        _derivs(Y[0, i], Y[1, i], Y[2, i], P[i], torsion, coupling, force_control, clamped, material, w)
+        W[:, i] = w
+    return W
