@@ -158,17 +158,26 @@ def _finish(obj: Objective, method, params, t0, trials=0, pruned=0, status="conv
                    obj.evaluations, trials, pruned, at_bound, status)
 
 
-def fit_fast(obj: Objective, seed: int = 0, starts: int = 24, polish: int = 4) -> CaseFit:
-    """Sobol multistart, then bounded least squares from the best ``polish`` starts."""
+def fit_fast(obj: Objective, seed: int = 0, starts: int = 24, polish: int = 3,
+             extra_starts: list[dict[str, float]] | None = None) -> CaseFit:
+    """Sobol multistart, then bounded least squares from the best ``polish`` starts.
+
+    ``extra_starts`` (parameter dicts, e.g. the first-order case's optimum with the
+    second-order constants at zero) join the multistart, so a case never fits worse than a
+    case it contains.
+    """
     t0 = time.perf_counter()
     k = len(obj.names)
     m = int(2 ** math.ceil(math.log2(max(starts, 2))))
     U = qmc.Sobol(d=k, scramble=True, seed=seed).random(m)
+    for ps in extra_starts or []:
+        u = np.array([(ps.get(n, 0.0) - lo) / (hi - lo) for n, lo, hi in zip(obj.names, obj.lo, obj.hi)])
+        U = np.vstack([np.clip(u, 0.0, 1.0), U])
     vals = np.array([obj.value(obj.params(u)) for u in U])
     best = None
-    for i in np.argsort(vals)[:polish]:
+    for i in np.argsort(vals, kind="stable")[:polish]:
         sol = least_squares(obj.residuals, U[i], bounds=(0.0, 1.0), method="trf", x_scale=1.0,
-                            diff_step=1e-7, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)
+                            diff_step=1e-7, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
         f = float(np.sum(sol.fun**2))
         if best is None or f < best[0]:
             best = (f, sol.x)
@@ -311,7 +320,9 @@ def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *,
     for c in cases:
         fits[c] = {}
         if method in ("fast", "compare"):
-            fits[c]["fast"] = fit_fast(Objective(scene, data, c), seed=seed, starts=scene.fit.starts)
+            nested = [fits[c[0] + "1"]["fast"].params] if c[1] == "2" and c[0] + "1" in fits else []
+            fits[c]["fast"] = fit_fast(Objective(scene, data, c), seed=seed, starts=scene.fit.starts,
+                                       extra_starts=nested)
         if method in ("paper", "compare"):
             fp = f"{scene.sha256()}:{file_sha256(data_path)}:{c}:{trials}"
             fits[c]["paper"] = fit_paper(Objective(scene, data, c), storage, f"fit-coupling-{c}", seed, trials, fp,
