@@ -240,12 +240,12 @@ class Sweep(_Table):
     """Grids of the design study."""
 
     _section = "sweep"
-    spring_index: tuple[float, float, int] = Field((1.0, 3.0, 50), description="SI range and count")
+    spring_index: tuple[float, float, int] = Field((1.5, 8.0, 50), description="SI range and count")
     pitch_ratio: tuple[float, float, int] = Field((1.0, 2.0, 50), description="P/d range and count")
     twist: tuple[float, float, int] = Field((0.0, 200.0, 50), description="tau_00 range [rad/m] and count")
     pitch_ratio_fixed: float = Field(1.1, gt=0, description="P/d of the (SI, tau_00) map")
     twist_fixed: float = Field(50.0, description="tau_00 of the (P/d, SI) map [rad/m]")
-    loads: int = Field(100, ge=2, description="loads scanned per geometry")
+    loads: int = Field(100, ge=2, description="loads scanned per geometry (geometric spacing from max_force/1000)")
     max_force: float = Field(2.0, gt=0, description="largest load scanned [N]")
 
 

@@ -68,5 +68,6 @@ def tensile_csv(scene, path: str | Path, *, loads=None, noise: float = 0.02, see
             rows.append(f"{T:g},{e:.10g},{f:.10g}")
     path = Path(path)
     path.write_text(_header("tensile-test", scene, noise, seed,
-                            f"{'strain' if force_ctrl else 'force'} measured.") + "\n".join(rows) + "\n")
+                            f"plus {floor:.3g} absolute; {'strain' if force_ctrl else 'force'} measured.")
+                    + "\n".join(rows) + "\n")
     return path

@@ -1,0 +1,256 @@
+"""The ``tcpa`` command line: thin typer wrappers around the library's stages."""
+
+from __future__ import annotations
+
+import sys
+import traceback
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+app = typer.Typer(no_args_is_help=True, add_completion=False,
+                  help="Mechanics of twisted and coiled polymer actuators: fit, simulate, sweep.")
+
+_state = {"verbose": False}
+
+SetOpt = typer.Option(None, "--set", help="override a scene value: dotted.name=value (repeatable)")
+OutOpt = typer.Option(None, "--out", "-o", help="result file (default runs/<stage>-<time>.h5)")
+ForceOpt = typer.Option(False, "--force", help="replace an existing result file")
+ParamsOpt = typer.Option(None, "--params", help="a fit result (.h5) whose fitted parameters apply")
+
+
+@app.callback()
+def _main(verbose: bool = typer.Option(False, "--verbose", "-v", help="show the full trace on errors")):
+    _state["verbose"] = verbose
+
+
+def _fail(exc: BaseException) -> None:
+    if _state["verbose"]:
+        traceback.print_exc()
+    typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
+    raise typer.Exit(2)
+
+
+def _scene(path: Path, sets: Optional[list[str]]):
+    import tcpa
+    from tcpa.scene import parse_override
+
+    overrides = dict(parse_override(s) for s in (sets or []))
+    return tcpa.load_scene(path, overrides)
+
+
+def _params(path: Optional[Path]):
+    if path is None:
+        return None
+    from tcpa.results import fitted_params
+
+    return fitted_params(path)
+
+
+def _run(fn):
+    from tcpa.data import DataError
+    from tcpa.results import ResultExistsError
+    from tcpa.scene import SceneError
+
+    try:
+        return fn()
+    except (SceneError, DataError, ResultExistsError, ValueError, FileNotFoundError) as exc:
+        _fail(exc)
+
+
+def _print_table(title: str, rows: list[dict]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    if not rows:
+        return
+    t = Table(title=title)
+    for k in rows[0]:
+        t.add_column(str(k))
+    from rich.markup import escape
+
+    for r in rows:
+        t.add_row(*(escape(_fmt(v)) for v in r.values()))
+    Console().print(t)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, dict):
+        return ", ".join(f"{k.split('.')[-1]}={_fmt(x)}" for k, x in v.items())
+    if isinstance(v, list):
+        return ",".join(map(str, v))
+    return str(v)
+
+
+def _summary(res) -> None:
+    typer.echo(f"{res.stage}: {res.status} -> {res.path}")
+    rows = [{"quantity": k, "value": v} for k, v in res.summary.items() if not isinstance(v, (list, dict))]
+    _print_table(res.stage, rows)
+
+
+def _range(text: Optional[str]):
+    """'lo:hi:n' or a comma list."""
+    if text is None:
+        return None
+    import numpy as np
+
+    try:
+        if ":" in text:
+            lo, hi, n = text.split(":")
+            return np.linspace(float(lo), float(hi), int(n))
+        return np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise typer.BadParameter(f"{text!r}: expected lo:hi:n or a comma-separated list") from None
+
+
+def _grid(text: Optional[str]):
+    if text is None:
+        return None
+    try:
+        lo, hi, n = text.split(":")
+        return (float(lo), float(hi), int(n))
+    except ValueError:
+        raise typer.BadParameter(f"{text!r}: expected lo:hi:n") from None
+
+
+@app.command("fit-fiber")
+def fit_fiber_cmd(scene: Path, data: Path = typer.Option(..., "--data", help="torsion-test CSV"),
+                  out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+    """Fit the torsion table (C_tot, C_3, zeta_C, zeta_C3, tau_00) to a torsion test."""
+    from tcpa.stages.fit_fiber import fit_fiber
+
+    res = _run(lambda: fit_fiber(_scene(scene, set_), data, out, overwrite=force))
+    _summary(res)
+    _print_table("fitted parameters", [{"parameter": k, "value": v, "uncertainty": res.summary["uncertainty"][k]}
+                                       for k, v in res.params.items()])
+    typer.echo(f"rmse: {_fmt(res.rmse)}; fitted table: {res.summary['fitted_toml']}")
+
+
+@app.command("fit-coupling")
+def fit_coupling_cmd(scene: Path, data: Path = typer.Option(..., "--data", help="tensile-test CSV"),
+                     case: Optional[str] = typer.Option(None, "--case", help="A1 ... C2, or all"),
+                     method: Optional[str] = typer.Option(None, "--method", help="paper | fast | compare"),
+                     trials: Optional[int] = typer.Option(None, "--trials", help="optuna trials (paper route)"),
+                     seed: Optional[int] = typer.Option(None, "--seed"),
+                     storage: Optional[str] = typer.Option(None, "--storage", help="optuna storage URL or journal file"),
+                     workers: int = typer.Option(1, "--workers", help="local processes on one study"),
+                     quiet: bool = typer.Option(False, "--quiet"),
+                     out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+    """Fit tau_00 and the coupling constants to tensile data at both temperatures."""
+    from tcpa.stages.fit_coupling import fit_coupling
+
+    res = _run(lambda: fit_coupling(_scene(scene, set_), data, out, case=case, method=method, trials=trials,
+                                    seed=seed, storage=storage, workers=workers, overwrite=force))
+    typer.echo(f"fit-coupling: best case {res.summary['best_case']}, rmse {res.rmse:.4g} {res.summary['unit']} -> {res.path}")
+    _print_table("cases", [{k: r[k] for k in ("case", "method", "objective", "wall_time_s", "trials", "params", "at_bound", "status")}
+                           for r in res.summary["table"]])
+
+
+@app.command("simulate-dma")
+def simulate_dma_cmd(scene: Path, params: Optional[Path] = ParamsOpt, out: Optional[Path] = OutOpt,
+                     force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+    """Stress-strain at both temperatures, free stroke, blocked force, stiffness ratio."""
+    from tcpa.stages.simulate import simulate_dma
+
+    res = _run(lambda: simulate_dma(_scene(scene, set_), _params(params), out, overwrite=force,
+                                    inputs={"params": params} if params else None))
+    _summary(res)
+
+
+@app.command("simulate-isobaric")
+def simulate_isobaric_cmd(scene: Path, params: Optional[Path] = ParamsOpt,
+                          loads: Optional[str] = typer.Option(None, "--loads", help="loads [N]: lo:hi:n or a,b,c"),
+                          twists: Optional[str] = typer.Option(None, "--twists", help="tau_00 values [rad/m]: lo:hi:n or a,b,c"),
+                          out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+    """Strain at both temperatures, actuation strain and work per load; work against tau_00."""
+    from tcpa.stages.simulate import simulate_isobaric
+
+    res = _run(lambda: simulate_isobaric(_scene(scene, set_), _params(params), out, loads=_range(loads),
+                                         twists=_range(twists), overwrite=force,
+                                         inputs={"params": params} if params else None))
+    _summary(res)
+
+
+@app.command("sweep")
+def sweep_cmd(scene: Path, params: Optional[Path] = ParamsOpt,
+              si: Optional[str] = typer.Option(None, "--si", help="spring index lo:hi:n"),
+              pd: Optional[str] = typer.Option(None, "--pd", help="pitch ratio P/d lo:hi:n"),
+              twist: Optional[str] = typer.Option(None, "--twist", help="tau_00 lo:hi:n [rad/m]"),
+              loads: Optional[int] = typer.Option(None, "--loads", help="loads per geometry"),
+              out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+    """The design study: maximum work over (SI, tau_00) and (P/d, SI)."""
+    from tcpa.stages.sweep import sweep
+
+    res = _run(lambda: sweep(_scene(scene, set_), _params(params), out, spring_index=_grid(si), pitch_ratio=_grid(pd),
+                             twist=_grid(twist), loads=loads, overwrite=force,
+                             inputs={"params": params} if params else None))
+    _summary(res)
+    typer.echo(f"best (SI, tau_00): {_fmt(res.summary['best_si_twist'])}")
+    typer.echo(f"best (P/d, SI): {_fmt(res.summary['best_pitch_si'])}")
+
+
+@app.command("show")
+def show_cmd(file: Path):
+    """Print a result's provenance and a summary of its contents."""
+    import h5py
+
+    if not file.exists():
+        _fail(FileNotFoundError(f"{file}: no such result file"))
+    with h5py.File(file, "r") as f:
+        typer.echo(f"{file}  ({f.attrs.get('kind', '?')}, schema {f.attrs.get('schema_version', '?')})")
+        for k in ("tcpa_version", "git_commit", "git_dirty", "created_utc", "command", "seed", "wall_time_s",
+                  "scene_sha256", "data_sha256"):
+            if k in f.attrs:
+                typer.echo(f"  {k}: {f.attrs[k]}")
+        for k, v in f.attrs.items():
+            if k.startswith("input_"):
+                typer.echo(f"  {k}: {v}")
+        typer.echo(f"  versions: {f.attrs.get('versions', '')}")
+        typer.echo("contents:")
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                typer.echo(f"  {name}  {obj.shape}  [{obj.attrs.get('units', '')}]")
+            elif len(obj.attrs):
+                vals = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in obj.attrs.items())
+                typer.echo(f"  {name}/  {vals[:300]}")
+        f.visititems(visit)
+        scalars = {k: v for k, v in f.attrs.items() if isinstance(v, (float, int)) and k not in ("seed", "schema_version", "wall_time_s")}
+        if scalars:
+            typer.echo("summary: " + ", ".join(f"{k}={_fmt(float(v))}" for k, v in scalars.items()))
+
+
+@app.command("make-synthetic")
+def make_synthetic_cmd(out: Path = typer.Option(Path("experiments"), "--out", help="folder for the files"),
+                       force: bool = ForceOpt):
+    """Write the SYNTHETIC example data of every stage (documented parameters and noise)."""
+    from tcpa.experiments import make_synthetic
+
+    paths = _run(lambda: make_synthetic(out, overwrite=force))
+    for p in paths:
+        typer.echo(f"wrote {p}")
+
+
+@app.command("reproduce")
+def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's protocol (5000 trials, full grids)"),
+                  out: Optional[Path] = typer.Option(None, "--out", help="run folder (default runs/reproduce-<time>)"),
+                  force: bool = ForceOpt, quiet: bool = typer.Option(False, "--quiet")):
+    """Run the stages end to end on the bundled data and evaluate the paper's claims."""
+    from tcpa.experiments import reproduce
+
+    res = _run(lambda: reproduce(out, full=full, overwrite=force, echo=None if quiet else typer.echo))
+    _print_table("claims of the paper (MODEL.md section 11)",
+                 [{"claim": r["claim"], "computed": r["computed"], "reproduced": r["reproduced"]} for r in res["claims"]])
+    typer.echo(f"claims table: {res['claims_path']}")
+
+
+def main():  # pragma: no cover
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(app())
+

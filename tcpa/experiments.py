@@ -1,0 +1,236 @@
+"""The bundled examples: synthetic data generation, and the end-to-end reproduction job.
+
+``make_synthetic`` writes the SYNTHETIC example data under ``experiments/`` from the stated
+generating scenes below. ``reproduce`` runs every stage on the bundled data (and on the real
+isometric data of ``../shared/data`` when it is present), then evaluates each claim of MODEL.md
+section 11 and writes the table: a claim that does not reproduce is reported as such.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import time
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from . import synthetic
+from .scene import load_scene
+from .solver import equilibrium
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _configs() -> Path:
+    for base in (Path.cwd(), ROOT):
+        if (base / "configs" / "dma.toml").exists():
+            return base / "configs"
+    raise FileNotFoundError("configs/dma.toml not found: run from the project folder")
+
+
+def _experiments() -> Path:
+    return _configs().parent / "experiments"
+
+
+def shared_data() -> Path | None:
+    """The real-data folder: $TCPA_SHARED_DATA, else ../shared/data beside the project."""
+    env = os.environ.get("TCPA_SHARED_DATA")
+    cands = [Path(env)] if env else []
+    cands += [_configs().parent.parent / "shared" / "data"]
+    for c in cands:
+        if (c / "monocoil-0p74mm-isometric.csv").exists():
+            return c
+    return None
+
+
+# The generating parameters of the synthetic examples (stated here and in each file's header).
+SYNTHETIC_DMA_B2 = {"model.torsion": "B", "model.coupling": 2, "coupling.B_C1": 5e-6,
+                    "coupling.B_C2": 5e-8, "coupling.tau_i2": 20.0, "geometry.initial_internal_twist": 80.0}
+
+
+def make_synthetic(out: str | Path = "experiments", overwrite: bool = False) -> list[Path]:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = _configs()
+    jobs = [
+        ("synthetic-torsion.csv", lambda p: synthetic.torsion_csv(load_scene(cfg / "torsion.toml"), p, noise=0.02, seed=0)),
+        ("synthetic-dma-B2.csv", lambda p: synthetic.tensile_csv(load_scene(cfg / "dma.toml", SYNTHETIC_DMA_B2), p,
+                                                                  noise=0.02, floor=1e-3, seed=1)),
+        ("synthetic-isobaric-water.csv", lambda p: synthetic.tensile_csv(
+            load_scene(cfg / "water.toml"), p, loads=np.linspace(0.05, 1.0, 8), noise=0.02, floor=1e-4, seed=2)),
+    ]
+    paths = []
+    for name, fn in jobs:
+        p = out / name
+        if p.exists() and not overwrite:
+            raise FileExistsError(f"{p} exists; pass --force to regenerate it")
+        tmp = p.with_name(f".{name}.tmp")
+        fn(tmp)
+        tmp.replace(p)
+        paths.append(p)
+    return paths
+
+
+# --- claims of MODEL.md section 11 ------------------------------------------------------------
+
+def _claim(n, text, computed, ok, note=""):
+    return {"claim": f"{n}. {text}", "computed": computed, "reproduced": "yes" if ok else "no", "note": note}
+
+
+def claim_moduli(cfg) -> dict:
+    sc = load_scene(cfg / "dma.toml", {"model.rest": "straight", "model.torsion": "A", "model.coupling": 0,
+                                       "model.softening": [], "boundary.torsion": "free"})
+    B, C = sc.material.bending_rigidity, sc.material.torsional_rigidity
+    a, R = 0.4, 0.5
+    K = math.sqrt(B * R) * (1 + math.sin(a))
+    l = B * (1 + math.sin(a)) / K
+    link = K / C - math.sin(a) / l + 1 / l
+    from .model import rest_constants
+
+    rot = sc.geometry.fiber_length * (link - rest_constants(sc).link_0)
+    cl = sc.with_values({"boundary.torsion": "clamped", "boundary.end_rotation": rot})
+    base = equilibrium(cl, 25.0, force=R)
+
+    def ch(**v):
+        return equilibrium(cl.with_values({f"material.{k}": x for k, x in v.items()}), 25.0, force=R)
+
+    up_b, down_c, both = ch(bending_rigidity=1.1 * B), ch(torsional_rigidity=0.9 * C), ch(bending_rigidity=0.9 * B, torsional_rigidity=0.9 * C)
+    dz = lambda r: float(np.sin(r.alpha) - np.sin(base.alpha))  # noqa: E731
+    ok = (dz(up_b) < 0 and float(up_b.tau_i - base.tau_i) > 0 and dz(down_c) < 0
+          and abs(float(down_c.tau_i - base.tau_i)) < 1e-8 * abs(float(base.tau_i)) and dz(both) < 0)
+    txt = (f"B+10%: dz/z={dz(up_b) / math.sin(a):+.3f}, dtau_i={float(up_b.tau_i - base.tau_i):+.3g}; "
+           f"C-10%: dz/z={dz(down_c) / math.sin(a):+.3f}, dtau_i={float(down_c.tau_i - base.tau_i):+.1e}; "
+           f"both-10%: dz/z={dz(both) / math.sin(a):+.3f}")
+    return _claim(1, "moduli study: raising B or lowering C shortens the helix; lowering C keeps tau_i", txt, ok)
+
+
+def claim_existence(cfg) -> dict:
+    dma = load_scene(cfg / "dma.toml", {"boundary.torsion": "free"})
+    K = np.linspace(-4e-3, 4e-3, 41)[:, None]
+    R = np.linspace(-1.0, 1.0, 41)[None, :]
+    f0 = equilibrium(dma.with_values({"model.coupling": 0}), 25.0, force=R, torque=K).converged.mean()
+    f1 = equilibrium(dma.with_values({"coupling.B_C1": 2e-4}), 25.0, force=R, torque=K).converged.mean()
+    return _claim(2, "without coupling helical equilibria exist only on a curve of (K, R); with coupling on a wide region",
+                  f"share of a 41x41 (K, R) grid with an equilibrium: {f0:.1%} without, {f1:.1%} with B_C1=2e-4",
+                  f0 < 0.1 and f1 > 0.5)
+
+
+def claim_active_stroke(cfg) -> dict:
+    dma = load_scene(cfg / "dma.toml")
+    out, ok = [], True
+    for c in ("A1", "A2", "B1", "B2", "C1", "C2"):
+        sc = dma.with_values({"model.torsion": c[0], "model.coupling": int(c[1]), "coupling.B_C2": 1e-8})
+        r = equilibrium(sc, np.array([25.0, 62.0]), force=0.5)
+        d = float(r.strain[1] - r.strain[0])
+        out.append(f"{c} {d:+.3f}")
+        ok &= (d < 0) == (c[0] != "A")
+    return _claim(3, "only two-phase cases (B, C) contract when heated; case A elongates",
+                  "strain change 25->62 C at 0.5 N: " + ", ".join(out), ok)
+
+
+def claim_best_case(fit_table: list[dict], source: str) -> dict:
+    obj = {r["case"]: r["objective"] for r in fit_table if r["method"] == "fast"}
+    if len(obj) < 6:
+        return _claim(4, "case B2 fits best; B close to C; case 2 improves on 1", "not all six cases fitted", False)
+    best = min(obj, key=obj.get)
+    bc = max(abs(obj["B1"] - obj["C1"]) / obj["B1"], abs(obj["B2"] - obj["C2"]) / obj["B2"])
+    imp = all(obj[x + "2"] <= obj[x + "1"] * (1 + 1e-9) for x in "ABC")
+    txt = f"{source}: objective " + ", ".join(f"{k}={v:.3g}" for k, v in obj.items()) + f"; best {best}"
+    return _claim(4, "case B2 fits best; B close to C; case 2 improves on 1", txt,
+                  best == "B2" and bc < 0.5 and imp,
+                  "the paper's DMA data are not available; judged on the data named here")
+
+
+def claim_work_twist(iso_summary: dict) -> dict:
+    wt = iso_summary["work_vs_tau00"]
+    t = sorted(wt)
+    w = [wt[k] for k in t]
+    ok = all(np.diff(w) > 0)
+    return _claim(5, "work per fibre length grows with the stored energy, i.e. with tau_00",
+                  "max work [mJ/m] at tau_00 = " + ", ".join(f"{k:g}: {1e3 * v:.3g}" for k, v in zip(t, w)), ok)
+
+
+def claim_design(sw) -> list[dict]:
+    d = sw.details
+    w1, SI, TW = d["si_twist"]["max_work"], d["SI"], d["TW"]
+    interior = [0 < int(np.nanargmax(w1[:, j])) < SI.size - 1 for j in range(TW.size) if np.isfinite(w1[:, j]).any() and TW[j] > 0]
+    w2, PD = d["pitch_si"]["max_work"], d["PD"]
+    dec = np.nanmean(np.sign(np.diff(w2, axis=0)) < 0)
+    st = d["pitch_si"]["stroke_at_max"]
+    var_si = float(np.nanmean(np.nanstd(st, axis=1)))  # along SI at fixed P/d
+    var_pd = float(np.nanmean(np.nanstd(st, axis=0)))  # along P/d at fixed SI
+    return [
+        _claim(6, "at fixed tau_00 the maximum work peaks at an intermediate spring index",
+               f"interior maximum in {sum(interior)} of {len(interior)} tau_00 columns (SI {SI[0]:g}..{SI[-1]:g})",
+               len(interior) > 0 and sum(interior) > 0.5 * len(interior)),
+        _claim(6, "smaller pitch gives more work",
+               f"work falls with P/d in {dec:.0%} of grid steps (P/d {PD[0]:g}..{PD[-1]:g})", dec > 0.5),
+        _claim(6, "the stroke at maximum work depends mainly on SI",
+               f"spread of stroke along SI {var_si:.3g}, along P/d {var_pd:.3g}", var_si > var_pd),
+    ]
+
+
+def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: bool = False, echo=None) -> dict:
+    """Run the stages end to end and evaluate the claims. Quick mode: small trial budgets and
+    grids (CI); ``full``: the paper's protocol (5000 trials per case) and the full grids."""
+    from .stages.fit_coupling import fit_coupling
+    from .stages.fit_fiber import fit_fiber
+    from .stages.simulate import simulate_dma, simulate_isobaric
+    from .stages.sweep import sweep
+
+    say = echo or (lambda *_: None)
+    cfg = _configs()
+    exp = _experiments()
+    run = Path(out) if out else Path("runs") / f"reproduce-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    if run.exists() and any(run.iterdir()) and not overwrite:
+        raise FileExistsError(f"{run} exists and is not empty; pass --force to replace its results")
+    run.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    results: dict = {"run": run}
+    trials = 5000 if full else 60
+
+    say("fit-fiber on SYNTHETIC torsion data ...")
+    ff = fit_fiber(load_scene(cfg / "torsion.toml"), exp / "synthetic-torsion.csv", run / "fit-fiber.h5", overwrite=True)
+    say(f"fit-coupling (all six cases, fast route and paper protocol with {trials} trials) on SYNTHETIC DMA data ...")
+    dma = load_scene(cfg / "dma.toml")
+    fc = fit_coupling(dma, exp / "synthetic-dma-B2.csv", run / "fit-coupling.h5", case="all", method="compare",
+                      trials=trials, overwrite=True)
+    say("simulate-dma with the best fit ...")
+    sd = simulate_dma(dma, fc.params, run / "simulate-dma.h5", overwrite=True)
+    say("simulate-isobaric (water table) ...")
+    si = simulate_isobaric(load_scene(cfg / "water.toml"), None, run / "simulate-isobaric.h5", overwrite=True)
+    say("sweep (design study) ...")
+    grid = {} if full else {"spring_index": (1.5, 8.0, 14), "pitch_ratio": (1.0, 2.0, 8), "twist": (0.0, 200.0, 9), "loads": 40}
+    sw = sweep(dma, None, run / "sweep.h5", overwrite=True, **grid)
+    real = None
+    data = shared_data()
+    if data is not None:
+        say("fit of the REAL isometric monocoil data (both bending frames) ...")
+        mono = load_scene(cfg / "monocoil.toml")
+        real = {}
+        for frame in ("normal", "material"):
+            real[frame] = fit_coupling(mono.with_values({"model.bending_frame": frame}), data / "monocoil-0p74mm-isometric.csv",
+                                       run / f"fit-monocoil-{frame}.h5", case="all" if full else "B1", method="fast",
+                                       overwrite=True)
+    claims = [claim_moduli(cfg), claim_existence(cfg), claim_active_stroke(cfg),
+              claim_best_case(fc.summary["table"], "SYNTHETIC DMA data generated with B2 (circular)")]
+    if real is not None and full:
+        claims.append(claim_best_case(real["normal"].summary["table"], "REAL isometric monocoil data"))
+    claims += [claim_work_twist(si.summary), *claim_design(sw)]
+    claims_path = run / "claims.csv"
+    with open(claims_path, "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=["claim", "computed", "reproduced", "note"])
+        wr.writeheader()
+        wr.writerows(claims)
+    lines = ["# Claims of the paper (MODEL.md section 11)", "", "| claim | computed | reproduced |", "|---|---|---|"]
+    lines += [f"| {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
+    (run / "claims.md").write_text("\n".join(lines) + "\n")
+    results.update(claims=claims, claims_path=claims_path, fit_fiber=ff, fit_coupling=fc, dma=sd, isobaric=si,
+                   sweep=sw, real=real, wall_time_s=time.perf_counter() - t0)
+    say(f"done in {results['wall_time_s']:.1f} s -> {run}")
+    return results
+
+
