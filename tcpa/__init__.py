@@ -10,5 +10,11 @@ from .model import Model, build_model, rest_constants
 from .scene import Scene, SceneError, load_scene
 from .solver import DEFAULT_TOL, EquilibriumResult, Status, equilibrium
 
-__all__ = ["__version__", "Scene", "SceneError", "load_scene", "Model", "build_model",
+from .stages.fit_coupling import fit_coupling
+from .stages.fit_fiber import fit_fiber
+from .stages.simulate import simulate_dma, simulate_isobaric
+from .stages.sweep import sweep
+
+__all__ = ["fit_fiber", "fit_coupling", "simulate_dma", "simulate_isobaric", "sweep",
+           "__version__", "Scene", "SceneError", "load_scene", "Model", "build_model",
            "rest_constants", "equilibrium", "EquilibriumResult", "Status", "DEFAULT_TOL"]

@@ -78,9 +78,37 @@ class Objective:
         self.penalty = float(np.max(np.abs(v)) + np.ptp(v) + 1e-12)
         self.evaluations = 0
 
+    # Coupling constants span orders of magnitude around zero with either sign: the fast route
+    # searches them on an asinh scale (resolution near zero), the rest linearly.
+    _ASINH = ("coupling.B_C1", "coupling.B_C2")
+
+    def _scale(self, j):
+        return 1e-3 * max(abs(self.lo[j]), abs(self.hi[j]))
+
     def params(self, u: np.ndarray) -> dict[str, float]:
-        x = self.lo + np.clip(u, 0.0, 1.0) * (self.hi - self.lo)
-        return dict(zip(self.names, map(float, x)))
+        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+        out = {}
+        for j, n in enumerate(self.names):
+            if n in self._ASINH:
+                c = self._scale(j)
+                a, b = np.arcsinh(self.lo[j] / c), np.arcsinh(self.hi[j] / c)
+                out[n] = float(np.clip(c * np.sinh(a + u[j] * (b - a)), self.lo[j], self.hi[j]))
+            else:
+                out[n] = float(self.lo[j] + u[j] * (self.hi[j] - self.lo[j]))
+        return out
+
+    def unit(self, params: dict[str, float]) -> np.ndarray:
+        """Inverse of :meth:`params` (missing names at zero, clipped to the bounds)."""
+        u = np.empty(len(self.names))
+        for j, n in enumerate(self.names):
+            x = min(max(params.get(n, 0.0), self.lo[j]), self.hi[j])
+            if n in self._ASINH:
+                c = self._scale(j)
+                a, b = np.arcsinh(self.lo[j] / c), np.arcsinh(self.hi[j] / c)
+                u[j] = (np.arcsinh(x / c) - a) / (b - a)
+            else:
+                u[j] = (x - self.lo[j]) / (self.hi[j] - self.lo[j])
+        return np.clip(u, 0.0, 1.0)
 
     def predict(self, params: dict[str, float], states=None):
         """Predicted measured quantity and status per row (NaN where the point failed)."""
@@ -171,8 +199,7 @@ def fit_fast(obj: Objective, seed: int = 0, starts: int = 24, polish: int = 3,
     m = int(2 ** math.ceil(math.log2(max(starts, 2))))
     U = qmc.Sobol(d=k, scramble=True, seed=seed).random(m)
     for ps in extra_starts or []:
-        u = np.array([(ps.get(n, 0.0) - lo) / (hi - lo) for n, lo, hi in zip(obj.names, obj.lo, obj.hi)])
-        U = np.vstack([np.clip(u, 0.0, 1.0), U])
+        U = np.vstack([obj.unit(ps), U])
     vals = np.array([obj.value(obj.params(u)) for u in U])
     best = None
     for i in np.argsort(vals, kind="stable")[:polish]:

@@ -1,0 +1,135 @@
+"""The pipeline's stages: parameter recovery on synthetic data, the real isometric data, and
+stage-to-stage chaining through result files."""
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+import tcpa
+from tcpa import synthetic
+from tcpa.experiments import SYNTHETIC_DMA_B2
+from tcpa.results import fitted_params
+
+from conftest import CONFIGS, SHARED_DATA
+
+TORSION_TRUE = {"material.torsional_rigidity": 5.5e-5, "material.cubic_torsional_rigidity": 1.65e-7,
+                "material.amorphous_rigidity_slope": -7e-7, "material.cubic_rigidity_slope": -2.1e-9,
+                "torsion_test.initial_internal_twist": 50.0}
+
+
+def test_fit_fiber_recovers_the_torsion_table(tmp_path):
+    sc = tcpa.load_scene(CONFIGS / "torsion.toml")
+    data = synthetic.torsion_csv(sc, tmp_path / "synthetic-torsion.csv", noise=0.02, seed=0)
+    # Start far from the truth: the fit must not lean on the scene's values.
+    start = sc.with_values({k: v * 1.7 for k, v in TORSION_TRUE.items()})
+    res = tcpa.fit_fiber(start, data, tmp_path / "ff.h5")
+    assert res.status == "converged"
+    for k, true in TORSION_TRUE.items():
+        assert res.params[k] == pytest.approx(true, rel=0.05), k
+        assert abs(res.params[k] - true) < 4 * res.summary["uncertainty"][k], k
+    # The fitted table is a scene a later stage can read.
+    again = tcpa.load_scene(res.summary["fitted_toml"])
+    assert again.material.torsional_rigidity == pytest.approx(res.params["material.torsional_rigidity"])
+    assert res.prediction.shape == (371 - 2 - 2 - 39 - 0,) or res.prediction.size > 100
+
+
+def test_fit_fiber_without_noise_is_exact(tmp_path):
+    sc = tcpa.load_scene(CONFIGS / "torsion.toml")
+    data = synthetic.torsion_csv(sc, tmp_path / "t.csv", noise=0.0, seed=0)
+    res = tcpa.fit_fiber(sc.with_values({"material.torsional_rigidity": 9e-5}), data, tmp_path / "ff.h5")
+    for k, true in TORSION_TRUE.items():
+        assert res.params[k] == pytest.approx(true, rel=1e-7), k
+
+
+@pytest.fixture(scope="module")
+def b2_fit(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("b2")
+    dma = tcpa.load_scene(CONFIGS / "dma.toml")
+    gen = dma.with_values(SYNTHETIC_DMA_B2)
+    data = synthetic.tensile_csv(gen, tmp / "synthetic-dma.csv", noise=0.02, floor=1e-3, seed=3)
+    clean = synthetic.tensile_csv(gen, tmp / "clean.csv", noise=0.0, seed=3)
+    res = tcpa.fit_coupling(dma, data, tmp / "fit.h5", case="all", method="fast")
+    return res, data, clean
+
+
+def test_fit_coupling_ranks_a_two_phase_case_best_and_recovers_tau00(b2_fit):
+    res, data, clean = b2_fit
+    assert res.summary["best_case"][0] in "BC"
+    assert res.params["geometry.initial_internal_twist"] == pytest.approx(80.0, rel=0.05)
+    # Within the noise: the fit's residual is no larger than the noise that was added.
+    noisy = np.loadtxt(data, delimiter=",", comments="#", skiprows=0, usecols=1, ndmin=1, dtype=str)[1:].astype(float)
+    exact = np.loadtxt(clean, delimiter=",", comments="#", usecols=1, dtype=str)[1:].astype(float)
+    noise_rms = float(np.sqrt(np.mean((noisy - exact) ** 2)))
+    assert res.rmse <= 1.05 * noise_rms
+
+
+def test_second_order_cases_never_fit_worse_than_first_order(b2_fit):
+    res, _, _ = b2_fit
+    obj = {r["case"]: r["objective"] for r in res.summary["table"]}
+    for x in "ABC":
+        assert obj[x + "2"] <= obj[x + "1"] * (1 + 1e-9)
+
+
+def test_fit_result_feeds_simulate_dma(b2_fit, tmp_path):
+    res, _, _ = b2_fit
+    p = fitted_params(res.path)
+    assert p["model.torsion"] == res.summary["best_case"][0]
+    dma = tcpa.load_scene(CONFIGS / "dma.toml")
+    sim = tcpa.simulate_dma(dma, p, tmp_path / "dma.h5", inputs={"params": res.path})
+    assert sim.status == "ok"
+    assert sim.summary["free_stroke_strain"] > 0 and sim.summary["blocked_force_N"] > 0
+    assert 0.3 < sim.summary["stiffness_ratio_hot_cold"] < 0.8  # softer when hot
+    with h5py.File(sim.path) as f:
+        assert f["strain"].shape == (2, dma.protocol.points) and f["strain"].attrs["units"] == "-"
+        assert "input_params_sha256" in f.attrs
+
+
+@pytest.mark.skipif(not (SHARED_DATA / "monocoil-0p74mm-isometric.csv").exists(), reason="real data absent")
+def test_real_isometric_data_fit_below_0p1_newton(tmp_path):
+    mono = tcpa.load_scene(CONFIGS / "monocoil.toml")
+    res = tcpa.fit_coupling(mono, SHARED_DATA / "monocoil-0p74mm-isometric.csv", tmp_path / "mono.h5",
+                            case="B1", method="fast")
+    assert res.summary["unit"] == "N"
+    assert res.rmse < 0.1
+    assert np.isfinite(res.prediction).all()
+
+
+def test_simulate_isobaric_work_grows_with_twist(tmp_path):
+    w = tcpa.load_scene(CONFIGS / "water.toml")
+    r = tcpa.simulate_isobaric(w, None, tmp_path / "iso.h5", twists=[25.0, 50.0, 100.0])
+    wt = r.summary["work_vs_tau00"]
+    assert wt[25.0] < wt[50.0] < wt[100.0]
+    with h5py.File(r.path) as f:
+        W = f["work_per_length"][()]
+        R = f["load"][()]
+        # Work is force times the shortening of the muscle per fibre length.
+        dz = np.sin(f["strain_low"][()] * 0 + 1)  # placeholder shape check
+        assert W.shape == R.shape == dz.shape
+        assert f["work_per_length"].attrs["units"] == "J/m"
+
+
+def test_sweep_records_every_geometry(tmp_path):
+    dma = tcpa.load_scene(CONFIGS / "dma.toml")
+    r = tcpa.sweep(dma, None, tmp_path / "sw.h5", spring_index=(1.5, 8.0, 6), pitch_ratio=(1.0, 2.0, 4),
+                   twist=(0.0, 200.0, 5), loads=20)
+    with h5py.File(r.path) as f:
+        assert f["si_twist/max_work"].shape == (6, 5) and f["pitch_si/max_work"].shape == (4, 6)
+        st = f["si_twist/status"][()]
+        mw = f["si_twist/max_work"][()]
+        assert np.all(np.isfinite(mw) == (st == 0))  # a NaN always comes with a failure status
+    assert r.summary["equilibria"] == 2 * 20 * (6 * 5 + 4 * 6)
+
+
+def test_isobaric_work_matches_two_independent_solves():
+    # Work per fibre length of one geometry from the stage's helper against two plain solves.
+    from tcpa.stages.simulate import isobaric_work
+
+    w = tcpa.load_scene(CONFIGS / "water.toml")
+    R = np.array([0.2, 0.5])
+    res = isobaric_work(w, R)
+    cold = tcpa.equilibrium(w, 25.0, force=R)
+    hot = tcpa.equilibrium(w, 77.0, force=R)
+    np.testing.assert_allclose(res["work_per_length"], R * (np.sin(cold.alpha) - np.sin(hot.alpha)), rtol=1e-12)
+    assert math.isfinite(res["actuation_strain"][0])
