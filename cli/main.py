@@ -25,6 +25,28 @@ def _main(verbose: bool = typer.Option(False, "--verbose", "-v", help="show the 
     _state["verbose"] = verbose
 
 
+def _command(ctx: typer.Context) -> str:
+    """The command line of this run (from argv when run as ``tcpa``, else rebuilt from the
+    parsed options, e.g. when invoked in-process)."""
+    import shlex
+
+    name = Path(sys.argv[0]).name
+    if name == "tcpa" or "tcpa_cli" in sys.argv[0]:
+        return shlex.join(["tcpa", *sys.argv[1:]])
+    parts = ["tcpa", ctx.info_name or ""]
+    for k, v in ctx.params.items():
+        if v is None or v is False or v == []:
+            continue
+        flag = "--" + k.rstrip("_").replace("_", "-")
+        if v is True:
+            parts.append(flag)
+        elif isinstance(v, (list, tuple)):
+            parts += [x for item in v for x in (flag, str(item))]
+        else:
+            parts += [flag, str(v)]
+    return shlex.join(parts)
+
+
 def _fail(exc: BaseException) -> None:
     if _state["verbose"]:
         traceback.print_exc()
@@ -117,12 +139,12 @@ def _grid(text: Optional[str]):
 
 
 @app.command("fit-fiber")
-def fit_fiber_cmd(scene: Path, data: Path = typer.Option(..., "--data", help="torsion-test CSV"),
+def fit_fiber_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(..., "--data", help="torsion-test CSV"),
                   out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
     """Fit the torsion table (C_tot, C_3, zeta_C, zeta_C3, tau_00) to a torsion test."""
     from tcpa.stages.fit_fiber import fit_fiber
 
-    res = _run(lambda: fit_fiber(_scene(scene, set_), data, out, overwrite=force))
+    res = _run(lambda: fit_fiber(_scene(scene, set_), data, out, overwrite=force, command=_command(ctx)))
     _summary(res)
     _print_table("fitted parameters", [{"parameter": k, "value": v, "uncertainty": res.summary["uncertainty"][k]}
                                        for k, v in res.params.items()])
@@ -130,7 +152,7 @@ def fit_fiber_cmd(scene: Path, data: Path = typer.Option(..., "--data", help="to
 
 
 @app.command("fit-coupling")
-def fit_coupling_cmd(scene: Path, data: Path = typer.Option(..., "--data", help="tensile-test CSV"),
+def fit_coupling_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(..., "--data", help="tensile-test CSV"),
                      case: Optional[str] = typer.Option(None, "--case", help="A1 ... C2, or all"),
                      method: Optional[str] = typer.Option(None, "--method", help="paper | fast | compare"),
                      trials: Optional[int] = typer.Option(None, "--trials", help="optuna trials (paper route)"),
@@ -143,25 +165,26 @@ def fit_coupling_cmd(scene: Path, data: Path = typer.Option(..., "--data", help=
     from tcpa.stages.fit_coupling import fit_coupling
 
     res = _run(lambda: fit_coupling(_scene(scene, set_), data, out, case=case, method=method, trials=trials,
-                                    seed=seed, storage=storage, workers=workers, overwrite=force))
+                                    seed=seed, storage=storage, workers=workers, overwrite=force,
+                                    command=_command(ctx)))
     typer.echo(f"fit-coupling: best case {res.summary['best_case']}, rmse {res.rmse:.4g} {res.summary['unit']} -> {res.path}")
     _print_table("cases", [{k: r[k] for k in ("case", "method", "objective", "wall_time_s", "trials", "params", "at_bound", "status")}
                            for r in res.summary["table"]])
 
 
 @app.command("simulate-dma")
-def simulate_dma_cmd(scene: Path, params: Optional[Path] = ParamsOpt, out: Optional[Path] = OutOpt,
+def simulate_dma_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOpt, out: Optional[Path] = OutOpt,
                      force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
     """Stress-strain at both temperatures, free stroke, blocked force, stiffness ratio."""
     from tcpa.stages.simulate import simulate_dma
 
     res = _run(lambda: simulate_dma(_scene(scene, set_), _params(params), out, overwrite=force,
-                                    inputs={"params": params} if params else None))
+                                    inputs={"params": params} if params else None, command=_command(ctx)))
     _summary(res)
 
 
 @app.command("simulate-isobaric")
-def simulate_isobaric_cmd(scene: Path, params: Optional[Path] = ParamsOpt,
+def simulate_isobaric_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOpt,
                           loads: Optional[str] = typer.Option(None, "--loads", help="loads [N]: lo:hi:n or a,b,c"),
                           twists: Optional[str] = typer.Option(None, "--twists", help="tau_00 values [rad/m]: lo:hi:n or a,b,c"),
                           out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
@@ -170,12 +193,12 @@ def simulate_isobaric_cmd(scene: Path, params: Optional[Path] = ParamsOpt,
 
     res = _run(lambda: simulate_isobaric(_scene(scene, set_), _params(params), out, loads=_range(loads),
                                          twists=_range(twists), overwrite=force,
-                                         inputs={"params": params} if params else None))
+                                         inputs={"params": params} if params else None, command=_command(ctx)))
     _summary(res)
 
 
 @app.command("sweep")
-def sweep_cmd(scene: Path, params: Optional[Path] = ParamsOpt,
+def sweep_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOpt,
               si: Optional[str] = typer.Option(None, "--si", help="spring index lo:hi:n"),
               pd: Optional[str] = typer.Option(None, "--pd", help="pitch ratio P/d lo:hi:n"),
               twist: Optional[str] = typer.Option(None, "--twist", help="tau_00 lo:hi:n [rad/m]"),
@@ -186,7 +209,7 @@ def sweep_cmd(scene: Path, params: Optional[Path] = ParamsOpt,
 
     res = _run(lambda: sweep(_scene(scene, set_), _params(params), out, spring_index=_grid(si), pitch_ratio=_grid(pd),
                              twist=_grid(twist), loads=loads, overwrite=force,
-                             inputs={"params": params} if params else None))
+                             inputs={"params": params} if params else None, command=_command(ctx)))
     _summary(res)
     typer.echo(f"best (SI, tau_00): {_fmt(res.summary['best_si_twist'])}")
     typer.echo(f"best (P/d, SI): {_fmt(res.summary['best_pitch_si'])}")

@@ -32,7 +32,12 @@ def test_fit_fiber_recovers_the_torsion_table(tmp_path):
     # The fitted table is a scene a later stage can read.
     again = tcpa.load_scene(res.summary["fitted_toml"])
     assert again.material.torsional_rigidity == pytest.approx(res.params["material.torsional_rigidity"])
-    assert res.prediction.shape == (371 - 2 - 2 - 39 - 0,) or res.prediction.size > 100
+    from tcpa.data import read_torsion_csv
+
+    d = read_torsion_csv(data, sc)
+    assert res.prediction.shape == d.torque.shape  # one prediction per data row, in file order
+    free = ~d.fixed
+    np.testing.assert_allclose(res.prediction[free], d.rotation[free], rtol=0.1, atol=0.05)
 
 
 def test_fit_fiber_without_noise_is_exact(tmp_path):
@@ -59,8 +64,11 @@ def test_fit_coupling_ranks_a_two_phase_case_best_and_recovers_tau00(b2_fit):
     assert res.summary["best_case"][0] in "BC"
     assert res.params["geometry.initial_internal_twist"] == pytest.approx(80.0, rel=0.05)
     # Within the noise: the fit's residual is no larger than the noise that was added.
-    noisy = np.loadtxt(data, delimiter=",", comments="#", skiprows=0, usecols=1, ndmin=1, dtype=str)[1:].astype(float)
-    exact = np.loadtxt(clean, delimiter=",", comments="#", usecols=1, dtype=str)[1:].astype(float)
+    from tcpa.data import read_tensile_csv
+
+    dma = tcpa.load_scene(CONFIGS / "dma.toml")
+    noisy = read_tensile_csv(data, dma).strain
+    exact = read_tensile_csv(clean, dma).strain
     noise_rms = float(np.sqrt(np.mean((noisy - exact) ** 2)))
     assert res.rmse <= 1.05 * noise_rms
 
@@ -104,9 +112,10 @@ def test_simulate_isobaric_work_grows_with_twist(tmp_path):
     with h5py.File(r.path) as f:
         W = f["work_per_length"][()]
         R = f["load"][()]
-        # Work is force times the shortening of the muscle per fibre length.
-        dz = np.sin(f["strain_low"][()] * 0 + 1)  # placeholder shape check
-        assert W.shape == R.shape == dz.shape
+        # Work per fibre length is the load times the shortening per fibre length:
+        # R (sin a_low - sin a_act) = R sin(alpha_0) (strain_low - strain_act).
+        shorten = math.sin(w.rest_helix()[0]) * (f["strain_low"][()] - f["strain_act"][()])
+        np.testing.assert_allclose(W, R * shorten, rtol=1e-10)
         assert f["work_per_length"].attrs["units"] == "J/m"
 
 

@@ -1,0 +1,64 @@
+"""The command line: stages run, write results, refuse bad input in one clear line."""
+
+import h5py
+import pytest
+from typer.testing import CliRunner
+
+from tcpa import synthetic
+import tcpa
+from tcpa_cli.main import app
+
+from conftest import CONFIGS
+
+runner = CliRunner()
+
+
+def test_help_lists_the_stages():
+    r = runner.invoke(app, ["--help"])
+    assert r.exit_code == 0
+    for stage in ("fit-fiber", "fit-coupling", "simulate-dma", "simulate-isobaric", "sweep", "show", "reproduce"):
+        assert stage in r.output
+
+
+def test_fit_fiber_then_show(tmp_path):
+    data = synthetic.torsion_csv(tcpa.load_scene(CONFIGS / "torsion.toml"), tmp_path / "t.csv", seed=0)
+    out = tmp_path / "ff.h5"
+    r = runner.invoke(app, ["fit-fiber", str(CONFIGS / "torsion.toml"), "--data", str(data), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert out.exists() and out.with_suffix(".toml").exists()
+    with h5py.File(out) as f:
+        assert f.attrs["kind"] == "fit-fiber" and "fit-fiber" in f.attrs["command"]
+    r = runner.invoke(app, ["show", str(out)])
+    assert r.exit_code == 0 and "git_commit" in r.output and "params/" in r.output
+    # The same command again refuses to overwrite, and says how.
+    r = runner.invoke(app, ["fit-fiber", str(CONFIGS / "torsion.toml"), "--data", str(data), "-o", str(out)])
+    assert r.exit_code == 2 and "--force" in r.output
+
+
+def test_simulate_dma_with_set_override(tmp_path):
+    out = tmp_path / "dma.h5"
+    r = runner.invoke(app, ["simulate-dma", str(CONFIGS / "dma.toml"), "--set", "model.torsion=A", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    with h5py.File(out) as f:
+        assert 'torsion = "A"' in f.attrs["scene_toml"]
+        # Case A elongates when heated: no free stroke.
+        assert f["free_stroke_strain"][()] < 0 if "free_stroke_strain" in f else f.attrs["free_stroke_strain"] < 0
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--set", "material.bending_rigidty=1e-4"], "bending_rigidity"),
+    (["--set", "temperatures.actuation=95"], "amorphous rigidity"),
+    (["--set", "model.coupling=3"], "model.coupling"),
+])
+def test_bad_input_is_one_clear_line(tmp_path, args, needle):
+    r = runner.invoke(app, ["simulate-dma", str(CONFIGS / "dma.toml"), *args, "-o", str(tmp_path / "x.h5")])
+    assert r.exit_code == 2
+    assert needle in r.output and "Traceback" not in r.output
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_bad_data_names_file_line_and_column(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("temperature_C,strain,force_N\n25,0.1,1\n62,x,1\n")
+    r = runner.invoke(app, ["fit-coupling", str(CONFIGS / "dma.toml"), "--data", str(bad), "-o", str(tmp_path / "f.h5")])
+    assert r.exit_code == 2 and f"{bad}:3: column 'strain'" in r.output.replace("\n", "")

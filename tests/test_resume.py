@@ -1,0 +1,66 @@
+"""An interrupted paper-protocol fit resumes its optuna study: no completed trial is lost or
+repeated, and the study ends with the requested number of trials."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import optuna
+import pytest
+
+import tcpa
+from tcpa import synthetic
+from tcpa.experiments import SYNTHETIC_DMA_B2
+from tcpa.stages.fit_coupling import storage_for
+
+from conftest import CONFIGS, ROOT
+
+TRIALS = 150
+
+
+def _finished(study):
+    S = optuna.trial.TrialState
+    return [t for t in study.get_trials(deepcopy=False) if t.state in (S.COMPLETE, S.PRUNED)]
+
+
+def _load(journal):
+    return optuna.load_study(study_name="fit-coupling-B1", storage=storage_for(journal))
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+def test_killed_fit_resumes(tmp_path, sig):
+    data = synthetic.tensile_csv(tcpa.load_scene(CONFIGS / "dma.toml", SYNTHETIC_DMA_B2), tmp_path / "d.csv", seed=1)
+    out = tmp_path / "fit.h5"
+    journal = out.with_suffix(".optuna.journal")
+    cmd = [sys.executable, "-m", "tcpa_cli.main", "fit-coupling", str(CONFIGS / "dma.toml"), "--data", str(data),
+           "--case", "B1", "--method", "paper", "--trials", str(TRIALS), "--out", str(out)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.time() + 240
+    before = []
+    while time.time() < deadline:
+        time.sleep(0.3)
+        if journal.exists():
+            try:
+                before = _finished(_load(journal))
+            except Exception:  # the study may not be created yet
+                continue
+            if len(before) >= 20:
+                break
+        assert proc.poll() is None, proc.stdout.read().decode()
+    proc.send_signal(sig)
+    proc.wait(timeout=60)
+    assert not out.exists()  # no result from an interrupted run
+    done = {t.number: (t.params, t.value, t.state) for t in _finished(_load(journal))}
+    assert 20 <= len(done) < TRIALS
+    again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stdout + again.stderr
+    study = _load(journal)
+    fin = _finished(study)
+    assert len(fin) == TRIALS
+    by_number = {t.number: t for t in fin}
+    for n, (params, value, state) in done.items():  # nothing completed was lost or redone
+        assert by_number[n].params == params and by_number[n].value == value and by_number[n].state == state
+    assert len({tuple(sorted(t.params.items())) for t in fin}) == TRIALS
+    assert out.exists()
