@@ -27,26 +27,28 @@ NP = 23
 # Torsion flags.
 ONE_PHASE, TWO_PHASE, TWO_PHASE_CUBIC = 0, 1, 2
 
-_opts = dict(cache=True, fastmath=False, nogil=True)
+# Fast-math flags that keep NaN and inf semantics (the guards rely on them): fused multiply-add,
+# reciprocal division and reassociation only.
+_opts = dict(cache=True, fastmath={"contract", "arcp", "reassoc"}, nogil=True)
 
 
 # --- energy terms (per point, in the strains) --------------------------------------------
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def bending(k, t, i, p):
     dk = k - p[KP]
     b = p[B]
     return 0.5 * b * dk * dk, b * dk, 0.0, 0.0, b, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def torsion_one_phase(k, t, i, p):
     d = t - p[TAU0]
     c = p[CTOT]
     return 0.5 * c * d * d, 0.0, c * d, 0.0, 0.0, c, 0.0, 0.0, 0.0, 0.0
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def torsion_two_phase(k, t, i, p):
     d1 = t - p[TP]
     d2 = t - p[TAU0]
@@ -55,14 +57,14 @@ def torsion_two_phase(k, t, i, p):
             0.0, c + cam, 0.0, 0.0, 0.0, 0.0)
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def torsion_cubic(k, t, i, p):
     d = t - p[TC]
     c3 = p[C3]
     return c3 * d * d * d / 3.0, 0.0, c3 * d * d, 0.0, 0.0, 2.0 * c3 * d, 0.0, 0.0, 0.0, 0.0
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def coupling_linear(k, t, i, p):
     dk = k - p[KP]
     di = i - p[TI1]
@@ -70,7 +72,7 @@ def coupling_linear(k, t, i, p):
     return b * di * dk, b * di, 0.0, b * dk, 0.0, 0.0, 0.0, 0.0, b, 0.0
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def coupling_quadratic(k, t, i, p):
     dk = k - p[KP]
     di = i - p[TI2]
@@ -79,21 +81,35 @@ def coupling_quadratic(k, t, i, p):
             2.0 * b * di, 0.0, 0.0, 0.0, 2.0 * b * dk, 0.0)
 
 
+@njit(inline="always", **_opts)
+def work_force_derivs(c, s, p):
+    """dW_R/dalpha and d2W_R/dalpha2 of W_R = R (sin alpha_0 - sin alpha), from cos, sin alpha."""
+    return -p[R] * c, p[R] * s
+
+
 @njit(**_opts)
 def work_force(a, p):
     """W_R = R (sin alpha_0 - sin alpha): (energy, dW/dalpha, d2W/dalpha2)."""
-    return p[R] * (math.sin(p[A0]) - math.sin(a)), -p[R] * math.cos(a), p[R] * math.sin(a)
+    ga, haa = work_force_derivs(math.cos(a), math.sin(a), p)
+    return p[R] * (math.sin(p[A0]) - math.sin(a)), ga, haa
+
+
+@njit(inline="always", **_opts)
+def work_torque_derivs(il, p):
+    """dW_K/dl, dW_K/dtau_i, d2W_K/dl2 of W_K = -K (tau_i + 1/l - link_0), from 1/l."""
+    return p[K] * il * il, -p[K], -2.0 * p[K] * il * il * il
 
 
 @njit(**_opts)
 def work_torque(l, ti, p):
     """W_K = -K (tau_i + 1/l - link_0): (energy, dW/dl, dW/dtau_i, d2W/dl2)."""
-    return -p[K] * (ti + 1.0 / l - p[LINK0]), p[K] / (l * l), -p[K], -2.0 * p[K] / (l * l * l)
+    gl, gi, hll = work_torque_derivs(1.0 / l, p)
+    return -p[K] * (ti + 1.0 / l - p[LINK0]), gl, gi, hll
 
 
 # --- the potential in the solver's coordinates -------------------------------------------
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _elastic_q(k, t, i, p, torsion, coupling):
     """Sum of exactly the named terms: (e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti)."""
     e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti = bending(k, t, i, p)
@@ -117,8 +133,12 @@ def _elastic_q(k, t, i, p, torsion, coupling):
 @njit(**_opts)
 def elastic_x(a, l, ti, p, torsion, coupling):
     """Elastic energy, gradient (3) and Hessian (aa, ll, ii, al, ai, li) in x = (alpha, l, tau_i)."""
-    c, s = math.cos(a), math.sin(a)
-    il = 1.0 / l
+    return _elastic_cs(math.cos(a), math.sin(a), 1.0 / l, ti, p, torsion, coupling)
+
+
+@njit(inline="always", **_opts)
+def _elastic_cs(c, s, il, ti, p, torsion, coupling):
+    """:func:`elastic_x` from cos(alpha), sin(alpha) and 1/l."""
     il2 = il * il
     kap = c * il
     tau = ti + s * il
@@ -150,42 +170,45 @@ def elastic_x(a, l, ti, p, torsion, coupling):
     return e, ga, gl, gti, haa, hll, hii_x, hal, hai, hli
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _derivs(y0, y1, y2, p, torsion, coupling, force_control, clamped, material, out):
     """Scaled gradient out[0:3] and Hessian out[3:9] (00,11,22,01,02,12) in y; out[9:12] = x;
     out[12:14] = elastic (dU/dalpha, dU/dl) for the reactions."""
     Ls = p[LS]
     a = y0
     l = Ls * y1
+    il = 1.0 / l
     if material:
         ti = p[T00]
     else:
-        ti = y2 / Ls - 1.0 / l
-    e, ga, gl, gti, haa, hll, hii, hal, hai, hli = elastic_x(a, l, ti, p, torsion, coupling)
+        ti = y2 / Ls - il
+    c, s = math.cos(a), math.sin(a)
+    e, ga, gl, gti, haa, hll, hii, hal, hai, hli = _elastic_cs(c, s, il, ti, p, torsion, coupling)
     out[12] = ga
     out[13] = gl
     if force_control:
-        _, wa, waa = work_force(a, p)
+        wa, waa = work_force_derivs(c, s, p)
         ga += wa
         haa += waa
     if not clamped:  # on a clamped end the linking rate is held: W_K is constant
-        _, wl, wi, wll = work_torque(l, ti, p)
+        wl, wi, wll = work_torque_derivs(il, p)
         gl += wl
         gti += wi
         hll += wll
+    iLs = 1.0 / Ls
     if material:
         m1 = 0.0
         m2 = 0.0
     else:
-        m1 = 1.0 / (Ls * y1 * y1)
-        m2 = 1.0 / Ls
+        m1 = iLs / (y1 * y1)
+        m2 = iLs
     iE = 1.0 / p[ES]
     out[0] = ga * iE
     out[1] = (Ls * gl + m1 * gti) * iE
     out[2] = m2 * gti * iE
     h11 = Ls * Ls * hll + 2.0 * Ls * m1 * hli + m1 * m1 * hii
     if not material:
-        h11 += gti * (-2.0 / (Ls * y1 * y1 * y1))
+        h11 -= 2.0 * gti * m1 / y1
     out[3] = haa * iE
     out[4] = h11 * iE
     out[5] = m2 * m2 * hii * iE
@@ -218,9 +241,9 @@ def _free_system(w, free, nf, A, g):
 
 
 @njit(**_opts)
-def _solve_small(A, g, nf, d):
-    """Solve A d = -g for nf <= 3 by Gaussian elimination with partial pivoting (A, g kept)."""
-    M = np.empty((3, 4))
+def _solve_small(A, g, nf, d, M):
+    """Solve A d = -g for nf <= 3 by Gaussian elimination with partial pivoting (A, g kept;
+    M is a 3 x 4 workspace)."""
     scale = 0.0
     for i in range(nf):
         for j in range(nf):
@@ -306,6 +329,80 @@ def _norms(w, free, nf):
     return mx, math.sqrt(s2)
 
 
+@njit(**_opts)
+def _free_set(force_control, clamped, material):
+    free = np.empty(3, dtype=np.int64)
+    nf = 0
+    if force_control:
+        free[nf] = 0
+        nf += 1
+    if not (material and clamped):
+        free[nf] = 1
+        nf += 1
+    if not material and not clamped:
+        free[nf] = 2
+        nf += 1
+    return free, nf
+
+
+@njit(**_opts)
+def _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                 free, nf, w, w2, yt, A, g, d, full, M):
+    """Damped Newton for one point, in place on y; returns (residual, iterations, finite)."""
+    _fix(y, p, force_control, clamped, material)
+    _derivs(y[0], y[1], y[2], p, torsion, coupling, force_control, clamped, material, w)
+    r, r0 = _norms(w, free, nf)
+    ok = math.isfinite(r)
+    k = 0
+    stall = 0
+    while ok and r >= tol and k < max_iter and stall < 3 and nf > 0:
+        _free_system(w, free, nf, A, g)
+        _solve_small(A, g, nf, d, M)
+        for a in range(3):
+            full[a] = 0.0
+        for a in range(nf):
+            full[free[a]] = d[a]
+        # Keep the step in the domain: |d alpha| <= 0.3, l > 0, |alpha| < pi/2.
+        s = 1.0
+        da, du, dw = full[0], full[1], full[2]
+        if abs(da) > 0.3:
+            s = min(s, 0.3 / abs(da))
+        if du < -0.5 * y[1]:
+            s = min(s, -0.5 * y[1] / du)
+        lim = 0.5 * (abs(y[2]) + 0.1)
+        if abs(dw) > lim:
+            s = min(s, lim / abs(dw))
+        room = (_HALF_PI - y[0]) if da > 0 else (y[0] + _HALF_PI)
+        if abs(da) * s > 0.9 * room:
+            s = 0.9 * room / abs(da)
+        if not math.isfinite(s):
+            ok = False
+            break
+        # Backtracking on the residual norm (saddles are equilibria too: no energy descent).
+        t = s
+        rt = r
+        rt2 = r0
+        for ls in range(7):
+            for a in range(3):
+                yt[a] = y[a] + t * full[a]
+            _derivs(yt[0], yt[1], yt[2], p, torsion, coupling, force_control, clamped, material, w2)
+            rt, rt2 = _norms(w2, free, nf)
+            if rt2 <= (1.0 - 1e-4 * t) * r0:
+                break
+            t *= 0.5
+        # No decrease three times running: the point has stalled (no solution near).
+        stall = 0 if rt2 < r0 else stall + 1
+        for a in range(3):
+            y[a] = yt[a]
+        for a in range(14):
+            w[a] = w2[a]
+        r, r0 = rt, rt2
+        k += 1
+        if not math.isfinite(r):
+            ok = False
+    return (r if ok else np.inf), k, ok
+
+
 @njit(parallel=True, **_opts)
 def newton(Y, P, torsion, coupling, force_control, clamped, material, tol, max_iter,
            res, its, conv, finite):
@@ -315,82 +412,54 @@ def newton(Y, P, torsion, coupling, force_control, clamped, material, tol, max_i
     conv: residual below tol; finite: no NaN/inf met.
     """
     n = Y.shape[1]
-    free = np.empty(3, dtype=np.int64)
-    nf = 0
-    if force_control:
-        free[nf] = 0
-        nf += 1
-    if not (material and clamped):
-        free[nf] = 1
-        nf += 1
-    if not material and not clamped:
-        free[nf] = 2
-        nf += 1
-    for i in prange(n):
-        p = P[i]
-        y = np.empty(3)
-        yt = np.empty(3)
-        w = np.empty(14)
-        w2 = np.empty(14)
-        A = np.empty((3, 3))
-        g = np.empty(3)
-        d = np.zeros(3)
-        full = np.zeros(3)
-        y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-        _fix(y, p, force_control, clamped, material)
-        _derivs(y[0], y[1], y[2], p, torsion, coupling, force_control, clamped, material, w)
-        r, r0 = _norms(w, free, nf)
-        ok = math.isfinite(r)
-        k = 0
-        stall = 0
-        while ok and r >= tol and k < max_iter and stall < 3 and nf > 0:
-            _free_system(w, free, nf, A, g)
-            _solve_small(A, g, nf, d)
-            for a in range(3):
-                full[a] = 0.0
-            for a in range(nf):
-                full[free[a]] = d[a]
-            # Keep the step in the domain: |d alpha| <= 0.3, l > 0, |alpha| < pi/2.
-            s = 1.0
-            da, du, dw = full[0], full[1], full[2]
-            if abs(da) > 0.3:
-                s = min(s, 0.3 / abs(da))
-            if du < -0.5 * y[1]:
-                s = min(s, -0.5 * y[1] / du)
-            lim = 0.5 * (abs(y[2]) + 0.1)
-            if abs(dw) > lim:
-                s = min(s, lim / abs(dw))
-            room = (_HALF_PI - y[0]) if da > 0 else (y[0] + _HALF_PI)
-            if abs(da) * s > 0.9 * room:
-                s = 0.9 * room / abs(da)
-            if not math.isfinite(s):
-                ok = False
-                break
-            t = s
-            rt = r
-            rt2 = r0
-            for ls in range(7):
-                for a in range(3):
-                    yt[a] = y[a] + t * full[a]
-                _derivs(yt[0], yt[1], yt[2], p, torsion, coupling, force_control, clamped, material, w2)
-                rt, rt2 = _norms(w2, free, nf)
-                if rt2 <= (1.0 - 1e-4 * t) * r0:
-                    break
-                t *= 0.5
-            stall = 0 if rt2 < r0 else stall + 1
-            for a in range(3):
-                y[a] = yt[a]
-            for a in range(14):
-                w[a] = w2[a]
-            r, r0 = rt, rt2
-            k += 1
-            if not math.isfinite(r):
-                ok = False
-        Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
-        res[i] = r if ok else np.inf
-        its[i] = k
-        finite[i] = ok
-        conv[i] = ok and r < tol
+    free, nf = _free_set(force_control, clamped, material)
+    nchunk = min(n, 64)
+    bs = (n + nchunk - 1) // max(nchunk, 1)
+    for c in prange(nchunk):
+        y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
+        A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
+        p = np.empty(NP)
+        for i in range(c * bs, min(n, (c + 1) * bs)):
+            for k in range(NP):  # one point's parameters, contiguous for the iterations
+                p[k] = P[k, i]
+            y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
+            r, k, ok = _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
+                                    max_iter, free, nf, w, w2, yt, A, g, d, full, M)
+            Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
+            res[i] = r
+            its[i] = k
+            finite[i] = ok
+            conv[i] = ok and r < tol
+
+
+@njit(parallel=True, **_opts)
+def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                 res, its, conv, finite):
+    """Newton along paths: points i*n_steps .. i*n_steps + n_steps - 1 form path i, solved in
+    order, each started from its predecessor's solution when that converged (else from its own
+    column of Y). Parallel over paths."""
+    n = Y.shape[1]
+    n_paths = n // n_steps
+    free, nf = _free_set(force_control, clamped, material)
+    for q in prange(n_paths):
+        y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
+        A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
+        prev_ok = False
+        p = np.empty(NP)
+        for j in range(n_steps):
+            i = q * n_steps + j
+            for k in range(NP):
+                p[k] = P[k, i]
+            if not prev_ok:
+                y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
+            r, k, ok = _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
+                                    max_iter, free, nf, w, w2, yt, A, g, d, full, M)
+            Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
+            res[i] = r
+            its[i] = k
+            finite[i] = ok
+            conv[i] = ok and r < tol
+            prev_ok = conv[i]
 
 
 @njit(parallel=True, **_opts)
@@ -398,28 +467,24 @@ def inspect(Y, P, torsion, coupling, force_control, clamped, material, X, GE, EI
     """Helix variables X (3, n), elastic gradient GE (2, n) = (dU/dalpha, dU/dl), smallest
     eigenvalue EIG and negative count NEG of the scaled Hessian in the free directions."""
     n = Y.shape[1]
-    free = np.empty(3, dtype=np.int64)
-    nf = 0
-    if force_control:
-        free[nf] = 0
-        nf += 1
-    if not (material and clamped):
-        free[nf] = 1
-        nf += 1
-    if not material and not clamped:
-        free[nf] = 2
-        nf += 1
-    for i in prange(n):
+    free, nf = _free_set(force_control, clamped, material)
+    nchunk = min(n, 64)
+    bs = (n + nchunk - 1) // max(nchunk, 1)
+    for c in prange(nchunk):
         w = np.empty(14)
         A = np.empty((3, 3))
         g = np.empty(3)
-        _derivs(Y[0, i], Y[1, i], Y[2, i], P[i], torsion, coupling, force_control, clamped, material, w)
-        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
-        GE[0, i], GE[1, i] = w[12], w[13]
-        if nf == 0:
-            EIG[i] = np.inf
-            NEG[i] = 0
-        else:
+        p = np.empty(NP)
+        for i in range(c * bs, min(n, (c + 1) * bs)):
+            for k in range(NP):
+                p[k] = P[k, i]
+            _derivs(Y[0, i], Y[1, i], Y[2, i], p, torsion, coupling, force_control, clamped, material, w)
+            X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
+            GE[0, i], GE[1, i] = w[12], w[13]
+            if nf == 0:
+                EIG[i] = np.inf
+                NEG[i] = 0
+                continue
             _free_system(w, free, nf, A, g)
             ok = True
             for a in range(nf):
@@ -437,10 +502,10 @@ def inspect(Y, P, torsion, coupling, force_control, clamped, material, X, GE, EI
 def _vectorise(fn):
     @njit
     def loop(q, P):
-        n = q.shape[1]
+        n = q.shape[1]  # P is (NP, n)
         out = np.empty((10, n))
         for i in range(n):
-            r = fn(q[0, i], q[1, i], q[2, i], P[i])
+            r = fn(q[0, i], q[1, i], q[2, i], P[:, i])
             for k in range(10):
                 out[k, i] = r[k]
         return out
@@ -458,8 +523,8 @@ def work_loop(x, P):
     n = x.shape[1]
     out = np.empty((7, n))
     for i in range(n):
-        out[0, i], out[1, i], out[2, i] = work_force(x[0, i], P[i])
-        out[3, i], out[4, i], out[5, i], out[6, i] = work_torque(x[1, i], x[2, i], P[i])
+        out[0, i], out[1, i], out[2, i] = work_force(x[0, i], P[:, i])
+        out[3, i], out[4, i], out[5, i], out[6, i] = work_torque(x[1, i], x[2, i], P[:, i])
     return out
 
 
@@ -470,6 +535,6 @@ def derivatives(Y, P, torsion, coupling, force_control, clamped, material):
     W = np.empty((14, n))
     w = np.empty(14)
     for i in range(n):
-        _derivs(Y[0, i], Y[1, i], Y[2, i], P[i], torsion, coupling, force_control, clamped, material, w)
+        _derivs(Y[0, i], Y[1, i], Y[2, i], P[:, i], torsion, coupling, force_control, clamped, material, w)
         W[:, i] = w
     return W

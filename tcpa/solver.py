@@ -112,10 +112,12 @@ class _Batch:
     rest: RestConstants  # one rest state per point (1-D arrays)
     Ls: np.ndarray  # length scale l_0 [m]
     Es: np.ndarray  # energy scale (B + C_tot) / l_0^2 [J/m]
+    P: np.ndarray | None = None  # the kernel's parameter matrix, once built
 
     def take(self, idx: np.ndarray) -> "_Batch":
         return _Batch(self.T[idx], self.force[idx], self.torque[idx], self.link[idx],
-                      self.alpha_fix[idx], self.rest.take(idx), self.Ls[idx], self.Es[idx])
+                      self.alpha_fix[idx], self.rest.take(idx), self.Ls[idx], self.Es[idx],
+                      None if self.P is None else self.P[:, idx])
 
     def toward(self, t: np.ndarray, model: Model) -> "_Batch":
         """The homotopy from the unloaded rest state (t = 0) to this batch (t = 1)."""
@@ -175,7 +177,12 @@ class _Problem:
 
     # -- the kernel's inputs -----------------------------------------------------------------
     def matrix(self, b: _Batch) -> np.ndarray:
-        """The per-point parameter matrix P (n, kernel.NP)."""
+        """The per-point parameter matrix P (kernel.NP, n), built once per batch."""
+        if b.P is None:
+            b.P = self._pack(b)
+        return b.P
+
+    def _pack(self, b: _Batch) -> np.ndarray:
         return pack(self.model.rigidities(b.T), b.rest, self.model.scene.coupling, b.force, b.torque,
                     b.link, b.alpha_fix, b.Ls, b.Es)
 
@@ -199,9 +206,9 @@ def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> np.ndar
         kern.BC1: coupling.B_C1, kern.BC2: coupling.B_C2, kern.TI2: coupling.tau_i2, kern.LS: Ls, kern.ES: Es,
     }
     n = max(np.size(v) for v in cols.values())
-    P = np.empty((n, kern.NP))
+    P = np.empty((kern.NP, n))  # one row per parameter: contiguous fills, P[:, i] per point
     for k, v in cols.items():
-        P[:, k] = v
+        P[k] = v
     return P
 
 
@@ -365,6 +372,7 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     n = batch.T.shape[0]
     inputs_ok = np.isfinite(batch.T) & np.isfinite(load) & np.isfinite(batch.torque) & np.isfinite(batch.link)
     out_y = np.full((3, n), np.nan)
+    inspected = None
     res = np.full(n, np.inf)
     its = np.zeros(n, dtype=np.int64)
     status = np.full(n, Status.NONFINITE_INPUT, dtype=np.int8)
@@ -385,7 +393,7 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     todo = np.flatnonzero(inputs_ok & ~impossible & ~bad_strain)
 
     if todo.size:
-        b = batch.take(todo)
+        b = batch if todo.size == n else batch.take(todo)
         if path_axis is None:
             y, r_, it, conv, finite = _newton(p, b, p.start(b), tol, max_iter)
             st = _classify(p, y, b, conv)
@@ -401,7 +409,7 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
                     it[retry] += it2
             out_y[:, todo], res[todo], its[todo], status[todo] = y, r_, it, st
         else:
-            _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status)
+            inspected = _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status)
 
     x = p.helix(np.where(np.isfinite(out_y), out_y, 1.0), batch)
     conv = (status == Status.CONVERGED) | (status == Status.FOLD)
@@ -412,9 +420,12 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     stable = np.zeros(n, dtype=bool)
     ci = np.flatnonzero(conv)
     if ci.size:
-        bc = batch.take(ci)
-        yc = out_y[:, ci]
-        xc, ge, mins, _ = _inspect(p, yc, bc)
+        bc = batch if ci.size == n else batch.take(ci)
+        if inspected is not None and inspected[3] is not None:
+            # The path solve inspected every point already (in this order): reuse it.
+            xc, ge, mins = inspected[0][:, ci], inspected[1][:, ci], inspected[2][ci]
+        else:
+            xc, ge, mins, _ = _inspect(p, out_y[:, ci], bc)
         # End torque: the axial moment -l^2 dU/dl (equal to dU/dtau_i on a clamped normal end).
         torque_out[ci] = -xc[1] ** 2 * ge[1] if p.clamped else bc.torque
         if not p.force_control:
@@ -440,63 +451,55 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
 
 
 def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status):
-    """Solve along ``path_axis`` in order, warm-starting each point from its predecessor."""
+    """Solve along ``path_axis`` in order, each point warm-started from its predecessor
+    (compiled, parallel over paths), then name what happened where the path broke."""
     n = batch.T.shape[0]
-    grid = np.arange(n).reshape(shape)
-    grid = np.moveaxis(grid, path_axis, -1).reshape(-1, shape[path_axis])
+    n_steps = shape[path_axis]
+    order = np.moveaxis(np.arange(n).reshape(shape), path_axis, -1).reshape(-1, n_steps)
+    flat = order.ravel()
     valid = np.zeros(n, dtype=bool)
     valid[todo] = True
-    prev_y = None
-    prev_neg = None
-    prev_ok = None
-    limit = None
-    for j in range(grid.shape[1]):
-        idx = grid[:, j]
-        sel = valid[idx]
-        cols = idx[sel]
-        if cols.size == 0:
-            prev_y = None
-            continue
-        b = batch.take(cols)
-        y0 = p.start(b)
-        warm = np.zeros(cols.size, dtype=bool)
-        if prev_y is not None:
-            py = prev_y[:, sel]
-            use = prev_ok[sel]
-            y0[:, use] = py[:, use]
-            warm = use
-        y, r_, it, conv, finite = _newton(p, b, y0, tol, max_iter)
-        st = _classify(p, y, b, conv)
-        jumped = np.zeros(cols.size, dtype=bool)
-        # A warm start that fails where its predecessor converged: the path reached a limit
-        # load (fold). Walking again from rest would meet the same fold, so say so instead.
-        lane_limit = limit[sel] if limit is not None else np.zeros(cols.size, dtype=bool)
-        at_limit = (warm | lane_limit) & (st != Status.CONVERGED)
-        st[at_limit] = Status.LIMIT_POINT
-        if fallback:
-            retry = np.flatnonzero((st != Status.CONVERGED) & ~at_limit)
-            if retry.size:
-                y2, r2, it2, c2, fold2 = _continuation(p, b.take(retry), tol, max_iter)
-                st2 = _classify(p, y2, b.take(retry), c2)
-                better = st2 == Status.CONVERGED
-                ii = retry[better]
-                y[:, ii], r_[ii], st[ii] = y2[:, better], r2[better], Status.CONVERGED
-                it[retry] += it2
-                # A warm start that failed where the previous point converged: the path left
-                # its branch here (a fold); the point found from rest may be on another branch.
-                jumped[ii] = warm[ii]
-        okm = st == Status.CONVERGED
-        mins, neg = _stability(p, np.where(okm, y, p.start(b)), b)
-        if prev_neg is not None:
-            changed = okm & warm & (neg != prev_neg[sel])
-            st[changed | (jumped & okm)] = Status.FOLD
-        out_y[:, cols], res[cols], its[cols], status[cols] = y, r_, it, st
-        py_full = np.full((3, idx.size), np.nan)
-        py_full[:, sel] = y
-        ok_full = np.zeros(idx.size, dtype=bool)
-        ok_full[sel] = okm | (st == Status.FOLD)
-        neg_full = np.zeros(idx.size, dtype=np.int64)
-        neg_full[sel] = neg
-        lim_full = np.zeros(idx.size, dtype=bool) if limit is None else limit.copy()
-        lim_full[sel] = st == Status.LIMIT_POINT
-        prev_y, prev_ok, prev_neg, limit = py_full, ok_full, neg_full, lim_full
+    valid = valid[flat]
+    identity = bool(np.all(flat == np.arange(n)))
+    b = batch if identity else batch.take(flat)
+    Y = np.array(p.start(b), order="C")
+    r = np.empty(n)
+    it = np.empty(n, dtype=np.int64)
+    conv = np.empty(n, dtype=np.bool_)
+    fin = np.empty(n, dtype=np.bool_)
+    kern.newton_paths(Y, p.matrix(b), n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin)
+    conv &= valid
+    st = _classify(p, Y, b, conv)
+    ok = (st == Status.CONVERGED).reshape(-1, n_steps)
+    prev_ok = np.zeros_like(ok)
+    prev_ok[:, 1:] = ok[:, :-1]
+    # A warm start that fails where its predecessor converged: the path reached a limit load
+    # (a fold). Walking again from rest would meet the same fold, so say so instead.
+    limit = ~ok & prev_ok & valid.reshape(-1, n_steps)
+    seen = np.logical_or.accumulate(limit, axis=1)
+    st2 = st.reshape(-1, n_steps)
+    st2[~ok & seen] = Status.LIMIT_POINT
+    # Beyond a limit point a converged point was found from rest: it may be another branch.
+    beyond = ok & seen & ~limit
+    retry = np.flatnonzero((st != Status.CONVERGED) & (st != Status.LIMIT_POINT) & valid)
+    if fallback and retry.size:
+        y2, r2, it2, c2, fold2 = _continuation(p, b.take(retry), tol, max_iter)
+        st_r = _classify(p, y2, b.take(retry), c2)
+        good = st_r == Status.CONVERGED
+        ii = retry[good]
+        Y[:, ii], r[ii], st[ii] = y2[:, good], r2[good], Status.CONVERGED
+        st[ii[fold2[good]]] = Status.FOLD
+        it[retry] += it2
+    # A change in the number of negative eigenvalues between neighbours: a fold or branch point.
+    okc = (st == Status.CONVERGED)
+    X, GE, eig, neg = _inspect(p, np.where(okc, Y, p.start(b)), b)
+    okc2, neg2 = okc.reshape(-1, n_steps), neg.reshape(-1, n_steps)
+    changed = np.zeros_like(okc2)
+    changed[:, 1:] = okc2[:, 1:] & okc2[:, :-1] & (neg2[:, 1:] != neg2[:, :-1])
+    st2 = st.reshape(-1, n_steps)
+    st2[changed | (beyond & okc2)] = Status.FOLD
+    keep = flat[valid]
+    out_y[:, keep], res[keep], its[keep], status[keep] = Y[:, valid], r[valid], it[valid], st[valid]
+    inv = np.empty(n, dtype=np.int64)
+    inv[flat] = np.arange(n)
+    return X[:, inv], GE[:, inv], eig[inv], batch if identity else None

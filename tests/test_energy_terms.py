@@ -144,7 +144,7 @@ def test_an_effect_that_is_off_is_not_evaluated():
     _, b, _, _ = _prepare(m, np.array([62.0, 62.0]), np.array([0.0, 1.0]), None, None, None, None)
     ref = _newton(p, b, p.start(b), 1e-12, 50)
     P = p.matrix(b)
-    P[:, [kern.C3, kern.BC2, kern.TI2, kern.TC]] = np.nan
+    P[[kern.C3, kern.BC2, kern.TI2, kern.TC]] = np.nan
     Y = p.start(b)
     res, its = np.empty(2), np.empty(2, dtype=np.int64)
     conv, fin = np.empty(2, dtype=bool), np.empty(2, dtype=bool)
