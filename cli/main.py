@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 import traceback
+
+import numpy as np
 from pathlib import Path
 from typing import Optional
 
@@ -268,6 +270,80 @@ def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's p
     _print_table("claims of the paper (MODEL.md section 11)",
                  [{"claim": r["claim"], "computed": r["computed"], "reproduced": r["reproduced"]} for r in res["claims"]])
     typer.echo(f"claims table: {res['claims_path']}")
+
+
+def _rows_to_group(rows: list[dict]):
+    from tcpa.results import Dataset
+
+    keys = rows[0].keys()
+    out = {}
+    for k in keys:
+        vals = [r[k] for r in rows]
+        out[k] = Dataset(np.asarray(vals, dtype=str if isinstance(vals[0], str) else float), "")
+    return out
+
+
+@app.command("benchmark")
+def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes: checks that it runs"),
+                  paper_trials: Optional[int] = typer.Option(None, "--paper-trials",
+                                                             help="also time the paper's optuna protocol with this many trials per case"),
+                  out: Path = typer.Option(Path("runs/benchmark"), "--out", help="folder for the result"),
+                  force: bool = ForceOpt):
+    """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost."""
+    import json as _json
+
+    from tcpa.bench import run_benchmark
+    from tcpa.results import write_result
+
+    target = out / "benchmark.h5"
+    if target.exists() and not force:
+        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
+    t0 = __import__("time").perf_counter()
+    res = run_benchmark(quick=quick, paper_trials=paper_trials, out_dir=out)
+    content = {"throughput": _rows_to_group(res["throughput"]), "fits": _rows_to_group(res["fits"]),
+               "sweep": dict(res["sweep"]), "fit_fast_total_s": res["fit_fast_total_s"],
+               "fit_paper_total_s": res["fit_paper_total_s"], "quick": int(quick)}
+    write_result(target, "benchmark", content, wall_time_s=__import__("time").perf_counter() - t0,
+                 overwrite=True, command=_command_plain())
+    (out / "benchmark.json").write_text(_json.dumps({k: v for k, v in res.items() if k != "synthetic_generator"},
+                                                    indent=1, default=float))
+    _print_table("equilibrium throughput (converged solves per second, one run)",
+                 [{"scene": r["scene"], "points": r["points"], "warm/s": f"{r['warm_per_s']:.3g}",
+                   "cold/s": f"{r['cold_per_s']:.3g}", "scipy/s": f"{r['scipy_per_s']:.3g}",
+                   "warm/scipy": f"{r['warm_over_scipy']:.0f}", "iter warm": f"{r['mean_iterations_warm']:.2f}",
+                   "iter cold": f"{r['mean_iterations_cold']:.2f}"} for r in res["throughput"]])
+    _print_table("design sweep", [{"quantity": k, "value": v} for k, v in res["sweep"].items()])
+    _print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
+    typer.echo(f"fast route total {res['fit_fast_total_s']:.2f} s; paper route total {res['fit_paper_total_s']:.2f} s")
+    typer.echo(f"written: {target}, {out / 'benchmark.json'}")
+
+
+@app.command("accuracy")
+def accuracy_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes: checks that it runs"),
+                 out: Path = typer.Option(Path("runs/accuracy"), "--out", help="folder for the result"),
+                 force: bool = ForceOpt):
+    """What accuracy costs in time: solver tolerance, fit budget, sweep resolution."""
+    from tcpa.accuracy import run_accuracy
+    from tcpa.results import write_result
+
+    target = out / "accuracy.h5"
+    if target.exists() and not force:
+        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
+    t0 = __import__("time").perf_counter()
+    res = run_accuracy(out, quick=quick)
+    content = {k: _rows_to_group(res[k]) for k in ("tolerance", "fit_budget", "sweep_resolution")}
+    write_result(target, "accuracy", content, wall_time_s=__import__("time").perf_counter() - t0, overwrite=True,
+                 command=_command_plain())
+    _print_table("solver tolerance", res["tolerance"])
+    _print_table("fit budget (SYNTHETIC DMA data, case B2)", res["fit_budget"])
+    _print_table("sweep resolution", res["sweep_resolution"])
+    typer.echo(f"written: {target}, {res['png']}, accuracy-*.csv")
+
+
+def _command_plain() -> str:
+    import shlex
+
+    return shlex.join(["tcpa", *sys.argv[1:]])
 
 
 def main():  # pragma: no cover

@@ -223,6 +223,8 @@ def _optuna():
 def storage_for(url_or_path: str | Path):
     """An optuna storage: a URL (``sqlite:///...``, ``postgresql://...``) or a journal file path."""
     optuna = _optuna()
+    if not isinstance(url_or_path, (str, Path)):
+        return url_or_path  # already an optuna storage object
     s = str(url_or_path)
     if "://" in s:
         return s if not s.startswith("journal://") else storage_for(s[len("journal://"):])

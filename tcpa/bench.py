@@ -1,0 +1,125 @@
+"""Benchmarks: what the solver, the sweep and the fits cost, measured as ratios in one run.
+
+``run_benchmark`` times, in one process and on the same points:
+
+- equilibrium solves along load paths of the DMA scene (case C2 clamped; case B2 free):
+  batched and warm-started (``path_axis``), batched from rest, and a per-point
+  ``scipy.optimize.root`` loop (:mod:`tcpa.reference`) on a subset;
+- the paper's design sweep (50 x 50 geometries, 100 loads, two temperatures) with peak memory;
+- the six-case fit on the synthetic DMA data, fast route and (``paper_trials``) the paper's.
+
+Numbers are wall-clock on this machine: compare the ratios, not the absolute rates.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .experiments import SYNTHETIC_DMA_B2, _configs, _experiments
+from .reference import reference_point
+from .scene import load_scene
+from .solver import equilibrium
+
+SCENES = {
+    "C2 clamped": {"model.torsion": "C", "model.coupling": 2, "coupling.B_C1": 1e-5, "coupling.B_C2": 1e-8,
+                   "coupling.tau_i2": 20.0},
+    "B2 free": {"model.torsion": "B", "model.coupling": 2, "boundary.torsion": "free", "coupling.B_C1": 2e-4,
+                "coupling.B_C2": 1e-8, "coupling.tau_i2": 20.0},
+}
+
+
+def _time(fn, repeat=3):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
+    dma = load_scene(_configs() / "dma.toml")
+    rows = []
+    for name, over in SCENES.items():
+        sc = dma.with_values(over)
+        T = np.linspace(25.0, 62.0, paths)[:, None]
+        F = np.linspace(0.0, 2.0, steps)[None, :]
+        equilibrium(sc, T[:2], force=F, path_axis=1)  # compile outside the timing
+        equilibrium(sc, T[:2], force=F)
+        t_warm, warm = _time(lambda: equilibrium(sc, T, force=F, path_axis=1))
+        t_cold, cold = _time(lambda: equilibrium(sc, T, force=F))
+        # The per-point scipy loop on a subset of the same points (each from the rest state).
+        rng = np.random.default_rng(0)
+        flat = rng.choice(paths * steps, size=min(ref_points, paths * steps), replace=False)
+        Tf, Ff = np.broadcast_arrays(T, F)
+        t0 = time.perf_counter()
+        ok = 0
+        for i in flat:
+            r = reference_point(sc, float(Tf.ravel()[i]), float(Ff.ravel()[i]))
+            ok += r["success"]
+        t_ref = time.perf_counter() - t0
+        n = paths * steps
+        rate_warm = int(warm.converged.sum()) / t_warm
+        rate_cold = int(cold.converged.sum()) / t_cold
+        rate_ref = ok / t_ref
+        agree = np.nanmax(np.abs(warm.strain - cold.strain))
+        rows.append({"scene": name, "points": n, "converged": int(warm.converged.sum()),
+                     "warm_per_s": rate_warm, "cold_per_s": rate_cold, "scipy_per_s": rate_ref,
+                     "warm_over_scipy": rate_warm / rate_ref, "cold_over_scipy": rate_cold / rate_ref,
+                     "mean_iterations_warm": float(warm.iterations.mean()),
+                     "mean_iterations_cold": float(cold.iterations.mean()),
+                     "max_strain_diff_warm_cold": float(agree)})
+    return rows
+
+
+def sweep_cost(n_geom: int, n_loads: int) -> dict:
+    from .stages.sweep import max_work_map
+
+    dma = load_scene(_configs() / "dma.toml")
+    SI = np.linspace(1.5, 8.0, n_geom)
+    TW = np.linspace(0.0, 200.0, n_geom)
+    R = np.geomspace(2e-3, 2.0, n_loads)
+    max_work_map(dma, SI[:2, None], 1.1, TW[None, :2], R)  # compile
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t = time.perf_counter()
+    m = max_work_map(dma, SI[:, None], 1.1, TW[None, :], R)
+    dt = time.perf_counter() - t
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return {"geometries": n_geom * n_geom, "loads": n_loads, "equilibria": m["equilibria"],
+            "solver_time_s": dt, "equilibria_per_s": m["equilibria"] / dt,
+            "peak_rss_MB": rss1 / 1024.0, "peak_rss_growth_MB": (rss1 - rss0) / 1024.0,
+            "failed_points": m["failed_points"]}
+
+
+def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
+    from .stages.fit_coupling import fit_coupling
+
+    dma = load_scene(_configs() / "dma.toml")
+    data = _experiments() / "synthetic-dma-B2.csv"
+    method = "compare" if paper_trials else "fast"
+    res = fit_coupling(dma, data, out_dir / "bench-fit.h5", case="all", method=method,
+                       trials=max(paper_trials, 1), overwrite=True)
+    return [{"case": r["case"], "method": r["method"], "objective": r["objective"],
+             "wall_time_s": r["wall_time_s"], "trials": r["trials"], "evaluations": r["evaluations"]}
+            for r in res.summary["table"]]
+
+
+def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir: str | Path = "runs") -> dict:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if quick:
+        thr = solver_throughput(paths=100, steps=50, ref_points=50)
+        sw = sweep_cost(8, 20)
+        fits = fit_cost(paper_trials if paper_trials is not None else 20, out_dir)
+    else:
+        thr = solver_throughput(paths=5000, steps=200, ref_points=2000)
+        sw = sweep_cost(50, 100)
+        fits = fit_cost(paper_trials if paper_trials is not None else 0, out_dir)
+    return {"throughput": thr, "sweep": sw, "fits": fits, "quick": quick,
+            "fit_fast_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "fast"),
+            "fit_paper_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "paper"),
+            "synthetic_generator": SYNTHETIC_DMA_B2}

@@ -1,0 +1,35 @@
+"""The benchmark and the accuracy report run (quick form: this checks that they run and that
+their numbers are consistent, never their timing)."""
+
+import csv
+import json
+
+import h5py
+from typer.testing import CliRunner
+
+from tcpa_cli.main import app
+
+runner = CliRunner()
+
+
+def test_benchmark_quick_runs(tmp_path):
+    r = runner.invoke(app, ["benchmark", "--quick", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    res = json.loads((tmp_path / "benchmark.json").read_text())
+    for row in res["throughput"]:
+        assert row["converged"] > 0.8 * row["points"]
+        assert row["max_strain_diff_warm_cold"] < 1e-8  # warm starts land on the same equilibria
+    with h5py.File(tmp_path / "benchmark.h5") as f:
+        assert f.attrs["kind"] == "benchmark" and "throughput" in f
+
+
+def test_accuracy_quick_runs(tmp_path):
+    r = runner.invoke(app, ["accuracy", "--quick", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "accuracy.png").stat().st_size > 10_000
+    rows = list(csv.DictReader(open(tmp_path / "accuracy-tolerance.csv")))
+    errs = [float(x["max_strain_error"]) for x in rows]
+    # Tighter tolerance never makes the answer worse (to round-off).
+    assert errs[-1] <= errs[0] + 1e-12 and errs[-1] < 1e-9
+    with h5py.File(tmp_path / "accuracy.h5") as f:
+        assert set(f) >= {"tolerance", "fit_budget", "sweep_resolution"}
