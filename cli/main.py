@@ -20,6 +20,7 @@ SetOpt = typer.Option(None, "--set", help="override a scene value: dotted.name=v
 OutOpt = typer.Option(None, "--out", "-o", help="result file (default runs/<stage>-<time>.h5)")
 ForceOpt = typer.Option(False, "--force", help="replace an existing result file")
 ParamsOpt = typer.Option(None, "--params", help="a fit result (.h5) whose fitted parameters apply")
+PlotOpt = typer.Option(False, "--plot", help="also write the result's figures (PNG) next to it")
 
 
 @app.callback()
@@ -142,7 +143,7 @@ def _grid(text: Optional[str]):
 
 @app.command("fit-fiber")
 def fit_fiber_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(..., "--data", help="torsion-test CSV"),
-                  out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+                  plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
     """Fit the torsion table (C_tot, C_3, zeta_C, zeta_C3, tau_00) to a torsion test."""
     from tcpa.stages.fit_fiber import fit_fiber
 
@@ -151,6 +152,7 @@ def fit_fiber_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(...
     _print_table("fitted parameters", [{"parameter": k, "value": v, "uncertainty": res.summary["uncertainty"][k]}
                                        for k, v in res.params.items()])
     typer.echo(f"rmse: {_fmt(res.rmse)}; fitted table: {res.summary['fitted_toml']}")
+    _maybe_plot(res, plot)
 
 
 @app.command("fit-coupling")
@@ -162,20 +164,28 @@ def fit_coupling_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(
                      storage: Optional[str] = typer.Option(None, "--storage", help="optuna storage URL or journal file"),
                      workers: int = typer.Option(1, "--workers", help="local processes on one study"),
                      quiet: bool = typer.Option(False, "--quiet"),
-                     out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+                     plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
     """Fit tau_00 and the coupling constants to tensile data at both temperatures."""
     from tcpa.stages.fit_coupling import fit_coupling
 
-    res = _run(lambda: fit_coupling(_scene(scene, set_), data, out, case=case, method=method, trials=trials,
-                                    seed=seed, storage=storage, workers=workers, overwrite=force,
-                                    command=_command(ctx)))
+    from tcpa.progress import Progress
+
+    sc = _run(lambda: _scene(scene, set_))
+    n_cases = 6 if (case or sc.fit.case) == "all" else 1
+    uses_optuna = (method or sc.fit.method) in ("paper", "compare") and workers == 1
+    with Progress((trials or sc.fit.trials) * n_cases, "paper protocol trials",
+                  enabled=None if (uses_optuna and not quiet) else False) as bar:
+        res = _run(lambda: fit_coupling(sc, data, out, case=case, method=method, trials=trials,
+                                        seed=seed, storage=storage, workers=workers, overwrite=force,
+                                        command=_command(ctx), progress=bar if uses_optuna else None))
     typer.echo(f"fit-coupling: best case {res.summary['best_case']}, rmse {res.rmse:.4g} {res.summary['unit']} -> {res.path}")
     _print_table("cases", [{k: r[k] for k in ("case", "method", "objective", "wall_time_s", "trials", "params", "at_bound", "status")}
                            for r in res.summary["table"]])
+    _maybe_plot(res, plot)
 
 
 @app.command("simulate-dma")
-def simulate_dma_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOpt, out: Optional[Path] = OutOpt,
+def simulate_dma_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOpt, plot: bool = PlotOpt, out: Optional[Path] = OutOpt,
                      force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
     """Stress-strain at both temperatures, free stroke, blocked force, stiffness ratio."""
     from tcpa.stages.simulate import simulate_dma
@@ -183,13 +193,14 @@ def simulate_dma_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = P
     res = _run(lambda: simulate_dma(_scene(scene, set_), _params(params), out, overwrite=force,
                                     inputs={"params": params} if params else None, command=_command(ctx)))
     _summary(res)
+    _maybe_plot(res, plot)
 
 
 @app.command("simulate-isobaric")
 def simulate_isobaric_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOpt,
                           loads: Optional[str] = typer.Option(None, "--loads", help="loads [N]: lo:hi:n or a,b,c"),
                           twists: Optional[str] = typer.Option(None, "--twists", help="tau_00 values [rad/m]: lo:hi:n or a,b,c"),
-                          out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+                          plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
     """Strain at both temperatures, actuation strain and work per load; work against tau_00."""
     from tcpa.stages.simulate import simulate_isobaric
 
@@ -197,6 +208,7 @@ def simulate_isobaric_cmd(ctx: typer.Context, scene: Path, params: Optional[Path
                                          twists=_range(twists), overwrite=force,
                                          inputs={"params": params} if params else None, command=_command(ctx)))
     _summary(res)
+    _maybe_plot(res, plot)
 
 
 @app.command("sweep")
@@ -205,7 +217,7 @@ def sweep_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOp
               pd: Optional[str] = typer.Option(None, "--pd", help="pitch ratio P/d lo:hi:n"),
               twist: Optional[str] = typer.Option(None, "--twist", help="tau_00 lo:hi:n [rad/m]"),
               loads: Optional[int] = typer.Option(None, "--loads", help="loads per geometry"),
-              out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+              plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
     """The design study: maximum work over (SI, tau_00) and (P/d, SI)."""
     from tcpa.stages.sweep import sweep
 
@@ -215,6 +227,26 @@ def sweep_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOp
     _summary(res)
     typer.echo(f"best (SI, tau_00): {_fmt(res.summary['best_si_twist'])}")
     typer.echo(f"best (P/d, SI): {_fmt(res.summary['best_pitch_si'])}")
+    _maybe_plot(res, plot)
+
+
+def _maybe_plot(res, plot: bool) -> None:
+    if plot and res.path is not None:
+        from tcpa.plots import plot_result
+
+        for p in plot_result(res.path):
+            typer.echo(f"figure: {p}")
+
+
+@app.command("plot")
+def plot_cmd(file: Path):
+    """Write the figures of a result file (PNG, next to it)."""
+    from tcpa.plots import plot_result
+
+    if not file.exists():
+        _fail(FileNotFoundError(f"{file}: no such result file"))
+    for p in _run(lambda: plot_result(file)):
+        typer.echo(f"figure: {p}")
 
 
 @app.command("show")
@@ -266,7 +298,15 @@ def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's p
     """Run the stages end to end on the bundled data and evaluate the paper's claims."""
     from tcpa.experiments import reproduce
 
-    res = _run(lambda: reproduce(out, full=full, overwrite=force, echo=None if quiet else typer.echo))
+    from tcpa.progress import Progress
+
+    with Progress(9, "reproduce", enabled=None if not quiet else False) as bar:
+        def step(msg):
+            bar.advance(description=msg[:60])
+            if not quiet and not bar.enabled:
+                typer.echo(msg)
+        res = _run(lambda: reproduce(out, full=full, overwrite=force, echo=step))
+    typer.echo(f"report: {res['report']}")
     _print_table("claims of the paper (MODEL.md section 11)",
                  [{"claim": r["claim"], "computed": r["computed"], "reproduced": r["reproduced"]} for r in res["claims"]])
     typer.echo(f"claims table: {res['claims_path']}")

@@ -173,6 +173,58 @@ def claim_design(sw) -> list[dict]:
     ]
 
 
+def _figures(run: Path, cfg: Path, stage_results) -> list[Path]:
+    from .plots import figure_existence, figure_isotropic, plot_result
+
+    figs = figure_isotropic(load_scene(cfg / "dma.toml"), run)
+    figs.append(figure_existence(load_scene(cfg / "dma.toml"), run))
+    for r in stage_results:
+        figs += plot_result(r.path)
+    return figs
+
+
+def _provenance_line(path: Path) -> str:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        a = f.attrs
+        return (f"`{path.name}`: {a['kind']}, tcpa {a['tcpa_version']}, commit {str(a['git_commit'])[:10]}"
+                f"{' (dirty)' if a['git_dirty'] else ''}, {a['created_utc']}, scene sha256 {str(a.get('scene_sha256', ''))[:12]}, "
+                f"data sha256 {str(a.get('data_sha256', '-'))[:80]}, wall time {float(a['wall_time_s']):.2f} s")
+
+
+def _report(run: Path, claims, ff, fc, real, figures, full: bool, wall: float) -> Path:
+    L = [f"# tcpa reproduction report ({'full' if full else 'quick'} mode)", "",
+         "Every stage ran on the bundled data: SYNTHETIC data made by the model (labelled so) and, where",
+         "present, the REAL isometric monocoil measurements of `../shared/data`. A claim that does not",
+         "reproduce is reported as such.", "", f"Wall time: {wall:.1f} s.", "",
+         "## Claims of the paper (MODEL.md section 11)", "", "| claim | computed | reproduced |", "|---|---|---|"]
+    L += [f"| {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
+    L += ["", "## fit-fiber (SYNTHETIC torsion data)", "", "| parameter | fitted | uncertainty (1 sigma) |", "|---|---|---|"]
+    L += [f"| {k} | {v:.5g} | {ff.summary['uncertainty'][k]:.2g} |" for k, v in ff.params.items()]
+    L += ["", f"RMSE: torque {ff.rmse['torque_Nm']:.3g} N m, free-end rotation {ff.rmse['rotation_rad']:.3g} rad.", "",
+          "## fit-coupling (SYNTHETIC DMA data generated with case B2)", "",
+          "| case | method | objective | wall time [s] | trials | parameters | at bound |", "|---|---|---|---|---|---|---|"]
+    for r in fc.summary["table"]:
+        ps = ", ".join(f"{k.split('.')[-1]}={v:.4g}" for k, v in r["params"].items())
+        L.append(f"| {r['case']} | {r['method']} | {r['objective']:.4g} | {r['wall_time_s']:.2f} | {r['trials']} | {ps} | {','.join(r['at_bound'])} |")
+    if real:
+        L += ["", "## REAL isometric monocoil data: both bending-frame readings", "",
+              "| reading | case | RMSE, sqrt(mean state MSE) [N] | parameters | at bound |", "|---|---|---|---|---|"]
+        for frame, res in real.items():
+            for r in res.summary["table"]:
+                ps = ", ".join(f"{k.split('.')[-1]}={v:.4g}" for k, v in r["params"].items())
+                rm = math.sqrt(r["objective"] / 2)
+                L.append(f"| {frame} | {r['case']} | {rm:.4f} | {ps} | {','.join(r['at_bound'])} |")
+    L += ["", "## Figures", ""]
+    L += [f"![{p.stem}]({p.name})" for p in figures]
+    L += ["", "## Provenance", ""]
+    L += [f"- {_provenance_line(p)}" for p in sorted(run.glob("*.h5"))]
+    path = run / "report.md"
+    path.write_text("\n".join(L) + "\n")
+    return path
+
+
 def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: bool = False, echo=None) -> dict:
     """Run the stages end to end and evaluate the claims. Quick mode: small trial budgets and
     grids (CI); ``full``: the paper's protocol (5000 trials per case) and the full grids."""
@@ -228,6 +280,10 @@ def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: b
     lines = ["# Claims of the paper (MODEL.md section 11)", "", "| claim | computed | reproduced |", "|---|---|---|"]
     lines += [f"| {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
     (run / "claims.md").write_text("\n".join(lines) + "\n")
+    say("figures and report ...")
+    figures = _figures(run, cfg, [ff, fc, sd, si, sw] + ([real["normal"], real["material"]] if real else []))
+    report = _report(run, claims, ff, fc, real, figures, full, time.perf_counter() - t0)
+    results.update(figures=figures, report=report)
     results.update(claims=claims, claims_path=claims_path, fit_fiber=ff, fit_coupling=fc, dma=sd, isobaric=si,
                    sweep=sw, real=real, wall_time_s=time.perf_counter() - t0)
     say(f"done in {results['wall_time_s']:.1f} s -> {run}")
