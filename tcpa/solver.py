@@ -411,9 +411,12 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         else:
             inspected = _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status)
 
-    x = p.helix(np.where(np.isfinite(out_y), out_y, 1.0), batch)
     conv = (status == Status.CONVERGED) | (status == Status.FOLD)
-    alpha, l, ti = (np.where(conv, x[i], np.nan) for i in range(3))
+    if conv.all():
+        alpha, l, ti = p.helix(out_y, batch)
+    else:
+        x = p.helix(np.where(np.isfinite(out_y), out_y, 1.0), batch)
+        alpha, l, ti = (np.where(conv, x[i], np.nan) for i in range(3))
     torque_out = np.full(n, np.nan)
     force_out = np.where(p.force_control, batch.force, np.nan)
     min_eig = np.full(n, np.nan)
@@ -423,18 +426,29 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         bc = batch if ci.size == n else batch.take(ci)
         if inspected is not None and inspected[3] is not None:
             # The path solve inspected every point already (in this order): reuse it.
-            xc, ge, mins = inspected[0][:, ci], inspected[1][:, ci], inspected[2][ci]
+            if ci.size == n:
+                xc, ge, mins = inspected[0], inspected[1], inspected[2]
+            else:
+                xc, ge, mins = inspected[0][:, ci], inspected[1][:, ci], inspected[2][ci]
         else:
             xc, ge, mins, _ = _inspect(p, out_y[:, ci], bc)
         # End torque: the axial moment -l^2 dU/dl (equal to dU/dtau_i on a clamped normal end).
-        torque_out[ci] = -xc[1] ** 2 * ge[1] if p.clamped else bc.torque
-        if not p.force_control:
-            force_out[ci] = ge[0] / np.cos(xc[0])
-        min_eig[ci] = mins
-        stable[ci] = mins > _STABLE_EPS
-    strain_out = np.where(conv, np.sin(alpha) / np.sin(ga) - 1.0, np.nan)
+        if ci.size == n:
+            torque_out = -xc[1] ** 2 * ge[1] if p.clamped else bc.torque.copy()
+            if not p.force_control:
+                force_out = ge[0] / np.cos(xc[0])
+            min_eig = mins
+            stable = mins > _STABLE_EPS
+        else:
+            torque_out[ci] = -xc[1] ** 2 * ge[1] if p.clamped else bc.torque
+            if not p.force_control:
+                force_out[ci] = ge[0] / np.cos(xc[0])
+            min_eig[ci] = mins
+            stable[ci] = mins > _STABLE_EPS
     if not p.force_control:
         strain_out = np.where(conv, load, np.nan)
+    else:
+        strain_out = np.sin(alpha) / np.sin(ga) - 1.0  # NaN where alpha is
     if not p.clamped:
         torque_out = np.where(conv, batch.torque, np.nan)
 
@@ -492,12 +506,15 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
         it[retry] += it2
     # A change in the number of negative eigenvalues between neighbours: a fold or branch point.
     okc = (st == Status.CONVERGED)
-    X, GE, eig, neg = _inspect(p, np.where(okc, Y, p.start(b)), b)
+    X, GE, eig, neg = _inspect(p, Y if okc.all() else np.where(okc, Y, p.start(b)), b)
     okc2, neg2 = okc.reshape(-1, n_steps), neg.reshape(-1, n_steps)
     changed = np.zeros_like(okc2)
     changed[:, 1:] = okc2[:, 1:] & okc2[:, :-1] & (neg2[:, 1:] != neg2[:, :-1])
     st2 = st.reshape(-1, n_steps)
     st2[changed | (beyond & okc2)] = Status.FOLD
+    if identity and valid.all():
+        out_y[:], res[:], its[:], status[:] = Y, r, it, st
+        return X, GE, eig, batch
     keep = flat[valid]
     out_y[:, keep], res[keep], its[keep], status[keep] = Y[:, valid], r[valid], it[valid], st[valid]
     inv = np.empty(n, dtype=np.int64)
