@@ -105,10 +105,12 @@ def plot(tol_rows, fit_rows, sweep_rows, path: Path) -> Path:
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
     t = np.array([r["time_s"] for r in tol_rows])
     e = np.array([max(r["max_strain_error"], 1e-17) for r in tol_rows])
-    ax[0].loglog(t, e, "o-")
+    ax[0].semilogy(t, e, "o")
     for r, ti, ei in zip(tol_rows, t, e):
-        ax[0].annotate(f"{r['tolerance']:.0e}", (ti, ei), fontsize=7, xytext=(3, 3), textcoords="offset points")
-    ax[0].set(xlabel="batched solve time [s]", ylabel="max strain error vs scipy reference [-]",
+        ax[0].annotate(f"{r['tolerance']:.0e} ({r['mean_iterations']:.2f} it)", (ti, ei), fontsize=7, xytext=(3, 3),
+                       textcoords="offset points")
+    ax[0].set(xlabel="batched solve time [s] (labels: tolerance, mean Newton iterations)",
+              ylabel="max strain error vs scipy reference [-]",
               title=f"solver tolerance ({tol_rows[0]['points']} points)")
     paper = [r for r in fit_rows if r["method"] == "paper"]
     fast = [r for r in fit_rows if r["method"] == "fast"]
