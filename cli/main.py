@@ -300,7 +300,7 @@ def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's p
 
     from tcpa.progress import Progress
 
-    with Progress(9, "reproduce", enabled=None if not quiet else False) as bar:
+    with Progress(11, "reproduce", enabled=None if not quiet else False) as bar:
         def step(msg):
             bar.advance(description=msg[:60])
             if not quiet and not bar.enabled:
@@ -308,7 +308,8 @@ def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's p
         res = _run(lambda: reproduce(out, full=full, overwrite=force, echo=step))
     typer.echo(f"report: {res['report']}")
     _print_table("claims of the paper (MODEL.md section 11)",
-                 [{"claim": r["claim"], "computed": r["computed"], "reproduced": r["reproduced"]} for r in res["claims"]])
+                 [{"reading": r["reading"], "claim": r["claim"], "computed": r["computed"], "reproduced": r["reproduced"]}
+                  for r in res["claims"]])
     typer.echo(f"claims table: {res['claims_path']}")
 
 
@@ -378,6 +379,43 @@ def accuracy_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes:
     _print_table("fit budget (SYNTHETIC DMA data, case B2)", res["fit_budget"])
     _print_table("sweep resolution", res["sweep_resolution"])
     typer.echo(f"written: {target}, {res['png']}, accuracy-*.csv")
+
+
+@app.command("cosserat-check")
+def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
+                       quick: bool = typer.Option(False, "--quick", help="few coils, few elements (CI)"),
+                       out: Path = typer.Option(Path("runs/cosserat"), "--out", help="folder for the result"),
+                       force: bool = ForceOpt):
+    """Check both uniform-helix readings against a PyElastica Cosserat rod (needs tcpa[cosserat])."""
+    import csv as _csv
+
+    try:
+        import elastica  # noqa: F401
+    except ImportError:
+        _fail(ImportError("PyElastica is not installed: pip install 'tcpa[cosserat]'"))
+    from tcpa.cosserat import check
+    from tcpa.results import write_result
+
+    target = out / "cosserat-check.h5"
+    if target.exists() and not force:
+        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
+    sc = _run(lambda: _scene(scene, None))
+    t0 = __import__("time").perf_counter()
+    if quick:
+        res = check(sc, forces=(0.5,), coils=4, elements_per_coil=6, epc_levels=(4, 6), shear_levels=(1.0,),
+                    final_time=0.006)
+    else:
+        res = check(sc)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "cosserat-check.csv", "w", newline="") as f:
+        w = _csv.DictWriter(f, fieldnames=list(res["rows"][0]))
+        w.writeheader()
+        w.writerows(res["rows"])
+    write_result(target, "cosserat-check", {"runs": _rows_to_group(res["rows"])}, scene=sc,
+                 wall_time_s=__import__("time").perf_counter() - t0, overwrite=True, command=_command_plain())
+    _print_table("Cosserat rod (PyElastica) against the uniform helix, case A0, tau_00 = 0, clamped",
+                 [{k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()} for r in res["rows"]])
+    typer.echo(f"written: {target}, {out / 'cosserat-check.csv'}")
 
 
 def _command_plain() -> str:

@@ -107,8 +107,8 @@ def claim_moduli(cfg) -> dict:
     return _claim(1, "moduli study: raising B or lowering C shortens the helix; lowering C keeps tau_i", txt, ok)
 
 
-def claim_existence(cfg) -> dict:
-    dma = load_scene(cfg / "dma.toml", {"boundary.torsion": "free"})
+def claim_existence(cfg, extra=None) -> dict:
+    dma = load_scene(cfg / "dma.toml", {"boundary.torsion": "free", **(extra or {})})
     K = np.linspace(-4e-3, 4e-3, 41)[:, None]
     R = np.linspace(-1.0, 1.0, 41)[None, :]
     f0 = equilibrium(dma.with_values({"model.coupling": 0}), 25.0, force=R, torque=K).converged.mean()
@@ -118,8 +118,8 @@ def claim_existence(cfg) -> dict:
                   f0 < 0.1 and f1 > 0.5)
 
 
-def claim_active_stroke(cfg) -> dict:
-    dma = load_scene(cfg / "dma.toml")
+def claim_active_stroke(cfg, extra=None) -> dict:
+    dma = load_scene(cfg / "dma.toml", extra or {})
     out, ok = [], True
     for c in ("A1", "A2", "B1", "B2", "C1", "C2"):
         sc = dma.with_values({"model.torsion": c[0], "model.coupling": int(c[1]), "coupling.B_C2": 1e-8})
@@ -198,8 +198,9 @@ def _report(run: Path, claims, ff, fc, real, figures, full: bool, wall: float) -
          "Every stage ran on the bundled data: SYNTHETIC data made by the model (labelled so) and, where",
          "present, the REAL isometric monocoil measurements of `../shared/data`. A claim that does not",
          "reproduce is reported as such.", "", f"Wall time: {wall:.1f} s.", "",
-         "## Claims of the paper (MODEL.md section 11)", "", "| claim | computed | reproduced |", "|---|---|---|"]
-    L += [f"| {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
+         "## Claims of the paper (MODEL.md section 11), under both bending-frame readings", "",
+         "| reading | claim | computed | reproduced |", "|---|---|---|---|"]
+    L += [f"| {c['reading']} | {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
     L += ["", "## fit-fiber (SYNTHETIC torsion data)", "", "| parameter | fitted | uncertainty (1 sigma) |", "|---|---|---|"]
     L += [f"| {k} | {v:.5g} | {ff.summary['uncertainty'][k]:.2g} |" for k, v in ff.params.items()]
     L += ["", f"RMSE: torque {ff.rmse['torque_Nm']:.3g} N m, free-end rotation {ff.rmse['rotation_rad']:.3g} rad.", "",
@@ -272,13 +273,26 @@ def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: b
     if real is not None and full:
         claims.append(claim_best_case(real["normal"].summary["table"], "REAL isometric monocoil data"))
     claims += [claim_work_twist(si.summary), *claim_design(sw)]
+    for c in claims:
+        c["reading"] = "normal"
+    # The same model predictions under the material-frame reading (MODEL.md section 12).
+    say("claims under the material-frame reading ...")
+    mat = {"model.bending_frame": "material"}
+    si_m = simulate_isobaric(load_scene(cfg / "water.toml", mat), None, run / "simulate-isobaric-material.h5", overwrite=True)
+    sw_m = sweep(load_scene(cfg / "dma.toml", mat), None, run / "sweep-material.h5", overwrite=True, **grid)
+    c1 = dict(claims[0], note="a rod straight at rest: the paper's bending term is exact, both readings coincide")
+    more = [c1, claim_existence(cfg, mat), claim_active_stroke(cfg, mat), claim_work_twist(si_m.summary),
+            *claim_design(sw_m)]
+    for c in more:
+        c["reading"] = "material"
+    claims += more
     claims_path = run / "claims.csv"
     with open(claims_path, "w", newline="") as f:
-        wr = csv.DictWriter(f, fieldnames=["claim", "computed", "reproduced", "note"])
+        wr = csv.DictWriter(f, fieldnames=["reading", "claim", "computed", "reproduced", "note"])
         wr.writeheader()
         wr.writerows(claims)
-    lines = ["# Claims of the paper (MODEL.md section 11)", "", "| claim | computed | reproduced |", "|---|---|---|"]
-    lines += [f"| {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
+    lines = ["# Claims of the paper (MODEL.md section 11)", "", "| reading | claim | computed | reproduced |", "|---|---|---|---|"]
+    lines += [f"| {c['reading']} | {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
     (run / "claims.md").write_text("\n".join(lines) + "\n")
     say("figures and report ...")
     figures = _figures(run, cfg, [ff, fc, sd, si, sw] + ([real["normal"], real["material"]] if real else []))

@@ -64,3 +64,20 @@ def test_killed_fit_resumes(tmp_path, sig):
         assert by_number[n].params == params and by_number[n].value == value and by_number[n].state == state
     assert len({tuple(sorted(t.params.items())) for t in fin}) == TRIALS
     assert out.exists()
+
+
+def test_two_local_workers_share_one_study(tmp_path):
+    data = synthetic.tensile_csv(tcpa.load_scene(CONFIGS / "dma.toml", SYNTHETIC_DMA_B2), tmp_path / "d.csv", seed=1)
+    out = tmp_path / "fit.h5"
+    dma = tcpa.load_scene(CONFIGS / "dma.toml")
+    res = tcpa.fit_coupling(dma, data, out, case="B1", method="paper", trials=60, workers=2)
+    study = _load(out.with_suffix(".optuna.journal"))
+    fin = _finished(study)
+    # Each worker stops once the study holds the requested trials; one may finish the trial it
+    # had started, so at most workers - 1 extra trials.
+    assert 60 <= len(fin) <= 61
+    assert len({t.number for t in fin}) == len(fin)
+    assert len({tuple(sorted(t.params.items())) for t in fin}) == len(fin)  # no trial repeated
+    complete = [t for t in fin if t.state == optuna.trial.TrialState.COMPLETE]
+    best = min(complete, key=lambda t: t.value)  # the best trial, whichever worker found it
+    assert res.params["geometry.initial_internal_twist"] == pytest.approx(best.params["geometry.initial_internal_twist"])

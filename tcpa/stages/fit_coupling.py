@@ -50,7 +50,9 @@ def case_overrides(case: str) -> dict:
 def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     """Dotted names and bounds fitted for ``case``: the case's own plus the scene's ``fit.free``."""
     names = ["geometry.initial_internal_twist"]
-    if case[1] in "12":
+    # Under the material-frame reading the internal twist is locked at tau_00, so the
+    # first-order coupling term vanishes identically: B_C1 is not a parameter there.
+    if case[1] in "12" and scene.model.bending_frame != "material":
         names.append("coupling.B_C1")
     if case[1] == "2":
         names += ["coupling.B_C2", "coupling.tau_i2"]
@@ -58,6 +60,8 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     for n, b in scene.fit.free.items():
         if n not in free and not (n in DEFAULT_BOUNDS and n not in names):
             free[n] = tuple(b)
+    if scene.model.bending_frame == "material":
+        free.pop("coupling.B_C1", None)
     return free
 
 
