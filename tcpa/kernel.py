@@ -434,10 +434,11 @@ def newton(Y, P, torsion, coupling, force_control, clamped, material, tol, max_i
 
 @njit(parallel=True, **_opts)
 def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                 res, its, conv, finite):
+                 res, its, conv, finite, X, GE, EIG, NEG):
     """Newton along paths: points i*n_steps .. i*n_steps + n_steps - 1 form path i, solved in
     order, each started from its predecessor's solution when that converged (else from its own
-    column of Y). Parallel over paths."""
+    column of Y). Parallel over paths. Also returns, at each final point, what :func:`inspect`
+    gives (helix variables, elastic gradient, smallest eigenvalue and negative count)."""
     n = Y.shape[1]
     n_paths = n // n_steps
     free, nf = _free_set(force_control, clamped, material)
@@ -460,6 +461,23 @@ def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, mater
             finite[i] = ok
             conv[i] = ok and r < tol
             prev_ok = conv[i]
+            # w holds the derivatives at the final point: inspect it here, no second pass.
+            X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
+            GE[0, i], GE[1, i] = w[12], w[13]
+            EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
+
+
+@njit(**_opts)
+def _inspect_w(w, free, nf, A, g):
+    """(smallest eigenvalue, negative count) of the scaled Hessian in w, free directions."""
+    if nf == 0:
+        return np.inf, 0
+    _free_system(w, free, nf, A, g)
+    for a in range(nf):
+        for b in range(nf):
+            if not math.isfinite(A[a, b]):
+                return -np.inf, 3
+    return _eig_min(A, nf)
 
 
 @njit(parallel=True, **_opts)
@@ -481,20 +499,7 @@ def inspect(Y, P, torsion, coupling, force_control, clamped, material, X, GE, EI
             _derivs(Y[0, i], Y[1, i], Y[2, i], p, torsion, coupling, force_control, clamped, material, w)
             X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
             GE[0, i], GE[1, i] = w[12], w[13]
-            if nf == 0:
-                EIG[i] = np.inf
-                NEG[i] = 0
-                continue
-            _free_system(w, free, nf, A, g)
-            ok = True
-            for a in range(nf):
-                for b in range(nf):
-                    if not math.isfinite(A[a, b]):
-                        ok = False
-            if ok:
-                EIG[i], NEG[i] = _eig_min(A, nf)
-            else:
-                EIG[i], NEG[i] = -np.inf, 3
+            EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
 
 
 # --- vectorised access to single terms (the energy-term interface) --------------------------

@@ -481,7 +481,10 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
     it = np.empty(n, dtype=np.int64)
     conv = np.empty(n, dtype=np.bool_)
     fin = np.empty(n, dtype=np.bool_)
-    kern.newton_paths(Y, p.matrix(b), n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin)
+    X, GE = np.empty((3, n)), np.empty((2, n))
+    eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
+    kern.newton_paths(Y, p.matrix(b), n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin,
+                      X, GE, eig, neg)
     conv &= valid
     st = _classify(p, Y, b, conv)
     ok = (st == Status.CONVERGED).reshape(-1, n_steps)
@@ -504,9 +507,10 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
         Y[:, ii], r[ii], st[ii] = y2[:, good], r2[good], Status.CONVERGED
         st[ii[fold2[good]]] = Status.FOLD
         it[retry] += it2
+        if ii.size:  # the kernel inspected the failed attempt: inspect the new solutions
+            X[:, ii], GE[:, ii], eig[ii], neg[ii] = _inspect(p, Y[:, ii], b.take(ii))
     # A change in the number of negative eigenvalues between neighbours: a fold or branch point.
-    okc = (st == Status.CONVERGED)
-    X, GE, eig, neg = _inspect(p, Y if okc.all() else np.where(okc, Y, p.start(b)), b)
+    okc = (st == Status.CONVERGED) | (st == Status.FOLD)
     okc2, neg2 = okc.reshape(-1, n_steps), neg.reshape(-1, n_steps)
     changed = np.zeros_like(okc2)
     changed[:, 1:] = okc2[:, 1:] & okc2[:, :-1] & (neg2[:, 1:] != neg2[:, :-1])
