@@ -256,7 +256,7 @@ def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: b
     say("simulate-isobaric (water table) ...")
     si = simulate_isobaric(load_scene(cfg / "water.toml"), None, run / "simulate-isobaric.h5", overwrite=True)
     say("sweep (design study) ...")
-    grid = {} if full else {"spring_index": (1.5, 8.0, 14), "pitch_ratio": (1.0, 2.0, 8), "twist": (0.0, 200.0, 9), "loads": 40}
+    grid = {} if full else {"spring_index": (1.5, 8.0, 14), "pitch_ratio": (1.0, 2.0, 8), "twist": (0.0, 200.0, 9), "loads": 100}
     sw = sweep(dma, None, run / "sweep.h5", overwrite=True, **grid)
     real = None
     data = shared_data()
