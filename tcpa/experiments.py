@@ -81,17 +81,11 @@ def _claim(n, text, computed, ok, note=""):
 
 
 def claim_moduli(cfg) -> dict:
-    sc = load_scene(cfg / "dma.toml", {"model.rest": "straight", "model.torsion": "A", "model.coupling": 0,
-                                       "model.softening": [], "boundary.torsion": "free"})
-    B, C = sc.material.bending_rigidity, sc.material.torsional_rigidity
-    a, R = 0.4, 0.5
-    K = math.sqrt(B * R) * (1 + math.sin(a))
-    l = B * (1 + math.sin(a)) / K
-    link = K / C - math.sin(a) / l + 1 / l
-    from .model import rest_constants
+    from .isotropic import thompson_clamped
 
-    rot = sc.geometry.fiber_length * (link - rest_constants(sc).link_0)
-    cl = sc.with_values({"boundary.torsion": "clamped", "boundary.end_rotation": rot})
+    a, R = 0.4, 0.5
+    cl, K, l = thompson_clamped(load_scene(cfg / "dma.toml"), a, R)
+    B, C = cl.material.bending_rigidity, cl.material.torsional_rigidity
     base = equilibrium(cl, 25.0, force=R)
 
     def ch(**v):

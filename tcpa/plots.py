@@ -246,7 +246,6 @@ def _sweep(f, path):
 def figure_isotropic(scene_dma, out_dir: Path) -> list[Path]:
     """Thompson's parameter against helix angle; stroke, torque and internal twist against the
     change of rigidities (B only, C only, both) for the clamped isotropic rod (model)."""
-    from .model import rest_constants
     from .solver import equilibrium
 
     out = []
@@ -255,15 +254,11 @@ def figure_isotropic(scene_dma, out_dir: Path) -> list[Path]:
     ax.plot(a, (1 + np.sin(a)) / 2, "-")
     ax.set(xlabel="helix angle alpha [rad]", ylabel="pi_1 = K / (2 sqrt(B R)) [-]", title="Thompson's relation (isotropic rod)")
     out.append(_save(fig, out_dir / "isotropic-thompson.png"))
-    sc = scene_dma.with_values({"model.rest": "straight", "model.torsion": "A", "model.coupling": 0,
-                                "model.softening": [], "boundary.torsion": "free"})
-    B, C = sc.material.bending_rigidity, sc.material.torsional_rigidity
-    a0, R = 0.4, 0.5
-    K = math.sqrt(B * R) * (1 + math.sin(a0))
-    l = B * (1 + math.sin(a0)) / K
-    link = K / C - math.sin(a0) / l + 1 / l
-    cl = sc.with_values({"boundary.torsion": "clamped",
-                         "boundary.end_rotation": sc.geometry.fiber_length * (link - rest_constants(sc).link_0)})
+    from .isotropic import thompson_clamped
+
+    R = 0.5
+    cl, _, _ = thompson_clamped(scene_dma, 0.4, R)
+    B, C = cl.material.bending_rigidity, cl.material.torsional_rigidity
     base = equilibrium(cl, 25.0, force=R)
     ch = np.linspace(-0.3, 0.3, 25)
     fig, ax = plt.subplots(1, 3, figsize=(14, 4.2))
