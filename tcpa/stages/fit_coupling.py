@@ -183,7 +183,7 @@ def _finish(obj: Objective, method, params, t0, trials=0, pruned=0, status="conv
     pred, st = obj.predict(params)
     errs = obj.state_errors(params)
     at_bound = [n for n, v in params.items()
-                if min(abs(v - obj.free[n][0]), abs(v - obj.free[n][1])) < 1e-6 * (obj.free[n][1] - obj.free[n][0])]
+                if min(abs(v - obj.free[n][0]), abs(v - obj.free[n][1])) < 1e-3 * (obj.free[n][1] - obj.free[n][0])]
     if not np.all((st == Status.CONVERGED) | (st == Status.FOLD)):
         status = f"{int(np.sum((st != Status.CONVERGED) & (st != Status.FOLD)))} data points without equilibrium"
     return CaseFit(obj.case, method, params, float(sum(errs)), errs, pred, st, time.perf_counter() - t0,
