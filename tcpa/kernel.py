@@ -446,6 +446,8 @@ def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, mater
         y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
         A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
         prev_ok = False
+        prev2_ok = False
+        y1 = np.empty(3)
         p = np.empty(NP)
         for j in range(n_steps):
             i = q * n_steps + j
@@ -453,6 +455,16 @@ def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, mater
                 p[k] = P[k, i]
             if not prev_ok:
                 y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
+            elif prev2_ok:
+                # Secant predictor from the two previous solutions: on a smooth path one Newton
+                # step then usually suffices.
+                for a in range(3):
+                    t_ = y[a]
+                    y[a] = 2.0 * y[a] - y1[a]
+                    y1[a] = t_
+            else:
+                for a in range(3):
+                    y1[a] = y[a]
             r, k, ok = _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
                                     max_iter, free, nf, w, w2, yt, A, g, d, full, M)
             Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
@@ -460,6 +472,7 @@ def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, mater
             its[i] = k
             finite[i] = ok
             conv[i] = ok and r < tol
+            prev2_ok = prev_ok and conv[i]
             prev_ok = conv[i]
             # w holds the derivatives at the final point: inspect it here, no second pass.
             X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
