@@ -384,6 +384,13 @@ def accuracy_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes:
 @app.command("cosserat-check")
 def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
                        quick: bool = typer.Option(False, "--quick", help="few coils, few elements (CI)"),
+                       elements_per_coil: int = typer.Option(32, "--elements-per-coil"),
+                       shear_factor: float = typer.Option(10.0, "--shear-factor",
+                                                          help="stretch/shear stiffness over the physical value"),
+                       forces: str = typer.Option("0.1,0.25,0.5,0.75,1.0", "--forces", help="loads [N]"),
+                       convergence: bool = typer.Option(True, "--convergence/--no-convergence",
+                                                        help="also the runs at other resolutions and stiffnesses"),
+                       workers: int = typer.Option(2, "--workers"),
                        out: Path = typer.Option(Path("runs/cosserat"), "--out", help="folder for the result"),
                        force: bool = ForceOpt):
     """Check both uniform-helix readings against a PyElastica Cosserat rod (needs tcpa[cosserat])."""
@@ -405,7 +412,9 @@ def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
         res = check(sc, forces=(0.5,), coils=4, elements_per_coil=6, epc_levels=(4, 6), shear_levels=(1.0,),
                     final_time=0.006)
     else:
-        res = check(sc)
+        res = check(sc, forces=tuple(float(x) for x in forces.split(",")), elements_per_coil=elements_per_coil,
+                    shear_factor=shear_factor, epc_levels=(8, 16, 32) if convergence else (),
+                    shear_levels=(1.0, 10.0, 100.0) if convergence else (), workers=workers)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "cosserat-check.csv", "w", newline="") as f:
         w = _csv.DictWriter(f, fieldnames=list(res["rows"][0]))

@@ -122,18 +122,20 @@ def check_scene(scene):
                               "boundary.torsion": "clamped", "boundary.axial": "force", "model.softening": []})
 
 
-def check(scene, forces=(0.1, 0.25, 0.5, 0.75, 1.0), *, coils: int = 10, elements_per_coil: int = 16,
-          convergence_force: float = 0.5, epc_levels=(8, 16, 32), shear_levels=(1.0, 10.0),
-          final_time: float = 0.012, workers: int = 2) -> dict:
-    """The comparison table (loads, three strains) and the convergence runs."""
+def check(scene, forces=(0.1, 0.25, 0.5, 0.75, 1.0), *, coils: int = 10, elements_per_coil: int = 32,
+          shear_factor: float = 10.0, convergence_force: float = 0.5, epc_levels=(8, 16, 32),
+          shear_levels=(1.0, 10.0, 100.0), final_time: float = 0.012, workers: int = 2) -> dict:
+    """The comparison table (loads, three strains) at ``elements_per_coil`` and ``shear_factor``,
+    and the convergence runs at ``convergence_force``: other resolutions at that stiffness, other
+    stiffnesses at that resolution."""
     from concurrent.futures import ProcessPoolExecutor
 
     sc = check_scene(scene)
-    jobs = [dict(force_N=f, coils=coils, elements_per_coil=elements_per_coil, shear_factor=1.0) for f in forces]
-    jobs += [dict(force_N=convergence_force, coils=coils, elements_per_coil=e, shear_factor=1.0)
+    jobs = [dict(force_N=f, coils=coils, elements_per_coil=elements_per_coil, shear_factor=shear_factor) for f in forces]
+    jobs += [dict(force_N=convergence_force, coils=coils, elements_per_coil=e, shear_factor=shear_factor)
              for e in epc_levels if e != elements_per_coil]
     jobs += [dict(force_N=convergence_force, coils=coils, elements_per_coil=elements_per_coil, shear_factor=s)
-             for s in shear_levels if s != 1.0]
+             for s in shear_levels if s != shear_factor]
     with ProcessPoolExecutor(workers) as ex:
         runs = list(ex.map(_job, [(sc.to_toml(), j, final_time) for j in jobs]))
     uh = uniform_helix_strains(sc, [r.force_N for r in runs])
