@@ -409,8 +409,8 @@ def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
     sc = _run(lambda: _scene(scene, None))
     t0 = __import__("time").perf_counter()
     if quick:
-        res = check(sc, forces=(0.5,), coils=4, elements_per_coil=6, epc_levels=(4, 6), shear_levels=(1.0,),
-                    final_time=0.006)
+        res = check(sc, forces=(0.5,), coils=5, elements_per_coil=10, shear_factor=10.0, epc_levels=(),
+                    shear_levels=(), final_time=0.006, workers=1)
     else:
         res = check(sc, forces=tuple(float(x) for x in forces.split(",")), elements_per_coil=elements_per_coil,
                     shear_factor=shear_factor, epc_levels=(8, 16, 32) if convergence else (),
