@@ -34,7 +34,8 @@ class RestConstants:
         return RestConstants(*(np.asarray(getattr(self, f))[idx] for f in self.__dataclass_fields__))
 
     def broadcast(self, n: int) -> "RestConstants":
-        return RestConstants(*(np.broadcast_to(np.asarray(getattr(self, f), dtype=float), (n,)).copy()
+        """Every constant as an array of n points (read-only views where it is one value)."""
+        return RestConstants(*(np.broadcast_to(np.asarray(getattr(self, f), dtype=float), (n,))
                                for f in self.__dataclass_fields__))
 
 

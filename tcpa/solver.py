@@ -248,8 +248,8 @@ _STRAIGHT = 1e-4  # [rad] margin below pi/2 where a helix counts as straightened
 _STABLE_EPS = 1e-9  # scaled eigenvalues are O(1); a zero mode shows as ~1e-16
 
 
-def _classify(p: _Problem, y, b: _Batch, conv):
-    x = p.helix(y, b)
+def _classify(p: _Problem, y, b: _Batch, conv, x=None):
+    x = p.helix(y, b) if x is None else x
     # Within 1e-4 rad of pi/2 the coil has straightened: every equation carries a factor
     # cos(alpha), so a small residual there no longer certifies a helical equilibrium.
     admissible = (x[0] > 0) & (x[0] < _HALF_PI - _STRAIGHT) & (x[1] > 0) & np.all(np.isfinite(x), axis=0)
@@ -412,7 +412,9 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
             inspected = _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status)
 
     conv = (status == Status.CONVERGED) | (status == Status.FOLD)
-    if conv.all():
+    if conv.all() and inspected is not None and inspected[3] is not None:
+        alpha, l, ti = inspected[0]  # the path kernel's helix variables at each solution
+    elif conv.all():
         alpha, l, ti = p.helix(out_y, batch)
     else:
         x = p.helix(np.where(np.isfinite(out_y), out_y, 1.0), batch)
@@ -486,7 +488,7 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
     kern.newton_paths(Y, p.matrix(b), n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin,
                       X, GE, eig, neg)
     conv &= valid
-    st = _classify(p, Y, b, conv)
+    st = _classify(p, Y, b, conv, X)
     ok = (st == Status.CONVERGED).reshape(-1, n_steps)
     prev_ok = np.zeros_like(ok)
     prev_ok[:, 1:] = ok[:, :-1]
