@@ -65,3 +65,17 @@ def test_cosserat_rod_agrees_with_the_material_reading_quick():
     # full run (10 coils, 32 elements per coil) agrees to 0.5 %: see README.
     assert abs(r.strain_middle / u["material"][0] - 1) < 0.10
     assert r.strain_middle < 0.5 * u["normal"][0]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(importlib.util.find_spec("elastica") is None, reason="PyElastica (tcpa[cosserat]) not installed")
+def test_cosserat_rod_agrees_with_the_material_reading_within_two_percent():
+    # The criterion, at the resolution of the README table (about 5 minutes here).
+    from tcpa.cosserat import run_cosserat
+
+    sc = check_scene(tcpa.load_scene(CONFIGS / "dma.toml"))
+    r = run_cosserat(sc, 0.5, coils=10, elements_per_coil=32, shear_factor=10.0, final_time=0.012)
+    u = uniform_helix_strains(sc, [0.5])
+    assert abs(r.strain_middle / u["material"][0] - 1) < 0.02
+    assert abs(r.strain_whole / u["material"][0] - 1) < 0.02
+    assert 2.3 < u["normal"][0] / r.strain_middle < 2.7
