@@ -324,6 +324,23 @@ def _rows_to_group(rows: list[dict]):
     return out
 
 
+def _timed_report(out: Path, name: str, force: bool, compute, content_of, scene=None):
+    """Run ``compute`` and write ``out/<name>.h5`` (refused if present without --force)."""
+    import time
+
+    from tcpa.results import write_result
+
+    target = out / f"{name}.h5"
+    if target.exists() and not force:
+        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
+    t0 = time.perf_counter()
+    res = compute()
+    out.mkdir(parents=True, exist_ok=True)
+    write_result(target, name, content_of(res), scene=scene, wall_time_s=time.perf_counter() - t0,
+                 overwrite=True, command=_command_plain())
+    return res, target
+
+
 @app.command("benchmark")
 def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes: checks that it runs"),
                   paper_trials: Optional[int] = typer.Option(None, "--paper-trials",
@@ -334,18 +351,12 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
     import json as _json
 
     from tcpa.bench import run_benchmark
-    from tcpa.results import write_result
 
-    target = out / "benchmark.h5"
-    if target.exists() and not force:
-        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
-    t0 = __import__("time").perf_counter()
-    res = run_benchmark(quick=quick, paper_trials=paper_trials, out_dir=out)
-    content = {"throughput": _rows_to_group(res["throughput"]), "fits": _rows_to_group(res["fits"]),
-               "sweep": dict(res["sweep"]), "fit_fast_total_s": res["fit_fast_total_s"],
-               "fit_paper_total_s": res["fit_paper_total_s"], "quick": int(quick)}
-    write_result(target, "benchmark", content, wall_time_s=__import__("time").perf_counter() - t0,
-                 overwrite=True, command=_command_plain())
+    res, target = _timed_report(
+        out, "benchmark", force, lambda: run_benchmark(quick=quick, paper_trials=paper_trials, out_dir=out),
+        lambda res: {"throughput": _rows_to_group(res["throughput"]), "fits": _rows_to_group(res["fits"]),
+                     "sweep": dict(res["sweep"]), "fit_fast_total_s": res["fit_fast_total_s"],
+                     "fit_paper_total_s": res["fit_paper_total_s"], "quick": int(quick)})
     (out / "benchmark.json").write_text(_json.dumps({k: v for k, v in res.items() if k != "synthetic_generator"},
                                                     indent=1, default=float))
     _print_table("equilibrium throughput (converged solves per second, one run)",
@@ -365,16 +376,10 @@ def accuracy_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes:
                  force: bool = ForceOpt):
     """What accuracy costs in time: solver tolerance, fit budget, sweep resolution."""
     from tcpa.accuracy import run_accuracy
-    from tcpa.results import write_result
 
-    target = out / "accuracy.h5"
-    if target.exists() and not force:
-        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
-    t0 = __import__("time").perf_counter()
-    res = run_accuracy(out, quick=quick)
-    content = {k: _rows_to_group(res[k]) for k in ("tolerance", "fit_budget", "sweep_resolution")}
-    write_result(target, "accuracy", content, wall_time_s=__import__("time").perf_counter() - t0, overwrite=True,
-                 command=_command_plain())
+    res, target = _timed_report(
+        out, "accuracy", force, lambda: run_accuracy(out, quick=quick),
+        lambda res: {k: _rows_to_group(res[k]) for k in ("tolerance", "fit_budget", "sweep_resolution")})
     _print_table("solver tolerance", res["tolerance"])
     _print_table("fit budget (SYNTHETIC DMA data, case B2)", res["fit_budget"])
     _print_table("sweep resolution", res["sweep_resolution"])
@@ -401,27 +406,21 @@ def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
     except ImportError:
         _fail(ImportError("PyElastica is not installed: pip install 'tcpa[cosserat]'"))
     from tcpa.cosserat import check
-    from tcpa.results import write_result
 
-    target = out / "cosserat-check.h5"
-    if target.exists() and not force:
-        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
     sc = _run(lambda: _scene(scene, None))
-    t0 = __import__("time").perf_counter()
     if quick:
-        res = check(sc, forces=(0.5,), coils=5, elements_per_coil=10, shear_factor=10.0, epc_levels=(),
-                    shear_levels=(), final_time=0.006, workers=1)
+        kw = dict(forces=(0.5,), coils=5, elements_per_coil=10, shear_factor=10.0, epc_levels=(),
+                  shear_levels=(), final_time=0.006, workers=1)
     else:
-        res = check(sc, forces=tuple(float(x) for x in forces.split(",")), elements_per_coil=elements_per_coil,
-                    shear_factor=shear_factor, epc_levels=(8, 16, 32) if convergence else (),
-                    shear_levels=(1.0, 10.0, 100.0) if convergence else (), workers=workers)
-    out.mkdir(parents=True, exist_ok=True)
+        kw = dict(forces=tuple(float(x) for x in forces.split(",")), elements_per_coil=elements_per_coil,
+                  shear_factor=shear_factor, epc_levels=(8, 16, 32) if convergence else (),
+                  shear_levels=(1.0, 10.0, 100.0) if convergence else (), workers=workers)
+    res, target = _timed_report(out, "cosserat-check", force, lambda: check(sc, **kw),
+                                lambda res: {"runs": _rows_to_group(res["rows"])}, scene=sc)
     with open(out / "cosserat-check.csv", "w", newline="") as f:
         w = _csv.DictWriter(f, fieldnames=list(res["rows"][0]))
         w.writeheader()
         w.writerows(res["rows"])
-    write_result(target, "cosserat-check", {"runs": _rows_to_group(res["rows"])}, scene=sc,
-                 wall_time_s=__import__("time").perf_counter() - t0, overwrite=True, command=_command_plain())
     _print_table("Cosserat rod (PyElastica) against the uniform helix, case A0, tau_00 = 0, clamped",
                  [{k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()} for r in res["rows"]])
     typer.echo(f"written: {target}, {out / 'cosserat-check.csv'}")

@@ -403,6 +403,19 @@ def _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
     return (r if ok else np.inf), k, ok
 
 
+@njit(**_opts)
+def _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                 free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite):
+    """Solve point i from y and store its solution and outcome."""
+    r, k, ok = _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
+                            max_iter, free, nf, w, w2, yt, A, g, d, full, M)
+    Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
+    res[i] = r
+    its[i] = k
+    finite[i] = ok
+    conv[i] = ok and r < tol
+
+
 @njit(parallel=True, **_opts)
 def newton(Y, P, torsion, coupling, force_control, clamped, material, tol, max_iter,
            res, its, conv, finite):
@@ -423,13 +436,8 @@ def newton(Y, P, torsion, coupling, force_control, clamped, material, tol, max_i
             for k in range(NP):  # one point's parameters, contiguous for the iterations
                 p[k] = P[k, i]
             y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-            r, k, ok = _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
-                                    max_iter, free, nf, w, w2, yt, A, g, d, full, M)
-            Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
-            res[i] = r
-            its[i] = k
-            finite[i] = ok
-            conv[i] = ok and r < tol
+            _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                         free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
 
 
 @njit(parallel=True, **_opts)
@@ -465,13 +473,8 @@ def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, mater
             else:
                 for a in range(3):
                     y1[a] = y[a]
-            r, k, ok = _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
-                                    max_iter, free, nf, w, w2, yt, A, g, d, full, M)
-            Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
-            res[i] = r
-            its[i] = k
-            finite[i] = ok
-            conv[i] = ok and r < tol
+            _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                         free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
             prev2_ok = prev_ok and conv[i]
             prev_ok = conv[i]
             # w holds the derivatives at the final point: inspect it here, no second pass.
