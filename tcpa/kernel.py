@@ -7,6 +7,12 @@ adds exactly the terms the scene's flags name (a term that is off is never calle
 sum to the helix variables ``x = (alpha, l, tau_i)`` and then to the solver's scaled
 coordinates ``y = (alpha, l/l_0, lambda l_0)``, and runs a damped Newton iteration per point,
 in parallel over points. The vectorised :mod:`tcpa.energy` classes call the same functions.
+
+Performance notes (measured with ``tcpa benchmark``): the per-point loop bodies are inlined
+(``inline="always"``) into the ``prange`` loops. Called as separate functions with a dozen array
+arguments they ran two to three times slower, more than the Newton step itself costs; only the
+derivative evaluation, the small solve and the eigenvalue routine stay separate functions, which
+keeps the first compilation (cached afterwards) near ten seconds.
 """
 
 from __future__ import annotations
@@ -16,7 +22,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-# Columns of the per-point parameter matrix P (n, NP).
+# Rows of the parameter vector of a point. The solver passes them split: PC (NP,) holds every
+# row's value where it is one for all points, PV (nv, n) the rows VI (nv,) that vary per point.
 B, C, CAM, CTOT, C3 = 0, 1, 2, 3, 4
 A0, L0, T00, KP, TP, TAU0, TC, TI1, LINK0 = 5, 6, 7, 8, 9, 10, 11, 12, 13
 R, K, LINK, AFIX = 14, 15, 16, 17
@@ -29,7 +36,7 @@ ONE_PHASE, TWO_PHASE, TWO_PHASE_CUBIC = 0, 1, 2
 
 # Fast-math flags that keep NaN and inf semantics (the guards rely on them): fused multiply-add,
 # reciprocal division and reassociation only.
-_opts = dict(cache=True, fastmath={"contract", "arcp", "reassoc"}, nogil=True)
+_opts = dict(cache=True, fastmath={"contract", "arcp", "reassoc"}, nogil=True, error_model="numpy")
 
 
 # --- energy terms (per point, in the strains) --------------------------------------------
@@ -170,7 +177,7 @@ def _elastic_cs(c, s, il, ti, p, torsion, coupling):
     return e, ga, gl, gti, haa, hll, hii_x, hal, hai, hli
 
 
-@njit(inline="always", **_opts)
+@njit(**_opts)
 def _derivs(y0, y1, y2, p, torsion, coupling, force_control, clamped, material, out):
     """Scaled gradient out[0:3] and Hessian out[3:9] (00,11,22,01,02,12) in y; out[9:12] = x;
     out[12:14] = elastic (dU/dalpha, dU/dl) for the reactions."""
@@ -220,7 +227,7 @@ def _derivs(y0, y1, y2, p, torsion, coupling, force_control, clamped, material, 
     out[11] = ti
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _h(w, i, j):
     """Entry (i, j) of the symmetric Hessian stored in w[3:9]."""
     if i == j:
@@ -232,7 +239,7 @@ def _h(w, i, j):
     return w[8]
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _free_system(w, free, nf, A, g):
     for a in range(nf):
         g[a] = w[free[a]]
@@ -306,7 +313,7 @@ def _eig_min(A, nf):
 _HALF_PI = 0.5 * math.pi
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _fix(y, p, force_control, clamped, material):
     if not force_control:
         y[0] = p[AFIX]
@@ -316,7 +323,7 @@ def _fix(y, p, force_control, clamped, material):
             y[1] = 1.0 / ((p[LINK] - p[T00]) * p[LS])
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _norms(w, free, nf):
     mx = 0.0
     s2 = 0.0
@@ -329,7 +336,7 @@ def _norms(w, free, nf):
     return mx, math.sqrt(s2)
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _free_set(force_control, clamped, material):
     free = np.empty(3, dtype=np.int64)
     nf = 0
@@ -345,7 +352,14 @@ def _free_set(force_control, clamped, material):
     return free, nf
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
+def _load(p, PV, VI, i):
+    """Point i's varying parameters into p (rows VI of the full parameter vector)."""
+    for k in range(VI.shape[0]):
+        p[VI[k]] = PV[k, i]
+
+
+@njit(inline="always", **_opts)
 def _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
                  free, nf, w, w2, yt, A, g, d, full, M):
     """Damped Newton for one point, in place on y; returns (residual, iterations, finite)."""
@@ -403,7 +417,7 @@ def _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
     return (r if ok else np.inf), k, ok
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
                  free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite):
     """Solve point i from y and store its solution and outcome."""
@@ -416,74 +430,88 @@ def _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, t
     conv[i] = ok and r < tol
 
 
+@njit(inline="always", **_opts)
+def _newton_range(Y, PC, PV, VI, lo, hi, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                  res, its, conv, finite):
+    """Points lo .. hi - 1 of :func:`newton`, serially (everything below is inlined here: a
+    call per point with array arguments costs more than the Newton step itself)."""
+    free, nf = _free_set(force_control, clamped, material)
+    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
+    A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
+    p = PC.copy()  # one point's parameters: the constant ones once, the varying per point
+    for i in range(lo, hi):
+        _load(p, PV, VI, i)
+        y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
+        _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                     free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
+
+
 @njit(parallel=True, **_opts)
-def newton(Y, P, torsion, coupling, force_control, clamped, material, tol, max_iter,
+def newton(Y, PC, PV, VI, torsion, coupling, force_control, clamped, material, tol, max_iter,
            res, its, conv, finite):
-    """Damped Newton for every point (columns of Y, rows of P), in place on Y.
+    """Damped Newton for every point (columns of Y; parameters PC, PV, VI), in place on Y.
 
     res: final max-norm of the scaled gradient in the free directions; its: iterations;
     conv: residual below tol; finite: no NaN/inf met.
     """
     n = Y.shape[1]
-    free, nf = _free_set(force_control, clamped, material)
     nchunk = min(n, 64)
     bs = (n + nchunk - 1) // max(nchunk, 1)
     for c in prange(nchunk):
-        y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
-        A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
-        p = np.empty(NP)
-        for i in range(c * bs, min(n, (c + 1) * bs)):
-            for k in range(NP):  # one point's parameters, contiguous for the iterations
-                p[k] = P[k, i]
+        _newton_range(Y, PC, PV, VI, c * bs, min(n, (c + 1) * bs), torsion, coupling, force_control, clamped,
+                      material, tol, max_iter, res, its, conv, finite)
+
+
+@njit(inline="always", **_opts)
+def _newton_path(q, Y, PC, PV, VI, n_steps, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                 res, its, conv, finite, X, GE, EIG, NEG):
+    """Path q of :func:`newton_paths`, serially (everything below it inlined)."""
+    free, nf = _free_set(force_control, clamped, material)
+    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
+    A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
+    prev_ok = False
+    prev2_ok = False
+    y1 = np.empty(3)
+    p = PC.copy()
+    for j in range(n_steps):
+        i = q * n_steps + j
+        _load(p, PV, VI, i)
+        if not prev_ok:
             y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-            _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                         free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
+        elif prev2_ok:
+            # Secant predictor from the two previous solutions: on a smooth path one Newton
+            # step then usually suffices.
+            for a in range(3):
+                t_ = y[a]
+                y[a] = 2.0 * y[a] - y1[a]
+                y1[a] = t_
+        else:
+            for a in range(3):
+                y1[a] = y[a]
+        _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
+                     free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
+        prev2_ok = prev_ok and conv[i]
+        prev_ok = conv[i]
+        # w holds the derivatives at the final point: inspect it here, no second pass.
+        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
+        GE[0, i], GE[1, i] = w[12], w[13]
+        EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
 
 
 @njit(parallel=True, **_opts)
-def newton_paths(Y, P, n_steps, torsion, coupling, force_control, clamped, material, tol, max_iter,
+def newton_paths(Y, PC, PV, VI, n_steps, torsion, coupling, force_control, clamped, material, tol, max_iter,
                  res, its, conv, finite, X, GE, EIG, NEG):
     """Newton along paths: points i*n_steps .. i*n_steps + n_steps - 1 form path i, solved in
     order, each started from its predecessor's solution when that converged (else from its own
     column of Y). Parallel over paths. Also returns, at each final point, what :func:`inspect`
     gives (helix variables, elastic gradient, smallest eigenvalue and negative count)."""
-    n = Y.shape[1]
-    n_paths = n // n_steps
-    free, nf = _free_set(force_control, clamped, material)
+    n_paths = Y.shape[1] // n_steps
     for q in prange(n_paths):
-        y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
-        A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
-        prev_ok = False
-        prev2_ok = False
-        y1 = np.empty(3)
-        p = np.empty(NP)
-        for j in range(n_steps):
-            i = q * n_steps + j
-            for k in range(NP):
-                p[k] = P[k, i]
-            if not prev_ok:
-                y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-            elif prev2_ok:
-                # Secant predictor from the two previous solutions: on a smooth path one Newton
-                # step then usually suffices.
-                for a in range(3):
-                    t_ = y[a]
-                    y[a] = 2.0 * y[a] - y1[a]
-                    y1[a] = t_
-            else:
-                for a in range(3):
-                    y1[a] = y[a]
-            _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                         free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
-            prev2_ok = prev_ok and conv[i]
-            prev_ok = conv[i]
-            # w holds the derivatives at the final point: inspect it here, no second pass.
-            X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
-            GE[0, i], GE[1, i] = w[12], w[13]
-            EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
+        _newton_path(q, Y, PC, PV, VI, n_steps, torsion, coupling, force_control, clamped, material, tol,
+                     max_iter, res, its, conv, finite, X, GE, EIG, NEG)
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _inspect_w(w, free, nf, A, g):
     """(smallest eigenvalue, negative count) of the scaled Hessian in w, free directions."""
     if nf == 0:
@@ -496,26 +524,31 @@ def _inspect_w(w, free, nf, A, g):
     return _eig_min(A, nf)
 
 
+@njit(inline="always", **_opts)
+def _inspect_range(Y, PC, PV, VI, lo, hi, torsion, coupling, force_control, clamped, material, X, GE, EIG, NEG):
+    free, nf = _free_set(force_control, clamped, material)
+    w = np.empty(14)
+    A = np.empty((3, 3))
+    g = np.empty(3)
+    p = PC.copy()
+    for i in range(lo, hi):
+        _load(p, PV, VI, i)
+        _derivs(Y[0, i], Y[1, i], Y[2, i], p, torsion, coupling, force_control, clamped, material, w)
+        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
+        GE[0, i], GE[1, i] = w[12], w[13]
+        EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
+
+
 @njit(parallel=True, **_opts)
-def inspect(Y, P, torsion, coupling, force_control, clamped, material, X, GE, EIG, NEG):
+def inspect(Y, PC, PV, VI, torsion, coupling, force_control, clamped, material, X, GE, EIG, NEG):
     """Helix variables X (3, n), elastic gradient GE (2, n) = (dU/dalpha, dU/dl), smallest
     eigenvalue EIG and negative count NEG of the scaled Hessian in the free directions."""
     n = Y.shape[1]
-    free, nf = _free_set(force_control, clamped, material)
     nchunk = min(n, 64)
     bs = (n + nchunk - 1) // max(nchunk, 1)
     for c in prange(nchunk):
-        w = np.empty(14)
-        A = np.empty((3, 3))
-        g = np.empty(3)
-        p = np.empty(NP)
-        for i in range(c * bs, min(n, (c + 1) * bs)):
-            for k in range(NP):
-                p[k] = P[k, i]
-            _derivs(Y[0, i], Y[1, i], Y[2, i], p, torsion, coupling, force_control, clamped, material, w)
-            X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
-            GE[0, i], GE[1, i] = w[12], w[13]
-            EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
+        _inspect_range(Y, PC, PV, VI, c * bs, min(n, (c + 1) * bs), torsion, coupling, force_control, clamped,
+                       material, X, GE, EIG, NEG)
 
 
 # --- vectorised access to single terms (the energy-term interface) --------------------------
@@ -550,12 +583,14 @@ def work_loop(x, P):
 
 
 @njit(**_opts)
-def derivatives(Y, P, torsion, coupling, force_control, clamped, material):
+def derivatives(Y, PC, PV, VI, torsion, coupling, force_control, clamped, material):
     """The 14 per-point quantities of ``_derivs`` for every column of Y (for tests and tools)."""
     n = Y.shape[1]
     W = np.empty((14, n))
     w = np.empty(14)
+    p = PC.copy()
     for i in range(n):
-        _derivs(Y[0, i], Y[1, i], Y[2, i], P[:, i], torsion, coupling, force_control, clamped, material, w)
+        _load(p, PV, VI, i)
+        _derivs(Y[0, i], Y[1, i], Y[2, i], p, torsion, coupling, force_control, clamped, material, w)
         W[:, i] = w
     return W

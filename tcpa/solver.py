@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 
@@ -112,12 +113,12 @@ class _Batch:
     rest: RestConstants  # one rest state per point (1-D arrays)
     Ls: np.ndarray  # length scale l_0 [m]
     Es: np.ndarray  # energy scale (B + C_tot) / l_0^2 [J/m]
-    P: np.ndarray | None = None  # the kernel's parameter matrix, once built
+    P: "Params | None" = None  # the kernel's parameters, once built
 
     def take(self, idx: np.ndarray) -> "_Batch":
         return _Batch(self.T[idx], self.force[idx], self.torque[idx], self.link[idx],
                       self.alpha_fix[idx], self.rest.take(idx), self.Ls[idx], self.Es[idx],
-                      None if self.P is None else self.P[:, idx])
+                      None if self.P is None else self.P.take(idx))
 
     def toward(self, t: np.ndarray, model: Model) -> "_Batch":
         """The homotopy from the unloaded rest state (t = 0) to this batch (t = 1)."""
@@ -176,19 +177,19 @@ class _Problem:
         return np.stack([alpha, l / b.Ls, link * b.Ls])
 
     # -- the kernel's inputs -----------------------------------------------------------------
-    def matrix(self, b: _Batch) -> np.ndarray:
-        """The per-point parameter matrix P (kernel.NP, n), built once per batch."""
+    def matrix(self, b: _Batch) -> "Params":
+        """The kernel's per-point parameters, built once per batch."""
         if b.P is None:
             b.P = self._pack(b)
         return b.P
 
-    def _pack(self, b: _Batch) -> np.ndarray:
+    def _pack(self, b: _Batch) -> "Params":
         return pack(self.model.rigidities(b.T), b.rest, self.model.scene.coupling, b.force, b.torque,
                     b.link, b.alpha_fix, b.Ls, b.Es)
 
     def derivatives(self, y: np.ndarray, b: _Batch):
         """Scaled gradient (3, n) and Hessian (3, 3, n) in y, the helix x, and dU/d(alpha, l)."""
-        W = kern.derivatives(np.ascontiguousarray(y, dtype=float), self.matrix(b), *self.flags)
+        W = kern.derivatives(np.ascontiguousarray(y, dtype=float), *self.matrix(b).args, *self.flags)
         g = W[0:3]
         H = np.empty((3, 3, y.shape[1]))
         for (i, j), k in {(0, 0): 3, (1, 1): 4, (2, 2): 5, (0, 1): 6, (0, 2): 7, (1, 2): 8}.items():
@@ -196,8 +197,38 @@ class _Problem:
         return g, H, W[9:12], W[12:14]
 
 
-def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> np.ndarray:
-    """Assemble the kernel's parameter matrix from rigidities, rest constants and loads."""
+class Params(NamedTuple):
+    """The kernel's per-point parameters, split: ``const`` (kernel.NP,) holds every row whose
+    value is one for all points, ``var`` (nv, n) the rows ``rows`` (nv,) that vary per point.
+    A batch at one temperature with one geometry varies in its load only: the kernel then
+    reads one or two numbers per point instead of kernel.NP."""
+
+    const: np.ndarray
+    var: np.ndarray
+    rows: np.ndarray
+    n: int
+
+    def take(self, idx: np.ndarray) -> "Params":
+        return Params(self.const, self.var[:, idx], self.rows, len(idx))
+
+    @property
+    def args(self) -> tuple:
+        return self.const, self.var, self.rows
+
+    def full(self) -> np.ndarray:
+        """The whole (kernel.NP, n) matrix."""
+        P = np.repeat(self.const[:, None], self.n, axis=1)
+        P[self.rows] = self.var
+        return P
+
+
+def _uniform(v) -> bool:
+    a = np.asarray(v)
+    return a.ndim == 0 or a.size == 1 or (a.ndim == 1 and a.strides[0] == 0)
+
+
+def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> Params:
+    """Assemble the kernel's parameters from rigidities, rest constants and loads."""
     cols = {
         kern.B: rig.B, kern.C: rig.C, kern.CAM: rig.C_am, kern.CTOT: rig.C_tot, kern.C3: rig.C_3,
         kern.A0: rest.alpha_0, kern.L0: rest.l_0, kern.T00: rest.tau_00, kern.KP: rest.kappa_p,
@@ -206,10 +237,15 @@ def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> np.ndar
         kern.BC1: coupling.B_C1, kern.BC2: coupling.B_C2, kern.TI2: coupling.tau_i2, kern.LS: Ls, kern.ES: Es,
     }
     n = max(np.size(v) for v in cols.values())
-    P = np.empty((kern.NP, n))  # one row per parameter: contiguous fills, P[:, i] per point
+    const = np.empty(kern.NP)
+    rows = [k for k, v in cols.items() if not _uniform(v)]
+    var = np.empty((len(rows), n))
     for k, v in cols.items():
-        P[k] = v
-    return P
+        a = np.asarray(v, dtype=float)
+        const[k] = a.ravel()[0] if a.size else np.nan
+    for j, k in enumerate(rows):
+        var[j] = cols[k]
+    return Params(const, var, np.array(rows, dtype=np.int64), n)
 
 
 def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
@@ -224,7 +260,7 @@ def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
     conv = np.empty(n, dtype=np.bool_)
     finite = np.empty(n, dtype=np.bool_)
     if n:
-        kern.newton(Y, p.matrix(b), *p.flags, float(tol), int(max_iter), res, its, conv, finite)
+        kern.newton(Y, *p.matrix(b).args, *p.flags, float(tol), int(max_iter), res, its, conv, finite)
     return Y, res, its, conv, finite
 
 
@@ -235,7 +271,7 @@ def _inspect(p: _Problem, y: np.ndarray, b: _Batch):
     X, GE = np.empty((3, n)), np.empty((2, n))
     eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
     if n:
-        kern.inspect(np.ascontiguousarray(y, dtype=float), p.matrix(b), *p.flags, X, GE, eig, neg)
+        kern.inspect(np.ascontiguousarray(y, dtype=float), *p.matrix(b).args, *p.flags, X, GE, eig, neg)
     return X, GE, eig, neg
 
 
@@ -485,7 +521,7 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
     fin = np.empty(n, dtype=np.bool_)
     X, GE = np.empty((3, n)), np.empty((2, n))
     eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
-    kern.newton_paths(Y, p.matrix(b), n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin,
+    kern.newton_paths(Y, *p.matrix(b).args, n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin,
                       X, GE, eig, neg)
     conv &= valid
     st = _classify(p, Y, b, conv, X)

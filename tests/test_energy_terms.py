@@ -144,15 +144,17 @@ def test_an_effect_that_is_off_is_not_evaluated():
     _, b, _, _ = _prepare(m, np.array([62.0, 62.0]), np.array([0.0, 1.0]), None, None, None, None)
     ref = _newton(p, b, p.start(b), 1e-12, 50)
     P = p.matrix(b)
-    P[[kern.C3, kern.BC2, kern.TI2, kern.TC]] = np.nan
+    for k in (kern.C3, kern.BC2, kern.TI2, kern.TC):
+        P.const[k] = np.nan
+        P.var[P.rows == k] = np.nan
     Y = p.start(b)
     res, its = np.empty(2), np.empty(2, dtype=np.int64)
     conv, fin = np.empty(2, dtype=bool), np.empty(2, dtype=bool)
-    kern.newton(Y, P, *p.flags, 1e-12, 50, res, its, conv, fin)
+    kern.newton(Y, *P.args, *p.flags, 1e-12, 50, res, its, conv, fin)
     assert conv.all() and fin.all()
     np.testing.assert_array_equal(Y, ref[0])
     # Turned on, the same NaN does reach the result (the check above can fail).
-    kern.newton(p.start(b), P, kern.TWO_PHASE_CUBIC, 2, *p.flags[2:], 1e-12, 50, res, its, conv, fin)
+    kern.newton(p.start(b), *P.args, kern.TWO_PHASE_CUBIC, 2, *p.flags[2:], 1e-12, 50, res, its, conv, fin)
     assert not fin.any()
 
 

@@ -19,7 +19,7 @@ def _matrix(ctx: TermContext, n: int) -> np.ndarray:
 
     one = np.ones(n)
     return pack(ctx.rig, ctx.rest, ctx.coupling, ctx.force * one, ctx.torque * one, 0.0 * one,
-                0.0 * one, one, one)
+                0.0 * one, one, one).full()
 
 
 class _KernelStrainTerm(StrainTerm):
