@@ -223,8 +223,11 @@ class Params(NamedTuple):
 
 
 def _uniform(v) -> bool:
+    """One value for every point (a scalar, a broadcast view, or an array of equal entries)."""
     a = np.asarray(v)
-    return a.ndim == 0 or a.size == 1 or (a.ndim == 1 and a.strides[0] == 0)
+    if a.ndim == 0 or a.size <= 1 or (a.ndim == 1 and a.strides[0] == 0):
+        return True
+    return bool(a.ndim == 1 and np.isfinite(a[0]) and (a == a[0]).all())
 
 
 def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> Params:
@@ -514,7 +517,7 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
     valid = valid[flat]
     identity = bool(np.all(flat == np.arange(n)))
     b = batch if identity else batch.take(flat)
-    Y = np.array(p.start(b), order="C")
+    Y = np.ascontiguousarray(p.start(b))
     r = np.empty(n)
     it = np.empty(n, dtype=np.int64)
     conv = np.empty(n, dtype=np.bool_)
