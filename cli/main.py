@@ -23,6 +23,20 @@ ParamsOpt = typer.Option(None, "--params", help="a fit result (.h5) whose fitted
 PlotOpt = typer.Option(False, "--plot", help="also write the result's figures (PNG) next to it")
 
 
+WorkersOpt = typer.Option(1, "--workers", help="local worker processes (1: this process, all cores)")
+SchedulerOpt = typer.Option(None, "--scheduler", help="a Dask scheduler address, tcp://host:port (tcpa[dask])")
+DaskWorkersOpt = typer.Option(None, "--dask-workers", help="start a Dask LocalCluster of N workers here (tcpa[dask])")
+
+
+def _executor(workers: int, scheduler: Optional[str], dask_workers: Optional[int]):
+    from tcpa.executors import make_executor
+
+    try:
+        return make_executor(workers, scheduler, dask_workers)
+    except (ValueError, RuntimeError, OSError) as exc:
+        _fail(exc)
+
+
 @app.callback()
 def _main(verbose: bool = typer.Option(False, "--verbose", "-v", help="show the full trace on errors")):
     _state["verbose"] = verbose
@@ -80,7 +94,7 @@ def _run(fn):
 
     try:
         return fn()
-    except (SceneError, DataError, ResultExistsError, ValueError, FileNotFoundError) as exc:
+    except (SceneError, DataError, ResultExistsError, ValueError, FileNotFoundError, FileExistsError) as exc:
         _fail(exc)
 
 
@@ -161,7 +175,9 @@ def fit_coupling_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(
                      method: Optional[str] = typer.Option(None, "--method", help="paper | fast | compare"),
                      trials: Optional[int] = typer.Option(None, "--trials", help="optuna trials (paper route)"),
                      seed: Optional[int] = typer.Option(None, "--seed"),
-                     storage: Optional[str] = typer.Option(None, "--storage", help="optuna storage URL or journal file"),
+                     storage: Optional[str] = typer.Option(None, "--storage", help="optuna storage: a journal file, sqlite:///f.db, postgresql+psycopg2://user@host/db, ...; processes on other machines with the same storage and study join the study"),
+                     study: Optional[str] = typer.Option(None, "--study", help="study name prefix (default fit-coupling; the case is appended)"),
+                     worker: Optional[int] = typer.Option(None, "--worker", help="index of this process among those sharing --storage (seeds its sampler)"),
                      workers: int = typer.Option(1, "--workers", help="local processes on one study"),
                      quiet: bool = typer.Option(False, "--quiet"),
                      plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
@@ -177,11 +193,39 @@ def fit_coupling_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(
                   enabled=None if (uses_optuna and not quiet) else False) as bar:
         res = _run(lambda: fit_coupling(sc, data, out, case=case, method=method, trials=trials,
                                         seed=seed, storage=storage, workers=workers, overwrite=force,
+                                        study=study, worker=worker,
                                         command=_command(ctx), progress=bar if uses_optuna else None))
     typer.echo(f"fit-coupling: best case {res.summary['best_case']}, rmse {res.rmse:.4g} {res.summary['unit']} -> {res.path}")
     _print_table("cases", [{k: r[k] for k in ("case", "method", "objective", "wall_time_s", "trials", "params", "at_bound", "status")}
                            for r in res.summary["table"]])
     _maybe_plot(res, plot)
+
+
+@app.command("bootstrap")
+def bootstrap_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(..., "--data", help="tensile-test CSV"),
+                  case: Optional[str] = typer.Option(None, "--case", help="A1 ... C2"),
+                  resamples: int = typer.Option(100, "--resamples", help="bootstrap resamples (one fit each)"),
+                  seed: Optional[int] = typer.Option(None, "--seed"),
+                  workers: int = WorkersOpt, scheduler: Optional[str] = SchedulerOpt,
+                  dask_workers: Optional[int] = DaskWorkersOpt,
+                  quiet: bool = typer.Option(False, "--quiet"),
+                  out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+    """Uncertainty of the coupling fit: resample the data per temperature, fit each resample."""
+    from tcpa.progress import Progress
+    from tcpa.stages.bootstrap import bootstrap
+
+    sc = _run(lambda: _scene(scene, set_))
+    ex = _executor(workers, scheduler, dask_workers)
+    try:
+        with Progress(resamples, "bootstrap fits", enabled=None if not quiet else False) as bar:
+            res = _run(lambda: bootstrap(sc, data, out, case=case, resamples=resamples, seed=seed, executor=ex,
+                                         overwrite=force, command=_command(ctx), progress=bar))
+    finally:
+        ex.close()
+    typer.echo(f"bootstrap: case {res.summary['case']}, {res.summary['converged']}/{res.summary['resamples']} "
+               f"resamples converged, {res.summary['executor']} -> {res.path}")
+    _print_table("parameters (SYNTHETIC data)" if "synthetic" in data.name.lower() else "parameters",
+                 [{"parameter": n, **v} for n, v in res.summary["stats"].items()])
 
 
 @app.command("simulate-dma")
@@ -217,13 +261,31 @@ def sweep_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOp
               pd: Optional[str] = typer.Option(None, "--pd", help="pitch ratio P/d lo:hi:n"),
               twist: Optional[str] = typer.Option(None, "--twist", help="tau_00 lo:hi:n [rad/m]"),
               loads: Optional[int] = typer.Option(None, "--loads", help="loads per geometry"),
+              workers: int = WorkersOpt, scheduler: Optional[str] = SchedulerOpt,
+              dask_workers: Optional[int] = DaskWorkersOpt,
+              chunk: Optional[int] = typer.Option(None, "--chunk", help="geometries per chunk (default 250)"),
+              resume: bool = typer.Option(False, "--resume", help="continue an interrupted sweep from <out>.partial.h5"),
+              quiet: bool = typer.Option(False, "--quiet"),
               plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
-    """The design study: maximum work over (SI, tau_00) and (P/d, SI)."""
-    from tcpa.stages.sweep import sweep
+    """The design study: maximum work over (SI, tau_00) and (P/d, SI), in chunks (local processes or Dask).
 
-    res = _run(lambda: sweep(_scene(scene, set_), _params(params), out, spring_index=_grid(si), pitch_ratio=_grid(pd),
-                             twist=_grid(twist), loads=loads, overwrite=force,
-                             inputs={"params": params} if params else None, command=_command(ctx)))
+    Chunks stream into <out>.partial.h5; an interrupted sweep continues with --resume."""
+    from tcpa.progress import Progress
+    from tcpa.stages.sweep import SweepInterrupted, sweep
+
+    sc = _run(lambda: _scene(scene, set_))
+    ex = _executor(workers, scheduler, dask_workers)
+    try:
+        with Progress(0, "sweep chunks", enabled=None if not quiet else False) as bar:
+            res = _run(lambda: sweep(sc, _params(params), out, spring_index=_grid(si), pitch_ratio=_grid(pd),
+                                     twist=_grid(twist), loads=loads, overwrite=force, executor=ex, chunk=chunk,
+                                     resume=resume, progress=bar,
+                                     inputs={"params": params} if params else None, command=_command(ctx)))
+    except SweepInterrupted as exc:
+        typer.secho(str(exc), fg=typer.colors.YELLOW, err=True)
+        raise typer.Exit(130)
+    finally:
+        ex.close()
     _summary(res)
     typer.echo(f"best (SI, tau_00): {_fmt(res.summary['best_si_twist'])}")
     typer.echo(f"best (P/d, SI): {_fmt(res.summary['best_pitch_si'])}")

@@ -553,25 +553,37 @@ def inspect(Y, PC, PV, VI, torsion, coupling, force_control, clamped, material, 
 
 # --- vectorised access to single terms (the energy-term interface) --------------------------
 
-def _vectorise(fn):
-    @njit
-    def loop(q, P):
-        n = q.shape[1]  # P is (NP, n)
-        out = np.empty((10, n))
-        for i in range(n):
-            r = fn(q[0, i], q[1, i], q[2, i], P[:, i])
-            for k in range(10):
-                out[k, i] = r[k]
-        return out
-
-    return loop
+#: The terms by name, in the order :func:`term_loop` numbers them.
+TERM_NAMES = ("bending", "torsion_one_phase", "torsion_two_phase", "torsion_cubic", "coupling_linear",
+              "coupling_quadratic")
 
 
-TERM_LOOPS = {f.py_func.__name__: _vectorise(f) for f in (
-    bending, torsion_one_phase, torsion_two_phase, torsion_cubic, coupling_linear, coupling_quadratic)}
+@njit(cache=True, error_model="numpy")
+def term_loop(which, q, P):
+    """Term number ``which`` of TERM_NAMES at every column of the strains q (3, n), with the
+    full parameter matrix P (NP, n): the 10 outputs of the term per point."""
+    n = q.shape[1]
+    out = np.empty((10, n))
+    for i in range(n):
+        k, t, ti, p = q[0, i], q[1, i], q[2, i], P[:, i]
+        if which == 0:
+            r = bending(k, t, ti, p)
+        elif which == 1:
+            r = torsion_one_phase(k, t, ti, p)
+        elif which == 2:
+            r = torsion_two_phase(k, t, ti, p)
+        elif which == 3:
+            r = torsion_cubic(k, t, ti, p)
+        elif which == 4:
+            r = coupling_linear(k, t, ti, p)
+        else:
+            r = coupling_quadratic(k, t, ti, p)
+        for j in range(10):
+            out[j, i] = r[j]
+    return out
 
 
-@njit
+@njit(cache=True, error_model="numpy")
 def work_loop(x, P):
     """(W_R, dW_R/dalpha, d2W_R/dalpha2, W_K, dW_K/dl, dW_K/dtau_i, d2W_K/dl2) per point."""
     n = x.shape[1]

@@ -28,6 +28,11 @@ class Progress:
             self._task = self._p.add_task(self.description, total=self.total, rate="")
         return self
 
+    def set_total(self, total: int) -> None:
+        self.total = total
+        if self._p is not None:
+            self._p.update(self._task, total=total)
+
     def advance(self, n: int = 1, description: str | None = None) -> None:
         if self._p is not None:
             task = self._p.tasks[0]

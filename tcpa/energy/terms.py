@@ -29,7 +29,7 @@ class _KernelStrainTerm(StrainTerm):
         q = np.asarray(q, dtype=float)
         shape = q.shape[1:]
         qf = np.ascontiguousarray(q.reshape(3, -1))
-        out = kern.TERM_LOOPS[self._fn](qf, _matrix(ctx, qf.shape[1]))
+        out = kern.term_loop(kern.TERM_NAMES.index(self._fn), qf, _matrix(ctx, qf.shape[1]))
         e = out[0]
         g = out[1:4]
         H = np.empty((3, 3, qf.shape[1]))

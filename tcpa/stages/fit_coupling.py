@@ -230,20 +230,54 @@ def storage_for(url_or_path: str | Path):
     if not isinstance(url_or_path, (str, Path)):
         return url_or_path  # already an optuna storage object
     s = str(url_or_path)
+    if s.startswith("journal://"):
+        return storage_for(s[len("journal://"):])
     if "://" in s:
-        return s if not s.startswith("journal://") else storage_for(s[len("journal://"):])
+        # Processes that start together race to create the schema of a new database: retry.
+        return _retry(lambda: optuna.storages.RDBStorage(s, heartbeat_interval=60, grace_period=180))
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
 
     return JournalStorage(JournalFileBackend(s))
 
 
+def _retry(fn, attempts: int = 8):
+    """``fn()``, retried with a random backoff while the database reports a conflict."""
+    import random
+
+    from sqlalchemy.exc import SQLAlchemyError
+
+    for k in range(attempts):
+        try:
+            return fn()
+        except SQLAlchemyError:
+            if k == attempts - 1:
+                raise
+            time.sleep(random.uniform(0.05, 0.2) * (k + 1))
+
+
+def worker_offset() -> int:
+    """A seed offset of this process, from its host name and process id."""
+    import hashlib
+    import os
+    import socket
+
+    return int(hashlib.sha256(f"{socket.gethostname()}:{os.getpid()}".encode()).hexdigest()[:7], 16)
+
+
+def _redact(url: str) -> str:
+    """A storage URL without its password (it goes into result files)."""
+    import re
+
+    return re.sub(r"(://[^:/@]+):[^@]*@", r"\1:***@", url)
+
+
 def _study(obj: Objective, storage, study_name: str, seed: int, fingerprint: str):
     optuna = _optuna()
     sampler = optuna.samplers.TPESampler(seed=seed)
     pruner = optuna.pruners.HyperbandPruner(min_resource=1, max_resource=2, reduction_factor=3)
-    study = optuna.create_study(study_name=study_name, storage=storage, sampler=sampler, pruner=pruner,
-                                direction="minimize", load_if_exists=True)
+    study = _retry(lambda: optuna.create_study(study_name=study_name, storage=storage, sampler=sampler,
+                                               pruner=pruner, direction="minimize", load_if_exists=True))
     old = study.user_attrs.get("fingerprint")
     if old is None:
         study.set_user_attr("fingerprint", fingerprint)
@@ -256,7 +290,13 @@ def _study(obj: Objective, storage, study_name: str, seed: int, fingerprint: str
 def _objective_fn(obj: Objective):
     optuna = _optuna()
 
+    import os
+    import socket
+
+    process = f"{socket.gethostname()}:{os.getpid()}"
+
     def fn(trial):
+        trial.set_user_attr("process", process)  # which process ran it (studies can be shared)
         params = {n: trial.suggest_float(n, lo, hi) for n, (lo, hi) in obj.free.items()}
         first = obj.state_errors(params, states=[0])[0]
         trial.report(first, step=1)
@@ -324,8 +364,17 @@ def fit_paper(obj: Objective, storage, study_name: str, seed: int, trials: int, 
 def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *, case: str | None = None,
                  method: str | None = None, trials: int | None = None, seed: int | None = None,
                  storage: str | None = None, workers: int = 1, overwrite: bool = False,
-                 command: str | None = None, progress=None) -> StageResult:
-    """Fit one case, or ``case="all"`` (A1 A2 B1 B2 C1 C2); ``method`` = paper | fast | compare."""
+                 command: str | None = None, progress=None, study: str | None = None,
+                 worker: int | None = None) -> StageResult:
+    """Fit one case, or ``case="all"`` (A1 A2 B1 B2 C1 C2); ``method`` = paper | fast | compare.
+
+    The paper's route runs on an optuna study named ``<study>-<case>`` (default
+    ``fit-coupling-<case>``) in ``storage``: a journal file beside the result by default, or any
+    optuna URL (``sqlite:///f.db``, ``postgresql+psycopg2://user@host/db``, ``mysql+pymysql://...``).
+    Processes on other machines that run the same command on the same storage join the study;
+    together they stop at ``trials`` finished trials. ``worker`` (an index per process) seeds the
+    sampler of this process on a shared storage (default: from host name and process id).
+    """
     t_start = time.perf_counter()
     case = case or scene.fit.case
     method = method or scene.fit.method
@@ -346,6 +395,8 @@ def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *,
         raise ValueError(f"{data_path}: fit-coupling needs data at two temperatures (found {data.states()})")
     local = storage is None
     storage = storage or str(out.with_suffix(".optuna.journal"))
+    # On a shared storage every process samples with its own seed (same seed, same proposals).
+    sampler_seed = seed if local else seed + (worker if worker is not None else worker_offset())
     out.parent.mkdir(parents=True, exist_ok=True)
     from ..results import file_sha256
 
@@ -358,7 +409,8 @@ def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *,
                                        extra_starts=nested)
         if method in ("paper", "compare"):
             fp = f"{scene.sha256()}:{file_sha256(data_path)}:{c}:{trials}"
-            fits[c]["paper"] = fit_paper(Objective(scene, data, c), storage, f"fit-coupling-{c}", seed, trials, fp,
+            fits[c]["paper"] = fit_paper(Objective(scene, data, c), storage, f"{study or 'fit-coupling'}-{c}",
+                                         sampler_seed, trials, fp,
                                          workers=workers, scene=scene, data_path=data_path, local=local,
                                          progress=progress)
     chosen = {c: min(f.values(), key=lambda x: x.objective) for c, f in fits.items()}
@@ -369,7 +421,8 @@ def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *,
                  "force": Dataset(data.force, "N")},
         "measured": data.measured,
         "best_case": best_case,
-        "storage": str(storage),
+        "storage": _redact(str(storage)),
+        "sampler_seed": sampler_seed,
         "cases": {},
     }
     table = []
