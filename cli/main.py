@@ -407,6 +407,7 @@ def _timed_report(out: Path, name: str, force: bool, compute, content_of, scene=
 def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes: checks that it runs"),
                   paper_trials: Optional[int] = typer.Option(None, "--paper-trials",
                                                              help="also time the paper's optuna protocol with this many trials per case"),
+                  scaling: bool = typer.Option(False, "--scaling", help="also time one against two local worker processes (and a Dask LocalCluster)"),
                   out: Path = typer.Option(Path("runs/benchmark"), "--out", help="folder for the result"),
                   force: bool = ForceOpt):
     """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost."""
@@ -415,8 +416,10 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
     from tcpa.bench import run_benchmark
 
     res, target = _timed_report(
-        out, "benchmark", force, lambda: run_benchmark(quick=quick, paper_trials=paper_trials, out_dir=out),
+        out, "benchmark", force, lambda: run_benchmark(quick=quick, paper_trials=paper_trials, out_dir=out, with_scaling=scaling),
         lambda res: {"throughput": _rows_to_group(res["throughput"]), "fits": _rows_to_group(res["fits"]),
+                     **({"scaling": {r["executor"]: {k: v for k, v in r.items() if k != "executor"}
+                                     for r in res["scaling"]}} if res["scaling"] else {}),
                      "sweep": dict(res["sweep"]), "fit_fast_total_s": res["fit_fast_total_s"],
                      "fit_paper_total_s": res["fit_paper_total_s"], "quick": int(quick)})
     (out / "benchmark.json").write_text(_json.dumps({k: v for k, v in res.items() if k != "synthetic_generator"},
@@ -428,6 +431,9 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
                    "iter cold": f"{r['mean_iterations_cold']:.2f}"} for r in res["throughput"]])
     _print_table("design sweep", [{"quantity": k, "value": v} for k, v in res["sweep"].items()])
     _print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
+    if res["scaling"]:
+        _print_table("workers: wall time [s] and speed-up over one local process (SYNTHETIC DMA data for fits)",
+                     res["scaling"])
     typer.echo(f"fast route total {res['fit_fast_total_s']:.2f} s; paper route total {res['fit_paper_total_s']:.2f} s")
     typer.echo(f"written: {target}, {out / 'benchmark.json'}")
 

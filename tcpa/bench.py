@@ -6,7 +6,9 @@
   batched and warm-started (``path_axis``), batched from rest, and a per-point
   ``scipy.optimize.root`` loop (:mod:`tcpa.reference`) on a subset;
 - the paper's design sweep (50 x 50 geometries, 100 loads, two temperatures) with peak memory;
-- the six-case fit on the synthetic DMA data, fast route and (``paper_trials``) the paper's.
+- the six-case fit on the synthetic DMA data, fast route and (``paper_trials``) the paper's;
+- (``with_scaling``) the same sweep, bootstrap and paper fit on one and two local worker
+  processes, in this process and on a Dask LocalCluster: the speed-up of two workers over one.
 
 Numbers are wall-clock on this machine: compare the ratios, not the absolute rates.
 """
@@ -108,7 +110,79 @@ def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
             for r in res.summary["table"]]
 
 
-def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir: str | Path = "runs") -> dict:
+def _warm(ex, n_tasks: int) -> None:
+    """Start the executor's workers and load the compiled kernel in each (outside the timing)."""
+    from .stages.sweep import sweep_chunk
+
+    toml = load_scene(_configs() / "dma.toml").to_toml()
+    one = np.array([3.0])
+    futs = [ex.submit(sweep_chunk, toml, one, one * 0.4, one * 20.0, np.array([0.1, 0.2]), ex.task_threads)
+            for _ in range(n_tasks)]
+    for f in ex.as_completed(futs):
+        f.result()
+
+
+def scaling(quick: bool, out_dir: Path) -> list[dict]:
+    """Wall time of the same work on one and on two local worker processes (one kernel thread
+    each), and in this process (the kernel's threads on every core): the design sweep, the
+    bootstrap, the paper-protocol fit; a Dask LocalCluster of two when Dask is installed."""
+    import tempfile
+
+    from .executors import Dask, LocalProcesses, in_process
+    from .stages.bootstrap import bootstrap
+    from .stages.fit_coupling import fit_coupling
+    from .stages.sweep import sweep
+
+    dma = load_scene(_configs() / "dma.toml")
+    data = _experiments() / "synthetic-dma-B2.csv"
+    n = 12 if quick else 50
+    grid = dict(spring_index=(1.5, 8.0, n), pitch_ratio=(1.0, 2.0, n), twist=(0.0, 200.0, n),
+                loads=20 if quick else 100, chunk=25 if quick else 100)
+    resamples = 4 if quick else 24
+    trials = 30 if quick else 400
+    kinds = [("in-process", in_process), ("1 local process", lambda: LocalProcesses(1)),
+             ("2 local processes", lambda: LocalProcesses(2))]
+    try:
+        import distributed  # noqa: F401
+
+        kinds.append(("dask LocalCluster, 2 workers", lambda: Dask(workers=2)))
+    except ImportError:
+        pass
+    rows = []
+    with tempfile.TemporaryDirectory(dir=out_dir) as tmp:
+        tmp = Path(tmp)
+        sweep(dma, None, tmp / "w.h5", **{**grid, "spring_index": (1.5, 8.0, 2), "pitch_ratio": (1.0, 2.0, 2),
+                                          "twist": (0.0, 200.0, 2)}, overwrite=True)  # compile here
+        for name, make in kinds:
+            with make() as ex:
+                _warm(ex, 4 * ex.workers)
+                t = time.perf_counter()
+                sweep(dma, None, tmp / "s.h5", **grid, executor=ex, overwrite=True)
+                t_sweep = time.perf_counter() - t
+                t = time.perf_counter()
+                bootstrap(dma, data, tmp / "b.h5", case="B1", resamples=resamples, seed=0, executor=ex, overwrite=True)
+                t_boot = time.perf_counter() - t
+            rows.append({"executor": name, "sweep_s": t_sweep, "bootstrap_s": t_boot})
+        # The paper's protocol on one journal study: one process, then two on a new study.
+        for w in (1, 2):
+            t = time.perf_counter()
+            fit_coupling(dma, data, tmp / f"f{w}.h5", case="B1", method="paper", trials=trials, workers=w,
+                         overwrite=True)
+            rows.append({"executor": f"paper fit, {w} worker{'s' if w > 1 else ''} on one study",
+                         "fit_s": time.perf_counter() - t, "trials": trials})
+    base = {r["executor"]: r for r in rows}
+    one = base["1 local process"]
+    for r in rows:
+        if "sweep_s" in r:
+            r["sweep_speedup_vs_1_process"] = one["sweep_s"] / r["sweep_s"]
+            r["bootstrap_speedup_vs_1_process"] = one["bootstrap_s"] / r["bootstrap_s"]
+    f1, f2 = base["paper fit, 1 worker on one study"], base["paper fit, 2 workers on one study"]
+    f2["fit_speedup_vs_1_worker"] = f1["fit_s"] / f2["fit_s"]
+    return rows
+
+
+def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir: str | Path = "runs",
+                  with_scaling: bool = False) -> dict:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if quick:
@@ -119,7 +193,8 @@ def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir:
         thr = solver_throughput(paths=5000, steps=200, ref_points=2000)
         sw = sweep_cost(50, 100)
         fits = fit_cost(paper_trials if paper_trials is not None else 0, out_dir)
-    return {"throughput": thr, "sweep": sw, "fits": fits, "quick": quick,
+    sc_rows = scaling(quick, out_dir) if with_scaling else []
+    return {"throughput": thr, "sweep": sw, "fits": fits, "quick": quick, "scaling": sc_rows,
             "fit_fast_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "fast"),
             "fit_paper_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "paper"),
             "synthetic_generator": SYNTHETIC_DMA_B2}

@@ -33,3 +33,20 @@ def test_accuracy_quick_runs(tmp_path):
     assert errs[-1] <= errs[0] + 1e-12 and errs[-1] < 1e-9
     with h5py.File(tmp_path / "accuracy.h5") as f:
         assert set(f) >= {"tolerance", "fit_budget", "sweep_resolution"}
+
+
+def test_benchmark_scaling_quick_runs(tmp_path):
+    # One against two local worker processes, in-process and (with tcpa[dask]) a LocalCluster:
+    # the same sweep, bootstrap and paper fit on each; checks that it runs, not the speed-up.
+    r = runner.invoke(app, ["benchmark", "--quick", "--scaling", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    res = json.loads((tmp_path / "benchmark.json").read_text())
+    names = [row["executor"] for row in res["scaling"]]
+    assert {"in-process", "1 local process", "2 local processes"} <= set(names)
+    assert sum(1 for n in names if n.startswith("paper fit")) == 2
+    for row in res["scaling"]:
+        for k in ("sweep_s", "bootstrap_s", "fit_s"):
+            if k in row:
+                assert row[k] > 0
+    with h5py.File(tmp_path / "benchmark.h5") as f:
+        assert "2 local processes" in f["scaling"]

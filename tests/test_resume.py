@@ -17,7 +17,7 @@ from tcpa.stages.fit_coupling import storage_for
 
 from conftest import CONFIGS, ROOT
 
-TRIALS = 150
+TRIALS = 400
 
 
 def _finished(study):
@@ -40,15 +40,15 @@ def test_killed_fit_resumes(tmp_path, sig):
     deadline = time.time() + 240
     before = []
     while time.time() < deadline:
-        time.sleep(0.3)
+        time.sleep(0.1)
+        assert proc.poll() is None, "the fit ended before it could be interrupted: " + proc.stdout.read().decode()
         if journal.exists():
             try:
                 before = _finished(_load(journal))
-            except Exception:  # the study may not be created yet
+            except Exception:  # the study may not be created yet, or a line is half written
                 continue
             if len(before) >= 20:
                 break
-        assert proc.poll() is None, proc.stdout.read().decode()
     proc.send_signal(sig)
     proc.wait(timeout=60)
     assert not out.exists()  # no result from an interrupted run
