@@ -432,8 +432,10 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
     _print_table("design sweep", [{"quantity": k, "value": v} for k, v in res["sweep"].items()])
     _print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
     if res["scaling"]:
-        _print_table("workers: wall time [s] and speed-up over one local process (SYNTHETIC DMA data for fits)",
-                     res["scaling"])
+        _print_table("workers: wall time (s) and speed-up over one local process",
+                     [r for r in res["scaling"] if "sweep_s" in r])
+        _print_table("paper protocol on one study (SYNTHETIC DMA data, case B1): wall time (s)",
+                     [r for r in res["scaling"] if "fit_s" in r])
     typer.echo(f"fast route total {res['fit_fast_total_s']:.2f} s; paper route total {res['fit_paper_total_s']:.2f} s")
     typer.echo(f"written: {target}, {out / 'benchmark.json'}")
 

@@ -139,7 +139,7 @@ def scaling(quick: bool, out_dir: Path) -> list[dict]:
     grid = dict(spring_index=(1.5, 8.0, n), pitch_ratio=(1.0, 2.0, n), twist=(0.0, 200.0, n),
                 loads=20 if quick else 100, chunk=25 if quick else 100)
     resamples = 4 if quick else 24
-    trials = 30 if quick else 400
+    trials = 30 if quick else 1500
     kinds = [("in-process", in_process), ("1 local process", lambda: LocalProcesses(1)),
              ("2 local processes", lambda: LocalProcesses(2))]
     try:

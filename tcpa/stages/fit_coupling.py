@@ -234,7 +234,11 @@ def storage_for(url_or_path: str | Path):
         return storage_for(s[len("journal://"):])
     if "://" in s:
         # Processes that start together race to create the schema of a new database: retry.
-        return _retry(lambda: optuna.storages.RDBStorage(s, heartbeat_interval=60, grace_period=180))
+        import warnings
+
+        with warnings.catch_warnings():  # the heartbeat is marked experimental in optuna
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            return _retry(lambda: optuna.storages.RDBStorage(s, heartbeat_interval=60, grace_period=180))
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
 
@@ -319,7 +323,10 @@ def _worker(args):
     scene_toml, data_path, case, storage, study_name, seed, trials, fingerprint = args
     import tomllib
 
+    from ..executors import set_kernel_threads
     from ..scene import Scene
+
+    set_kernel_threads(1)  # one core per worker process
 
     scene = Scene.model_validate(tomllib.loads(scene_toml))
     obj = Objective(scene, read_tensile_csv(data_path, scene), case)
