@@ -1,7 +1,6 @@
 """An interrupted paper-protocol fit resumes its optuna study: no completed trial is lost or
 repeated, and the study ends with the requested number of trials."""
 
-import os
 import signal
 import subprocess
 import sys
@@ -51,7 +50,8 @@ def test_killed_fit_resumes(tmp_path, sig):
                 break
     proc.send_signal(sig)
     proc.wait(timeout=60)
-    assert not out.exists()  # no result from an interrupted run
+    log = proc.stdout.read().decode()
+    assert not out.exists(), f"{len(before)} trials seen at the signal; output: {log}"  # no result
     done = {t.number: (t.params, t.value, t.state) for t in _finished(_load(journal))}
     assert 20 <= len(done) < TRIALS
     again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)

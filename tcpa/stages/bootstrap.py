@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..data import TensileData, read_tensile_csv
+from ..data import TensileData
 from ..results import Dataset, write_result
-from .common import StageResult, default_output
-from .fit_coupling import Objective, case_overrides, fit_fast
+from .common import StageResult
+from .fit_coupling import Objective, case_overrides, fit_fast, output_and_data
 
 
 def resample_rows(data: TensileData, seed: int, i: int) -> np.ndarray:
@@ -53,7 +53,6 @@ def bootstrap(scene, data_path: str | Path, out: str | Path | None = None, *, ca
     """Bootstrap distribution of the fast-route fit of one case: per-parameter mean, standard
     deviation and 2.5 / 97.5 % percentiles, the full-data fit, and every resample's parameters."""
     from ..executors import in_process
-    from ..results import ResultExistsError
 
     t0 = time.perf_counter()
     case = case or scene.fit.case
@@ -63,12 +62,7 @@ def bootstrap(scene, data_path: str | Path, out: str | Path | None = None, *, ca
     if int(resamples) < 2:
         raise ValueError(f"resamples = {resamples}: need at least 2")
     seed = scene.fit.seed if seed is None else int(seed)
-    out = Path(out) if out is not None else default_output("bootstrap")
-    if out.exists() and not overwrite:
-        raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
-    data = read_tensile_csv(data_path, scene)
-    if len(data.states()) < 2:
-        raise ValueError(f"{data_path}: the coupling fit needs data at two temperatures (found {data.states()})")
+    out, data = output_and_data(scene, data_path, out, overwrite, "bootstrap")
     full = fit_fast(Objective(scene, data, case), seed=seed, starts=scene.fit.starts)
     names = list(full.params)
     ex = executor or in_process()

@@ -368,6 +368,20 @@ def fit_paper(obj: Objective, storage, study_name: str, seed: int, trials: int, 
     return _finish(obj, "paper", dict(best.params), t0, trials=len(fin), pruned=pruned)
 
 
+def output_and_data(scene, data_path, out, overwrite: bool, stage: str):
+    """The result path (refused if it exists and ``overwrite`` is off) and the tensile data,
+    which must hold two temperatures."""
+    from ..results import ResultExistsError
+
+    out = Path(out) if out is not None else default_output(stage)
+    if out.exists() and not overwrite:
+        raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
+    data = read_tensile_csv(data_path, scene)
+    if len(data.states()) < 2:
+        raise ValueError(f"{data_path}: {stage} needs data at two temperatures (found {data.states()})")
+    return out, data
+
+
 def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *, case: str | None = None,
                  method: str | None = None, trials: int | None = None, seed: int | None = None,
                  storage: str | None = None, workers: int = 1, overwrite: bool = False,
@@ -392,14 +406,7 @@ def fit_coupling(scene, data_path: str | Path, out: str | Path | None = None, *,
     cases = list(ALL_CASES) if case == "all" else [case]
     for c in cases:
         case_overrides(c)
-    out = Path(out) if out is not None else default_output("fit-coupling")
-    if out.exists() and not overwrite:
-        from ..results import ResultExistsError
-
-        raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
-    data = read_tensile_csv(data_path, scene)
-    if len(data.states()) < 2:
-        raise ValueError(f"{data_path}: fit-coupling needs data at two temperatures (found {data.states()})")
+    out, data = output_and_data(scene, data_path, out, overwrite, "fit-coupling")
     local = storage is None
     storage = storage or str(out.with_suffix(".optuna.journal"))
     # On a shared storage every process samples with its own seed (same seed, same proposals).
