@@ -16,7 +16,7 @@ from tcpa.stages.fit_coupling import storage_for
 
 from conftest import CONFIGS, ROOT
 
-TRIALS = 400
+TRIALS = 600
 
 
 def _finished(study):
@@ -48,6 +48,8 @@ def test_killed_fit_resumes(tmp_path, sig):
                 continue
             if len(before) >= 20:
                 break
+    # Reading the journal takes a while; the run must still be going when it is interrupted.
+    assert proc.poll() is None, f"the fit ended before the signal ({len(before)} trials seen)"
     proc.send_signal(sig)
     proc.wait(timeout=60)
     log = proc.stdout.read().decode()
