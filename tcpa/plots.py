@@ -57,7 +57,7 @@ def plot_result(path: str | Path) -> list[Path]:
         kind = f.attrs.get("kind", "")
         kind = kind.decode() if isinstance(kind, bytes) else str(kind)
         fn = {"fit-fiber": _fit_fiber, "fit-coupling": _fit_coupling, "simulate-dma": _simulate_dma,
-              "simulate-isobaric": _simulate_isobaric, "sweep": _sweep}.get(kind)
+              "simulate-isobaric": _simulate_isobaric, "sweep": _sweep, "bootstrap": _bootstrap}.get(kind)
         if fn is None:
             raise ValueError(f"{path}: no figures for result kind {kind!r}")
         return fn(f, path)
@@ -206,6 +206,26 @@ def _simulate_isobaric(f, path):
     ax.legend(fontsize=7)
     out.append(_save(fig, _stem(path, "work-twist")))
     return out
+
+
+def _bootstrap(f, path):
+    """One histogram per fitted parameter: the resamples, the full-data fit, the 95 % interval."""
+    names = list(f["parameter_names"].asstr()[()])
+    P = f["resample_params"][()]
+    ok = f["resample_converged"][()]
+    lab = _data_label(f, "tensile")
+    fig, axes = plt.subplots(1, len(names), figsize=(4.6 * len(names), 3.8), squeeze=False)
+    for j, (ax, n) in enumerate(zip(axes[0], names)):
+        st = f["stats"][n.replace(".", "__")].attrs
+        ax.hist(P[ok, j], bins=max(5, min(30, int(ok.sum()) // 3)), color="0.7", label=f"resamples ({int(ok.sum())})")
+        ax.axvline(st["full_data"], color="k", label="fit to all data")
+        for q in ("p2_5", "p97_5"):
+            ax.axvline(st[q], color="C0", ls="--", label="2.5-97.5 %" if q == "p2_5" else None)
+        unit = {"geometry.initial_internal_twist": "rad/m", "coupling.B_C1": "N m^2", "coupling.B_C2": "N m^3",
+                "coupling.tau_i2": "rad/m"}.get(n, "scene units")
+        ax.set(xlabel=f"{n} [{unit}]", ylabel="resamples", title=f"case {f.attrs['case']}, {lab}")
+        ax.legend(fontsize=7)
+    return [_save(fig, _stem(path, "bootstrap"))]
 
 
 def _sweep(f, path):
