@@ -340,6 +340,25 @@ def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: 
     return y, res, its, conv, fold
 
 
+def _one_value(a: np.ndarray) -> bool:
+    return a.ndim == 0 or all(st == 0 for st in a.strides)
+
+
+def _flat_view(a: np.ndarray) -> np.ndarray:
+    """a as a flat array: a read-only view when it holds one value broadcast, else a copy."""
+    if _one_value(a):
+        return np.broadcast_to(np.asarray(a).flat[0], (a.size,))
+    return a.ravel().copy()
+
+
+def _lazy(fn, *arrs):
+    """fn of flat arrays, computed once when every input holds one value broadcast."""
+    if all(_one_value(a) for a in arrs):
+        n = max(a.size for a in arrs)
+        return np.broadcast_to(fn(*(np.asarray(a).flat[0] for a in arrs)), (n,))
+    return fn(*arrs)
+
+
 def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha,
              rest_helix=None):
     sc = model.scene
@@ -356,7 +375,8 @@ def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gau
     given = [v for v in extra if v is not None]
     arrs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (temperature, load, torque, end_rotation, *given)))
     shape = arrs[0].shape
-    T, load, K, rot = (a.ravel().copy() for a in arrs[:4])
+    T, load = (a.ravel().copy() for a in arrs[:2])
+    K, rot = (_flat_view(a) for a in arrs[2:4])
     it = iter(a.ravel().copy() for a in arrs[4:])
     extra = [None if v is None else next(it) for v in extra]
     if given:
@@ -364,9 +384,9 @@ def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gau
     else:
         r = model.rest.broadcast(T.size)
     ga = r.alpha_0 if gauge_alpha is None else np.full(T.size, float(gauge_alpha))
-    link = r.link_0 + rot / sc.geometry.fiber_length
+    link = _lazy(lambda a, b: a + b / sc.geometry.fiber_length, r.link_0, rot)
     if force_control:
-        R, alpha_fix = load, np.full(T.shape, r.alpha_0)
+        R, alpha_fix = load, r.alpha_0
     else:
         R = np.zeros_like(T)
         with np.errstate(invalid="ignore"):
@@ -374,8 +394,8 @@ def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gau
     if sc.boundary.torsion == "clamped":
         K = np.zeros_like(T)
     m = sc.material
-    Es = (m.bending_rigidity + m.torsional_rigidity) / r.l_0**2
-    return shape, _Batch(T, R, K, link, alpha_fix, r, r.l_0.copy(), Es), load, ga
+    Es = _lazy(lambda l0: (m.bending_rigidity + m.torsional_rigidity) / l0**2, r.l_0)
+    return shape, _Batch(T, R, K, link, alpha_fix, r, r.l_0, Es), load, ga
 
 
 def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, torque=None,
