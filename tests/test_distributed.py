@@ -188,3 +188,41 @@ def test_independent_processes_share_one_study(tmp_path, kind):
     for i in (0, 1):  # the workers' own results are never better than the study's best
         with h5py.File(tmp_path / f"w{i}.h5") as f:
             assert f["cases/B1/paper"].attrs["objective"] >= best.value * (1 - 1e-12)
+
+
+def test_sweep_on_a_running_dask_cluster_from_the_command_line(tmp_path, dma):
+    # The path to other machines: a scheduler and a worker process started apart from tcpa
+    # (as `dask scheduler` / `dask worker` would be on other hosts), joined by --scheduler.
+    pytest.importorskip("distributed")
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    addr = f"tcp://127.0.0.1:{port}"
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                              "--port", str(port), "--no-dashboard"], cwd=tmp_path, env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", addr, "--nworkers", "2",
+                               "--nthreads", "1", "--no-dashboard"], cwd=tmp_path, env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        from distributed import Client
+
+        with Client(addr, timeout=60) as c:
+            c.wait_for_workers(2, timeout=120)
+        grid = ["--si", "1.5:8:6", "--pd", "1:2:4", "--twist", "0:200:5", "--loads", "20", "--chunk", "4"]
+        r = subprocess.run([sys.executable, "-m", "tcpa_cli.main", "sweep", str(CONFIGS / "dma.toml"), *grid,
+                            "--scheduler", addr, "--out", str(tmp_path / "remote.h5"), "--quiet"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stdout + r.stderr
+    finally:
+        worker.terminate()
+        sched.terminate()
+        worker.wait(timeout=60)
+        sched.wait(timeout=60)
+    with h5py.File(tmp_path / "remote.h5") as f:
+        assert f.attrs["executor"].startswith(f"dask at {addr} (2 workers")
+    one = sweep(dma, None, tmp_path / "one.h5", **GRID, chunk=10_000)
+    _assert_same(_maps(tmp_path / "remote.h5"), _maps(one.path))
