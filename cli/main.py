@@ -215,13 +215,10 @@ def bootstrap_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(...
     from tcpa.stages.bootstrap import bootstrap
 
     sc = _run(lambda: _scene(scene, set_))
-    ex = _executor(workers, scheduler, dask_workers)
-    try:
-        with Progress(resamples, "bootstrap fits", enabled=None if not quiet else False) as bar:
-            res = _run(lambda: bootstrap(sc, data, out, case=case, resamples=resamples, seed=seed, executor=ex,
-                                         overwrite=force, command=_command(ctx), progress=bar))
-    finally:
-        ex.close()
+    with _executor(workers, scheduler, dask_workers) as ex, \
+            Progress(resamples, "bootstrap fits", enabled=None if not quiet else False) as bar:
+        res = _run(lambda: bootstrap(sc, data, out, case=case, resamples=resamples, seed=seed, executor=ex,
+                                     overwrite=force, command=_command(ctx), progress=bar))
     typer.echo(f"bootstrap: case {res.summary['case']}, {res.summary['converged']}/{res.summary['resamples']} "
                f"resamples converged, {res.summary['executor']} -> {res.path}")
     _print_table("parameters (SYNTHETIC data)" if "synthetic" in data.name.lower() else "parameters",
@@ -274,9 +271,9 @@ def sweep_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOp
     from tcpa.stages.sweep import SweepInterrupted, sweep
 
     sc = _run(lambda: _scene(scene, set_))
-    ex = _executor(workers, scheduler, dask_workers)
     try:
-        with Progress(0, "sweep chunks", enabled=None if not quiet else False) as bar:
+        with _executor(workers, scheduler, dask_workers) as ex, \
+                Progress(0, "sweep chunks", enabled=None if not quiet else False) as bar:
             res = _run(lambda: sweep(sc, _params(params), out, spring_index=_grid(si), pitch_ratio=_grid(pd),
                                      twist=_grid(twist), loads=loads, overwrite=force, executor=ex, chunk=chunk,
                                      resume=resume, progress=bar,
@@ -284,8 +281,6 @@ def sweep_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOp
     except SweepInterrupted as exc:
         typer.secho(str(exc), fg=typer.colors.YELLOW, err=True)
         raise typer.Exit(130)
-    finally:
-        ex.close()
     _summary(res)
     typer.echo(f"best (SI, tau_00): {_fmt(res.summary['best_si_twist'])}")
     typer.echo(f"best (P/d, SI): {_fmt(res.summary['best_pitch_si'])}")

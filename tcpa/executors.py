@@ -51,9 +51,6 @@ class _Done:
             raise self._error
         return self._value
 
-    def cancel(self) -> bool:
-        return not self._ran
-
 
 class Executor:
     """Runs tasks; see the module docstring for the kinds."""

@@ -222,10 +222,9 @@ class Params(NamedTuple):
         return P
 
 
-def _uniform(v) -> bool:
+def _uniform(a: np.ndarray) -> bool:
     """One value for every point (a scalar, a broadcast view, or an array of equal entries)."""
-    a = np.asarray(v)
-    if a.ndim == 0 or a.size <= 1 or (a.ndim == 1 and a.strides[0] == 0):
+    if a.size <= 1 or _one_value(a):
         return True
     return bool(a.ndim == 1 and np.isfinite(a[0]) and (a == a[0]).all())
 
@@ -239,13 +238,11 @@ def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> Params:
         kern.LINK0: rest.link_0, kern.R: force, kern.K: torque, kern.LINK: link, kern.AFIX: alpha_fix,
         kern.BC1: coupling.B_C1, kern.BC2: coupling.B_C2, kern.TI2: coupling.tau_i2, kern.LS: Ls, kern.ES: Es,
     }
-    n = max(np.size(v) for v in cols.values())
-    const = np.empty(kern.NP)
-    rows = [k for k, v in cols.items() if not _uniform(v)]
+    cols = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
+    n = max(a.size for a in cols.values())
+    const = np.array([cols[k].flat[0] if cols[k].size else np.nan for k in range(kern.NP)])
+    rows = [k for k, a in cols.items() if not _uniform(a)]
     var = np.empty((len(rows), n))
-    for k, v in cols.items():
-        a = np.asarray(v, dtype=float)
-        const[k] = a.ravel()[0] if a.size else np.nan
     for j, k in enumerate(rows):
         var[j] = cols[k]
     return Params(const, var, np.array(rows, dtype=np.int64), n)
@@ -388,11 +385,11 @@ def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gau
     if force_control:
         R, alpha_fix = load, r.alpha_0
     else:
-        R = np.zeros_like(T)
+        R = np.broadcast_to(0.0, T.shape)  # no axial load under displacement control
         with np.errstate(invalid="ignore"):
             alpha_fix = np.arcsin(np.clip(np.sin(ga) * (1.0 + load), -1, 1))
     if sc.boundary.torsion == "clamped":
-        K = np.zeros_like(T)
+        K = np.broadcast_to(0.0, T.shape)  # the torque is a reaction there, not a load
     m = sc.material
     Es = _lazy(lambda l0: (m.bending_rigidity + m.torsional_rigidity) / l0**2, r.l_0)
     return shape, _Batch(T, R, K, link, alpha_fix, r, r.l_0, Es), load, ga

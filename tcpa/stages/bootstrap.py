@@ -82,8 +82,6 @@ def bootstrap(scene, data_path: str | Path, out: str | Path | None = None, *, ca
         ok[i] = r["status"] == "converged"
         if progress is not None:
             progress.advance()
-    if executor is None:
-        ex.close()
     use = P[ok] if ok.sum() >= 2 else P
     stats = {n: {"full_data": full.params[n], "mean": float(np.mean(use[:, j])), "std": float(np.std(use[:, j], ddof=1)),
                  "p2_5": float(np.percentile(use[:, j], 2.5)), "p97_5": float(np.percentile(use[:, j], 97.5))}

@@ -17,6 +17,17 @@ def default_output(stage: str) -> Path:
     return RUNS / f"{stage}-{stamp}.h5"
 
 
+def output_path(out, overwrite: bool, stage: str) -> Path:
+    """The result path of a stage (default under runs/), refused before any work when it
+    exists and ``overwrite`` is off."""
+    from ..results import ResultExistsError
+
+    out = Path(out) if out is not None else default_output(stage)
+    if out.exists() and not overwrite:
+        raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
+    return out
+
+
 @dataclass
 class StageResult:
     """What a stage returns: fitted ``params`` (dotted scene names), ``prediction`` of the

@@ -30,7 +30,7 @@ from scipy.stats import qmc
 from ..data import TensileData, read_tensile_csv
 from ..results import Dataset, write_result
 from ..solver import Status, equilibrium
-from .common import StageResult, default_output
+from .common import StageResult, output_path
 
 ALL_CASES = ("A1", "A2", "B1", "B2", "C1", "C2")
 DEFAULT_BOUNDS = {
@@ -371,11 +371,7 @@ def fit_paper(obj: Objective, storage, study_name: str, seed: int, trials: int, 
 def output_and_data(scene, data_path, out, overwrite: bool, stage: str):
     """The result path (refused if it exists and ``overwrite`` is off) and the tensile data,
     which must hold two temperatures."""
-    from ..results import ResultExistsError
-
-    out = Path(out) if out is not None else default_output(stage)
-    if out.exists() and not overwrite:
-        raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
+    out = output_path(out, overwrite, stage)
     data = read_tensile_csv(data_path, scene)
     if len(data.states()) < 2:
         raise ValueError(f"{data_path}: {stage} needs data at two temperatures (found {data.states()})")

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..results import Dataset, write_result
 from ..solver import Status
-from .common import StageResult, apply_params, default_output
+from .common import StageResult, apply_params, output_path
 from .simulate import isobaric_work, stored_energy
 
 
@@ -172,14 +172,11 @@ def sweep(scene, params: dict | None = None, out: str | Path | None = None, *, s
     chunk = int(chunk or DEFAULT_CHUNK)
     if chunk < 1:
         raise ValueError(f"chunk = {chunk}: need at least one geometry per chunk")
-    out = Path(out) if out is not None else default_output("sweep")
-    if out.exists() and not overwrite:
-        from ..results import ResultExistsError
-
-        raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
+    out = output_path(out, overwrite, "sweep")
     geo = {"si_twist": np.broadcast_arrays(SI[:, None], np.float64(sw.pitch_ratio_fixed), TW[None, :]),
            "pitch_si": np.broadcast_arrays(SI[None, :], PD[:, None], np.float64(sw.twist_fixed))}
     shapes = {k: v[0].shape for k, v in geo.items()}
+    flat = {k: [a.ravel() for a in v] for k, v in geo.items()}
     chunks = [(k, lo, min(lo + chunk, v[0].size)) for k, v in geo.items() for lo in range(0, v[0].size, chunk)]
     part = partial_path(out)
     f = _open_partial(part, _fingerprint(sc, (SI, PD, TW), R, chunk), shapes, chunks, resume, overwrite)
@@ -195,7 +192,7 @@ def sweep(scene, params: dict | None = None, out: str | Path | None = None, *, s
         futures = {}
         for i in todo:
             k, lo, hi = chunks[i]
-            si, pd, tw = (a.ravel()[lo:hi] for a in geo[k])
+            si, pd, tw = (a[lo:hi] for a in flat[k])
             futures[ex.submit(sweep_chunk, toml, si, pd, tw, R, ex.task_threads)] = i
         for fut in ex.as_completed(futures):
             i = futures[fut]
@@ -211,14 +208,10 @@ def sweep(scene, params: dict | None = None, out: str | Path | None = None, *, s
         maps = {k: {name: f[k][name][()].reshape(shapes[k]) for name, *_ in FIELDS} for k in geo}
     except KeyboardInterrupt:
         n_done = int(f["chunk_done"][()].sum())
-        f.close()
-        if executor is None:
-            ex.close()
         raise SweepInterrupted(f"sweep interrupted: {n_done} of {len(chunks)} chunks are kept in {part}; "
                                "rerun the same command with --resume to compute the rest") from None
     finally:
-        if f.id.valid:
-            f.close()
+        f.close()
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     m1, m2 = maps["si_twist"], maps["pitch_si"]
     n_eq = 2 * R.size * sum(int(np.prod(s)) for s in shapes.values())
