@@ -64,10 +64,22 @@ def _command(ctx: typer.Context) -> str:
     return shlex.join(parts)
 
 
+def _message(exc: BaseException) -> str:
+    """One line ``<what>: <why>`` for an expected failure."""
+    if isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}"
+    elif isinstance(exc, KeyError):
+        text = f"missing entry {exc.args[0]!r}" if exc.args else "missing entry"
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())  # one line, whatever the message held
+
+
 def _fail(exc: BaseException) -> None:
+    """Print an expected failure as ``error: <what>: <why>`` and exit 2 (``-v``: the trace too)."""
     if _state["verbose"]:
-        traceback.print_exc()
-    typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
+        traceback.print_exception(exc)
+    typer.secho(f"error: {_message(exc)}", fg=typer.colors.RED, err=True)
     raise typer.Exit(2)
 
 
@@ -87,14 +99,17 @@ def _params(path: Optional[Path]):
     return fitted_params(path)
 
 
-def _run(fn):
-    from tcpa.data import DataError
-    from tcpa.results import ResultExistsError
-    from tcpa.scene import SceneError
+#: What a user's input or the file system can cause: turned into one line and exit 2. Scene,
+#: data and result-file errors are ValueError subclasses; file-system (and HDF5 I/O) errors are
+#: OSError; a missing optional extra is ImportError; a result missing an entry, KeyError.
+EXPECTED = (ValueError, OSError, ImportError, KeyError)
 
+
+def _run(fn):
+    """The one place where every expected failure of a command becomes ``error: ...``."""
     try:
         return fn()
-    except (SceneError, DataError, ResultExistsError, ValueError, FileNotFoundError, FileExistsError) as exc:
+    except EXPECTED as exc:
         _fail(exc)
 
 
@@ -139,10 +154,14 @@ def _range(text: Optional[str]):
     try:
         if ":" in text:
             lo, hi, n = text.split(":")
-            return np.linspace(float(lo), float(hi), int(n))
-        return np.array([float(x) for x in text.split(",")])
+            lo, hi, n = float(lo), float(hi), int(n)
+        else:
+            return np.array([float(x) for x in text.split(",")])
     except ValueError:
-        raise typer.BadParameter(f"{text!r}: expected lo:hi:n or a comma-separated list") from None
+        raise ValueError(f"{text!r}: expected lo:hi:n or a comma-separated list of numbers") from None
+    if n < 1:
+        raise ValueError(f"{text!r}: the count n of lo:hi:n must be at least 1")
+    return np.linspace(lo, hi, n)
 
 
 def _grid(text: Optional[str]):
@@ -152,7 +171,7 @@ def _grid(text: Optional[str]):
         lo, hi, n = text.split(":")
         return (float(lo), float(hi), int(n))
     except ValueError:
-        raise typer.BadParameter(f"{text!r}: expected lo:hi:n") from None
+        raise ValueError(f"{text!r}: expected lo:hi:n (numbers, n a whole number)") from None
 
 
 @app.command("fit-fiber")
@@ -300,8 +319,6 @@ def plot_cmd(file: Path):
     """Write the figures of a result file (PNG, next to it)."""
     from tcpa.plots import plot_result
 
-    if not file.exists():
-        _fail(FileNotFoundError(f"{file}: no such result file"))
     for p in _run(lambda: plot_result(file)):
         typer.echo(f"figure: {p}")
 
@@ -311,9 +328,9 @@ def show_cmd(file: Path):
     """Print a result's provenance and a summary of its contents."""
     import h5py
 
-    if not file.exists():
-        _fail(FileNotFoundError(f"{file}: no such result file"))
-    with h5py.File(file, "r") as f:
+    from tcpa.results import open_result
+
+    with _run(lambda: open_result(file)) as f:
         typer.echo(f"{file}  ({f.attrs.get('kind', '?')}, schema {f.attrs.get('schema_version', '?')})")
         for k in ("tcpa_version", "git_commit", "git_dirty", "created_utc", "command", "seed", "wall_time_s",
                   "scene_sha256", "data_sha256"):
@@ -489,6 +506,31 @@ def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
     _print_table("Cosserat rod (PyElastica) against the uniform helix, case A0, tau_00 = 0, clamped",
                  [{k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()} for r in res["rows"]])
     typer.echo(f"written: {target}, {out / 'cosserat-check.csv'}")
+
+
+@app.command("fuzz")
+def fuzz_cmd(scenes: int = typer.Option(1000, "--scenes", help="generated scenes to check"),
+             seed: int = typer.Option(0, "--seed", help="case i draws from the random stream (seed, i)"),
+             out: Path = typer.Option(Path("runs/fuzz"), "--out", help="folder for fuzz.json"),
+             quiet: bool = typer.Option(False, "--quiet")):
+    """Check the solver over generated scenes: every converged point is an equilibrium by the
+    independent equations of tcpa.reference; counts per status, violations, exceptions."""
+    import json as _json
+
+    from tcpa import scenegen
+    from tcpa.progress import Progress
+
+    with Progress(scenes, "scenes", enabled=None if not quiet else False) as bar:
+        res = _run(lambda: scenegen.run(scenes, seed, progress=lambda i: bar.advance()))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "fuzz.json").write_text(_json.dumps(res, indent=1, default=float))
+    _print_table(f"{scenes} generated scenes (seed {seed}): points per status",
+                 [{"status": k, "points": v} for k, v in res["status_counts"].items()])
+    typer.echo(f"refused scenes {res['refused_scenes']}; converged points failing the reference equations "
+               f"{res['n_violating_points']}; exceptions {len(res['errors'])}; {res['seconds']:.1f} s "
+               f"(slowest case {res['slowest_case_s']:.3f} s) -> {out / 'fuzz.json'}")
+    if res["n_violating_points"] or res["errors"]:
+        raise typer.Exit(1)
 
 
 def _command_plain() -> str:

@@ -324,11 +324,33 @@ def _fix(y, p, force_control, clamped, material):
 
 
 @njit(inline="always", **_opts)
-def _norms(w, free, nf):
+def _norms(w, p, free, nf):
+    """(max, 2-norm) of the balance equations of MODEL.md section 3 at the point of ``w``, in
+    physical units: each free equation is a moment [N m], divided by the scene's moment scale
+    ``(B + C_tot)/l_0`` plus the moments of the imposed loads ``|R| l + |K|``.
+
+    The solver's scaled gradient ``w[0:3]`` maps to the equations as ``l dPi/dalpha = g0 l/l_0``,
+    ``(dPi/dtau_i + l^2 dPi/dl) = g1 (l/l_0)^2`` and ``dPi/dtau_i = g2`` (all over the moment
+    scale); with both l and tau_i free the second is replaced by ``-l^2 dPi/dl = g2 - g1 (l/l_0)^2``,
+    so the residual is exactly the largest of the printed equations. So a coil that runs off to ``l >> l_0`` no longer looks converged because its
+    gradient falls like ``1/l^2``."""
+    y1 = w[10] / p[LS]
+    if not (math.isfinite(y1) and y1 > 0.0):
+        return np.inf, np.inf
+    scale = 1.0 + (abs(p[R]) * w[10] + abs(p[K])) / (p[ES] * p[LS])
+    twist_free = nf > 0 and free[nf - 1] == 2
     mx = 0.0
     s2 = 0.0
     for a in range(nf):
-        v = w[free[a]]
+        j = free[a]
+        v = w[j]
+        if j == 0:
+            v *= y1
+        elif j == 1:
+            v *= y1 * y1
+            if twist_free:  # both free: check -l^2 dPi/dl itself, as the printed equation
+                v = w[2] - v
+        v /= scale
         if not math.isfinite(v):  # max() would silently drop a NaN
             return np.inf, np.inf
         mx = max(mx, abs(v))
@@ -365,7 +387,7 @@ def _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
     """Damped Newton for one point, in place on y; returns (residual, iterations, finite)."""
     _fix(y, p, force_control, clamped, material)
     _derivs(y[0], y[1], y[2], p, torsion, coupling, force_control, clamped, material, w)
-    r, r0 = _norms(w, free, nf)
+    r, r0 = _norms(w, p, free, nf)
     ok = math.isfinite(r)
     k = 0
     stall = 0
@@ -400,7 +422,7 @@ def _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
             for a in range(3):
                 yt[a] = y[a] + t * full[a]
             _derivs(yt[0], yt[1], yt[2], p, torsion, coupling, force_control, clamped, material, w2)
-            rt, rt2 = _norms(w2, free, nf)
+            rt, rt2 = _norms(w2, p, free, nf)
             if rt2 <= (1.0 - 1e-4 * t) * r0:
                 break
             t *= 0.5

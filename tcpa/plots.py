@@ -53,7 +53,9 @@ def _scene(f):
 
 def plot_result(path: str | Path) -> list[Path]:
     path = Path(path)
-    with h5py.File(path, "r") as f:
+    from .results import open_result
+
+    with open_result(path) as f:
         kind = f.attrs.get("kind", "")
         kind = kind.decode() if isinstance(kind, bytes) else str(kind)
         fn = {"fit-fiber": _fit_fiber, "fit-coupling": _fit_coupling, "simulate-dma": _simulate_dma,

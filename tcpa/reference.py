@@ -36,6 +36,52 @@ def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: flo
     return T, M, twist_coupling
 
 
+def moment_scale(model: Model, force: float = 0.0, torque: float = 0.0, l: float | None = None) -> float:
+    """The moment scale [N m] the balance equations are judged against: ``(B + C_tot)/l_0``
+    of the scene at ``T_ref`` plus the moments ``|R| l + |K|`` of the imposed loads."""
+    m, l0 = model.scene.material, model.rest.l_0
+    l = l0 if l is None else l
+    return (m.bending_rigidity + m.torsional_rigidity) / l0 + abs(force) * l + abs(torque)
+
+
+def balance_equations(model: Model, temperature: float, alpha: float, l: float, tau_i: float, *,
+                      force: float = 0.0, torque: float = 0.0) -> dict[str, float]:
+    """The three equations of MODEL.md section 3 at a helix, in N m (each zero at equilibrium):
+    ``twist`` = dPi/dtau_i, ``angle`` = l dPi/dalpha, ``length`` = -l^2 dPi/dl.
+    ``force`` [N] is the axial load (the reaction under displacement control), ``torque`` [N m]
+    the end torque (the reaction on a clamped end)."""
+    T, M, tc = couples(model, temperature, alpha, l, tau_i)
+    return dict(twist=T + tc - torque,
+                angle=T * math.cos(alpha) - M * math.sin(alpha) - force * l * math.cos(alpha),
+                length=T * math.sin(alpha) + M * math.cos(alpha) - torque)
+
+
+def balance_residual(model: Model, temperature: float, alpha: float, l: float, tau_i: float, *,
+                     force: float = 0.0, torque: float = 0.0) -> float:
+    """The largest balance equation in the directions the boundary conditions leave free, over
+    :func:`moment_scale`. Imposed quantities enter as given; reactions (the force under
+    displacement control, the torque on a clamped end) are the ones the equations define, so
+    their equations hold by construction and are not counted."""
+    sc = model.scene
+    force_ctrl = sc.boundary.axial == "force"
+    clamped = sc.boundary.torsion == "clamped"
+    material = sc.model.bending_frame == "material"
+    e = balance_equations(model, temperature, alpha, l, tau_i, force=force if force_ctrl else 0.0,
+                          torque=torque if not clamped else 0.0)
+    eqs = []
+    if force_ctrl:
+        eqs.append(e["angle"])
+    if material:
+        if not clamped:
+            eqs.append(e["length"])
+    elif clamped:
+        eqs.append(e["twist"] - e["length"])  # the clamp's reaction torque cancels
+    else:
+        eqs += [e["twist"], e["length"]]
+    scale = moment_scale(model, force if force_ctrl else 0.0, torque if not clamped else 0.0, l)
+    return max((abs(v) for v in eqs), default=0.0) / scale
+
+
 def reference_point(scene: Scene | Model, temperature: float, load: float, torque: float = None,
                     end_rotation: float = None, guess=None, tol: float = 1e-13):
     """Solve one point; returns dict(alpha, l, tau_i, force, torque, success, residual).

@@ -29,7 +29,7 @@ from ._version import __version__
 from .solver import STATUS_TEXT
 
 SCHEMA_VERSION = 1
-_DEPENDENCIES = ("numpy", "scipy", "pandas", "h5py", "optuna", "pydantic", "typer", "matplotlib", "rich")
+_DEPENDENCIES = ("numpy", "scipy", "numba", "pandas", "h5py", "optuna", "pydantic", "typer", "matplotlib", "rich")
 
 
 class ResultExistsError(FileExistsError):
@@ -128,21 +128,84 @@ def write_result(path: str | Path, kind: str, content: dict, *, scene=None, inpu
     path = Path(path)
     if path.exists() and not overwrite:
         raise ResultExistsError(f"{path} exists; pass --force (overwrite=True) to replace it")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write a result in {path.parent}: {exc.strerror}", str(path)) from None
     os.close(fd)
     try:
+        os.chmod(tmp, 0o666 & ~current_umask())  # mkstemp makes 0600: follow the umask instead
         with h5py.File(tmp, "w") as f:
             for k, v in provenance(kind, scene, inputs, seed, wall_time_s, command).items():
                 f.attrs[k] = v
             for k, v in (attrs or {}).items():
                 f.attrs[k] = v
             _write_group(f, content)
-        os.replace(tmp, path)
+        publish(tmp, path, overwrite)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def current_umask() -> int:
+    """The process's file-creation mask (read without changing it for longer than a call)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def publish(tmp: str | Path, path: Path, overwrite: bool) -> None:
+    """Move a finished temporary file to ``path`` atomically. Without ``overwrite`` a file that
+    appeared at ``path`` meanwhile (another process) is kept and :class:`ResultExistsError` raised."""
+    if overwrite:
+        os.replace(tmp, path)
+        return
+    try:
+        os.link(tmp, path)  # atomic, and fails if path exists
+    except FileExistsError:
+        raise ResultExistsError(f"{path} exists; pass --force (overwrite=True) to replace it") from None
+    except OSError:  # a file system without hard links
+        if path.exists():
+            raise ResultExistsError(f"{path} exists; pass --force (overwrite=True) to replace it") from None
+        os.replace(tmp, path)
+        return
+    os.unlink(tmp)
+
+
+class ResultFileError(ValueError):
+    """A file that is not a readable tcpa result; the message names the file and the reason."""
+
+
+def open_result(path: str | Path, kind: str | None = None) -> h5py.File:
+    """Open a result file for reading, with a one-line reason when it cannot be one: missing,
+    a folder, empty, not HDF5 (or truncated), not written by tcpa, of another schema version, or
+    (with ``kind``) from another stage."""
+    path = Path(path)
+    if not path.exists():
+        raise ResultFileError(f"{path}: no such result file")
+    if path.is_dir():
+        raise ResultFileError(f"{path}: is a folder, not a result file")
+    if path.stat().st_size == 0:
+        raise ResultFileError(f"{path}: empty file, not a result")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        why = "a truncated or damaged HDF5 file" if h5py.is_hdf5(path) else "not an HDF5 file"
+        raise ResultFileError(f"{path}: {why}, not a readable result") from None
+    try:
+        version = f.attrs.get("schema_version")
+        if version is None or "kind" not in f.attrs:
+            raise ResultFileError(f"{path}: an HDF5 file, but not a tcpa result (no schema_version or kind)")
+        if int(version) != SCHEMA_VERSION:
+            raise ResultFileError(f"{path}: result schema {int(version)}, this tcpa reads schema {SCHEMA_VERSION}")
+        if kind is not None and _plain(f.attrs["kind"]) != kind:
+            raise ResultFileError(f"{path}: a {_plain(f.attrs['kind'])} result, expected {kind}")
+    except BaseException:
+        f.close()
+        raise
+    return f
 
 
 def read_result(path: str | Path) -> dict:
@@ -161,7 +224,7 @@ def read_result(path: str | Path) -> dict:
                 out.setdefault("units", {})[k] = v.attrs.get("units", "")
         return out
 
-    with h5py.File(path, "r") as f:
+    with open_result(path) as f:
         return walk(f)
 
 
@@ -175,9 +238,9 @@ def _plain(v):
 
 def fitted_params(path: str | Path) -> dict[str, float]:
     """The fitted parameters of a fit result (group ``params``; best case of a multi-case fit)."""
-    with h5py.File(path, "r") as f:
+    with open_result(path) as f:
         if "params" not in f:
-            raise ValueError(f"{path}: not a fit result (no 'params' group)")
+            raise ResultFileError(f"{path}: not a fit result (no 'params' group)")
         out: dict = {k: float(v) for k, v in f["params"].attrs.items()}
         case = f.attrs.get("best_case")
         if case is not None:

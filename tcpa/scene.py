@@ -14,8 +14,9 @@ import hashlib
 import math
 import tomllib
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
+import numpy as np
 import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -39,12 +40,12 @@ class _Table(BaseModel):
                     close = difflib.get_close_matches(str(key), sorted(known), n=3, cutoff=0.5)
                     hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
                     raise ValueError(
-                        f"unknown field {key!r} in [{cls._section}]{hint} "
+                        f"unknown field {key!r} in [{cls.section}]{hint} "
                         f"(valid: {', '.join(sorted(known))})"
                     )
         return data
 
-    _section: str = "scene"
+    section: ClassVar[str] = "scene"
 
 
 def _finite(name: str, value: float | None) -> float | None:
@@ -56,7 +57,7 @@ def _finite(name: str, value: float | None) -> float | None:
 class Material(_Table):
     """A material table of the paper. Rigidities in N m^2 (cubic in N m^3), slopes per degree C."""
 
-    _section = "material"
+    section: ClassVar[str] = "material"
     source: str = Field("", description="which table of which paper (or lab) these values come from")
     T_ref: float = Field(25.0, description="reference temperature of the table [C]")
     fiber_diameter: float = Field(1.0e-3, gt=0, description="fibre diameter d [m]")
@@ -80,7 +81,7 @@ class Material(_Table):
 class Geometry(_Table):
     """The as-made rest helix, in exactly one of three forms, plus the fibre length and tau_00."""
 
-    _section = "geometry"
+    section: ClassVar[str] = "geometry"
     helix_angle: float | None = Field(None, gt=0, lt=math.pi / 2, description="alpha_0 [rad]")
     fiber_length_per_coil: float | None = Field(None, gt=0, description="l_0, fibre length of one turn / 2 pi [m]")
     spring_index: float | None = Field(None, gt=0, description="SI = D/d, mean coil diameter over fibre diameter [-]")
@@ -131,7 +132,7 @@ class Geometry(_Table):
 class Coupling(_Table):
     """Bend-twist coupling constants: B_C1 [N m^2], B_C2 [N m^3], tau_i2 [rad/m]."""
 
-    _section = "coupling"
+    section: ClassVar[str] = "coupling"
     B_C1: float = Field(0.0, description="first-order bend-twist coupling [N m^2]")
     B_C2: float = Field(0.0, description="second-order bend-twist coupling [N m^3]")
     tau_i2: float = Field(0.0, description="internal-twist centre of the second-order coupling [rad/m]")
@@ -143,12 +144,14 @@ class Coupling(_Table):
 
 
 SOFTENING = ("bending", "amorphous", "cubic")
+_ALPHA_MARGIN = 1e-6  # [rad] an as-made helix angle this close to 0 or pi/2 is refused
+_L0_RANGE = (1e-3, 1e6)  # l_0 / d range of an as-made helix
 
 
 class ModelEffects(_Table):
     """Which physics the scene calls for; every effect is named, none is inferred."""
 
-    _section = "model"
+    section: ClassVar[str] = "model"
     torsion: Literal["A", "B", "C"] = Field("B", description="A one phase; B two phases; C two phases + cubic")
     coupling: Literal[0, 1, 2] = Field(1, description="bend-twist coupling order: 0 none, 1, 2")
     cubic_center: Literal["rest", "zero"] = Field("rest", description="centre of the cubic term: rest total twist, or zero (appendix)")
@@ -171,7 +174,7 @@ class ModelEffects(_Table):
 class Boundary(_Table):
     """End conditions: axial force or displacement control; torsionally free or clamped."""
 
-    _section = "boundary"
+    section: ClassVar[str] = "boundary"
     axial: Literal["force", "displacement"] = Field("force", description="which axial quantity is imposed")
     torsion: Literal["free", "clamped"] = Field("clamped", description="free end (torque given) or clamped (rotation held)")
     torque: float = Field(0.0, description="end torque K on a free end [N m]")
@@ -186,7 +189,7 @@ class Boundary(_Table):
 class Temperatures(_Table):
     """The two temperatures of a test [C]."""
 
-    _section = "temperatures"
+    section: ClassVar[str] = "temperatures"
     low: float = Field(25.0, description="passive (low) temperature [C]")
     actuation: float = Field(62.0, description="actuation temperature [C]")
 
@@ -199,7 +202,7 @@ class Temperatures(_Table):
 class TorsionTest(_Table):
     """The torsion test of the straight twisted fibre."""
 
-    _section = "torsion_test"
+    section: ClassVar[str] = "torsion_test"
     length: float = Field(0.1, gt=0, description="test length L of the straight fibre [m]")
     initial_internal_twist: float = Field(50.0, description="tau_00 of the straight fibre [rad/m]")
 
@@ -207,7 +210,7 @@ class TorsionTest(_Table):
 class Fit(_Table):
     """What a fit frees, and how it searches."""
 
-    _section = "fit"
+    section: ClassVar[str] = "fit"
     free: dict[str, tuple[float, float]] = Field(default_factory=dict, description="dotted scene name -> [low, high] bounds")
     case: str = Field("B1", description="formulation: torsion letter + coupling digit (A1 ... C2), or 'all'")
     trials: int = Field(5000, gt=0, description="optuna trials (paper protocol)")
@@ -227,7 +230,7 @@ class Fit(_Table):
 class Protocol(_Table):
     """Loads of a simulated test (N or strain, as the axial boundary condition says)."""
 
-    _section = "protocol"
+    section: ClassVar[str] = "protocol"
     preload: float = Field(0.01, ge=0, description="preload of the free-contraction step [N]")
     max_force: float = Field(2.0, gt=0, description="top of the tensile ramp [N]")
     max_strain: float = Field(0.3, gt=0, description="top of a displacement ramp [-]")
@@ -239,7 +242,7 @@ class Protocol(_Table):
 class Sweep(_Table):
     """Grids of the design study."""
 
-    _section = "sweep"
+    section: ClassVar[str] = "sweep"
     spring_index: tuple[float, float, int] = Field((1.5, 8.0, 50), description="SI range and count")
     pitch_ratio: tuple[float, float, int] = Field((1.0, 2.0, 50), description="P/d range and count")
     twist: tuple[float, float, int] = Field((0.0, 200.0, 50), description="tau_00 range [rad/m] and count")
@@ -248,11 +251,21 @@ class Sweep(_Table):
     loads: int = Field(100, ge=2, description="loads scanned per geometry (geometric spacing from max_force/1000)")
     max_force: float = Field(2.0, gt=0, description="largest load scanned [N]")
 
+    @field_validator("spring_index", "pitch_ratio", "twist")
+    @classmethod
+    def _grid(cls, v: tuple[float, float, int], info: Any) -> tuple[float, float, int]:
+        lo, hi, n = v
+        if n < 1:
+            raise ValueError(f"sweep.{info.field_name} = {list(v)!r}: the count must be >= 1 (a grid with no points)")
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise ValueError(f"sweep.{info.field_name} = {list(v)!r}: the range must be finite")
+        return v
+
 
 class Scene(_Table):
     """A whole scene. ``geometry`` may be absent only for a straight-fibre torsion scene."""
 
-    _section = "scene"
+    section: ClassVar[str] = "scene"
     material: Material
     geometry: Geometry | None = None
     coupling: Coupling = Field(default_factory=Coupling)
@@ -273,6 +286,32 @@ class Scene(_Table):
                     f"[{self.temperature_range[0]:g}, {self.temperature_range[1]:g}] C of this scene "
                     "would make it non-positive (check its slope or the temperatures)"
                 )
+        return self
+
+    @model_validator(mode="after")
+    def _helix_in_range(self) -> "Scene":
+        """The as-made helix must be one the solver can represent in floating point: refuse,
+        naming the fields, helix angles within 1e-6 rad of 0 or pi/2 and coils whose fibre length
+        per turn is outside 1e-3 .. 1e6 fibre diameters (their energies under- or overflow)."""
+        g = self.geometry
+        if g is None:
+            return self
+        form = ("geometry.helix_angle, geometry.fiber_length_per_coil" if g.helix_angle is not None else
+                "geometry.spring_index, geometry.pitch_ratio" if g.spring_index is not None else
+                "geometry.coil_radius, geometry.coils_per_length")
+        with np.errstate(all="ignore"):
+            alpha, l0 = g.rest_helix(self.material.fiber_diameter)
+        d = self.material.fiber_diameter
+        if not (math.isfinite(alpha) and _ALPHA_MARGIN <= alpha <= math.pi / 2 - _ALPHA_MARGIN):
+            raise ValueError(f"{form}: the as-made helix angle is {alpha:.6g} rad, within {_ALPHA_MARGIN:g} rad "
+                             "of a flat ring (0) or a straight rod (pi/2): not a coil the model can represent")
+        ratio = l0 / d
+        if not (math.isfinite(ratio) and _L0_RANGE[0] <= ratio <= _L0_RANGE[1]):
+            raise ValueError(f"{form}: the fibre length per turn / 2 pi is l_0 = {l0:.6g} m, {ratio:.3g} fibre "
+                             f"diameters; it must be within {_L0_RANGE[0]:g} .. {_L0_RANGE[1]:g} diameters "
+                             "(outside, the helix's energies under- or overflow)")
+        if not math.isfinite(self.geometry.initial_internal_twist * l0):
+            raise ValueError(f"geometry.initial_internal_twist = {g.initial_internal_twist!r}: too large for l_0 = {l0:g} m")
         return self
 
     @property
@@ -331,7 +370,7 @@ def _set_dotted(data: dict, key: str, value: Any) -> None:
     node = data
     for i, part in enumerate(parts[:-1]):
         if node.get(part) is None:
-            if part in ("geometry",) and i == 0:
+            if i == 0 and part in Scene.model_fields:  # a table the file leaves at its defaults
                 node[part] = {}
             else:
                 raise SceneError(f"override {key!r}: no table {part!r} in the scene")
@@ -358,13 +397,15 @@ def _validate(data: dict, source: str) -> Scene:
     try:
         return Scene.model_validate(data)
     except ValidationError as exc:
-        lines = []
+        parts = []
         for err in exc.errors():
             loc = ".".join(str(p) for p in err["loc"] if p not in ("function-after",))
+            msg = err["msg"].removeprefix("Value error, ")
             value = err.get("input")
-            shown = "" if isinstance(value, dict) else f" (value {value!r})"
-            lines.append(f"{loc or 'scene'}{shown}: {err['msg']}")
-        raise SceneError(f"{source}: invalid scene:\n  " + "\n  ".join(lines)) from None
+            shown = "" if isinstance(value, dict) or err["type"] == "value_error" else f" = {value!r}"
+            # Cross-field rules name their fields in the message; a table-level rule names its table.
+            parts.append(f"{loc}{shown}: {msg}" if loc else msg)
+        raise SceneError(f"{source}: " + "; ".join(parts)) from None
 
 
 def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Scene:
@@ -376,9 +417,15 @@ def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Sce
     """
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
     except FileNotFoundError:
         raise SceneError(f"{path}: no such scene file") from None
+    except IsADirectoryError:
+        raise SceneError(f"{path}: is a folder, not a scene file") from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})") from None
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: not valid TOML: {exc}") from None
     data = copy.deepcopy(data)

@@ -8,15 +8,18 @@ linear in ``lambda``. With ``model.bending_frame = "material"`` the internal twi
 ``tau_00`` (MODEL.md section 12): the free coordinates are ``alpha`` and ``l`` only, and a
 clamped end then also fixes ``l``.
 
-Gradients are divided by the energy scale ``(B + C_tot) / l_0^2``; the residual is the largest
-scaled gradient component in the free directions, so it does not depend on the unit system.
+Newton steps use the gradient divided by the energy scale ``(B + C_tot) / l_0^2``. Convergence
+is judged on the balance equations of MODEL.md section 3 at the returned helix, in physical
+units: every free equation is a moment [N m], divided by the moment scale ``(B + C_tot)/l_0 +
+|R| l + |K|`` (the scene's rigidities and the imposed loads); the residual is the largest of
+them. A point whose iterate runs off to ``l > 100 l_0`` or to ``alpha -> pi/2`` without meeting
+that test has run off toward the straight rod: :attr:`Status.STRAIGHTENED` (no helix found).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
@@ -31,27 +34,7 @@ DEFAULT_TOL = 1e-10
 _HALF_PI = 0.5 * math.pi
 
 
-class Status(IntEnum):
-    """Per-point outcome of an equilibrium solve."""
-
-    CONVERGED = 0  #: residual below tolerance, admissible helix
-    NO_CONVERGENCE = 1  #: Newton and the continuation fallback both failed
-    INADMISSIBLE = 2  #: the only solution found is not a helix with 0 < alpha < pi/2 and l > 0
-    NO_HELICAL_EQUILIBRIUM = 3  #: provably none (free end, no coupling, K and R not of one sign)
-    NONFINITE_INPUT = 4  #: NaN or inf among the inputs of this point
-    FOLD = 5  #: converged, but the path to it passed a fold or branch point (stability changed)
-    LIMIT_POINT = 6  #: on a path: no equilibrium near the previous one (the path folded back: a limit load)
-
-
-STATUS_TEXT = {
-    Status.CONVERGED: "converged",
-    Status.NO_CONVERGENCE: "no convergence",
-    Status.INADMISSIBLE: "no admissible helix (need 0 < alpha < pi/2, l > 0)",
-    Status.NO_HELICAL_EQUILIBRIUM: "no helical equilibrium exists (free end without coupling: needs K R > 0)",
-    Status.NONFINITE_INPUT: "non-finite input",
-    Status.FOLD: "converged past a fold (stability changed along the path)",
-    Status.LIMIT_POINT: "past a limit point: the load path folds back before this point (no nearby equilibrium)",
-}
+from .status import STATUS_TEXT, Status  # noqa: E402,F401  (re-exported)
 
 
 @dataclass
@@ -60,7 +43,7 @@ class EquilibriumResult:
 
     alpha [rad], l [m], tau_i [rad/m], torque [N m] (end torque; the reaction on a clamped end),
     force [N] (the reaction under displacement control), strain [-] from the gauge state,
-    temperature [C], residual [-] (scaled gradient), iterations, stable (minimum of the energy
+    temperature [C], residual [-] (largest balance equation over the moment scale), iterations, stable (minimum of the energy
     in the free directions), min_eigenvalue [-] (scaled Hessian; +inf when no direction is free),
     status (:class:`Status` codes).
     """
@@ -160,7 +143,8 @@ class _Problem:
         if self.material_frame:
             ti = b.rest.tau_00 * np.ones_like(l)
         else:
-            ti = y[2] / b.Ls - 1.0 / l
+            with np.errstate(divide="ignore", invalid="ignore"):  # failed iterates (l = 0): masked later
+                ti = y[2] / b.Ls - 1.0 / l
         return np.stack([y[0], l, ti])
 
     def coords(self, alpha, l, tau_i, b: _Batch) -> np.ndarray:
@@ -281,6 +265,7 @@ def _stability(p: _Problem, y: np.ndarray, b: _Batch):
 
 
 _STRAIGHT = 1e-4  # [rad] margin below pi/2 where a helix counts as straightened
+_RUNAWAY = 100.0  # l / l_0 beyond which an unconverged coil is running off to the straight rod
 _STABLE_EPS = 1e-9  # scaled eigenvalues are O(1); a zero mode shows as ~1e-16
 
 
@@ -292,9 +277,13 @@ def _classify(p: _Problem, y, b: _Batch, conv, x=None):
     status = np.full(y.shape[1], Status.NO_CONVERGENCE, dtype=np.int8)
     status[conv & admissible] = Status.CONVERGED
     status[conv & ~admissible] = Status.INADMISSIBLE
-    # Not converged but pushed out of the domain (alpha -> 0 or pi/2, l -> 0): no admissible helix.
-    edge = ~conv & ((x[0] <= 1e-6) | (x[0] >= _HALF_PI - _STRAIGHT) | ~np.isfinite(x[1]))
+    # Not converged but pushed out of the domain (alpha -> 0, l -> 0): no admissible helix.
+    edge = ~conv & ((x[0] <= 1e-6) | ~np.isfinite(x[1]) | (x[1] <= 0))
     status[edge] = Status.INADMISSIBLE
+    # Run off toward the straight rod (l without bound, or alpha at pi/2): say so.
+    with np.errstate(invalid="ignore"):
+        straight = (x[0] >= _HALF_PI - _STRAIGHT) | (y[1] > _RUNAWAY)
+    status[(~conv | ~admissible) & straight & ~np.isnan(y[1])] = Status.STRAIGHTENED
     return status
 
 
@@ -356,14 +345,18 @@ def _lazy(fn, *arrs):
     return fn(*arrs)
 
 
+def _check_load_args(sc, force, strain) -> None:
+    if sc.boundary.axial == "force" and (force is None or strain is not None):
+        raise ValueError("boundary.axial = 'force': give force= (not strain=)")
+    if sc.boundary.axial != "force" and (strain is None or force is not None):
+        raise ValueError("boundary.axial = 'displacement': give strain= (not force=)")
+
+
 def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha,
              rest_helix=None):
     sc = model.scene
     force_control = sc.boundary.axial == "force"
-    if force_control and (force is None or strain is not None):
-        raise ValueError("boundary.axial = 'force': give force= (not strain=)")
-    if not force_control and (strain is None or force is not None):
-        raise ValueError("boundary.axial = 'displacement': give strain= (not force=)")
+    _check_load_args(sc, force, strain)
     torque = sc.boundary.torque if torque is None else torque
     end_rotation = sc.boundary.end_rotation if end_rotation is None else end_rotation
     load = force if force_control else strain
@@ -423,6 +416,17 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     model = scene if isinstance(scene, Model) else build_model(scene)
     p = _Problem(model)
     sc = model.scene
+    _check_load_args(sc, force, strain)
+    shape = _input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix)
+    if path_axis is not None:
+        if isinstance(path_axis, bool) or not isinstance(path_axis, (int, np.integer)):
+            raise ValueError(f"path_axis = {path_axis!r}: expected an integer axis of the inputs")
+        if not -len(shape) <= path_axis < len(shape):
+            raise ValueError(f"path_axis = {path_axis}: the inputs broadcast to shape {shape}, which has no "
+                             f"axis {path_axis} (give array inputs with that axis, or path_axis=None)")
+        path_axis = int(path_axis) % len(shape)
+    if 0 in shape:
+        return _empty_result(shape, sc, tol, p.free)
     shape, batch, load, ga = _prepare(model, temperature, force, strain, torque, end_rotation,
                                       gauge_alpha, rest_helix)
     n = batch.T.shape[0]
@@ -438,7 +442,9 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     impossible = np.zeros(n, dtype=bool)
     no_coupling = sc.model.coupling == 0 or (sc.coupling.B_C1 == 0 and (sc.model.coupling == 1 or sc.coupling.B_C2 == 0))
     if no_coupling and p.force_control and not p.clamped and not p.material_frame:
-        impossible = inputs_ok & ~((batch.torque * batch.force > 0) | ((batch.torque == 0) & (batch.force == 0)))
+        with np.errstate(invalid="ignore"):  # inf * 0 at non-finite inputs (already status 4)
+            same_sign = batch.torque * batch.force > 0
+        impossible = inputs_ok & ~(same_sign | ((batch.torque == 0) & (batch.force == 0)))
         status[impossible] = Status.NO_HELICAL_EQUILIBRIUM
     bad_strain = inputs_ok & ~p.force_control & ~np.isfinite(batch.alpha_fix)
     if not p.force_control:
@@ -520,6 +526,28 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         min_eigenvalue=sh(np.where(conv, min_eig, np.nan)), status=sh(status),
         fiber_diameter=sc.material.fiber_diameter, tol=tol, free=p.free,
     )
+
+
+def _input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix) -> tuple:
+    """The broadcast shape of the inputs, with the argument named when they do not broadcast."""
+    named = {"temperature": temperature, "force": force, "strain": strain, "torque": torque,
+             "end_rotation": end_rotation, **{f"rest_helix[{k!r}]": v for k, v in (rest_helix or {}).items()}}
+    shapes = {k: np.shape(v) for k, v in named.items() if v is not None}
+    try:
+        return np.broadcast_shapes(*shapes.values())
+    except ValueError:
+        raise ValueError("the inputs do not broadcast together: "
+                         + ", ".join(f"{k} has shape {v}" for k, v in shapes.items())) from None
+
+
+def _empty_result(shape, sc, tol, free) -> EquilibriumResult:
+    """The result of a batch with no points (every array of ``shape``, which has a zero)."""
+    f, i, b = np.empty(shape), np.zeros(shape, dtype=np.int64), np.zeros(shape, dtype=bool)
+    return EquilibriumResult(alpha=f, l=f.copy(), tau_i=f.copy(), torque=f.copy(), force=f.copy(),
+                             strain=f.copy(), temperature=f.copy(), converged=b, residual=f.copy(),
+                             iterations=i, stable=b.copy(), min_eigenvalue=f.copy(),
+                             status=np.zeros(shape, dtype=np.int8), fiber_diameter=sc.material.fiber_diameter,
+                             tol=tol, free=free)
 
 
 def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status):

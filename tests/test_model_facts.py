@@ -84,7 +84,7 @@ def test_thompson_existence_range(pi1):
     sc = isotropic()
     B = sc.material.bending_rigidity
     r = tcpa.equilibrium(sc, 25.0, force=0.5, torque=2 * math.sqrt(B * 0.5) * pi1)
-    assert r.status in (Status.INADMISSIBLE, Status.NO_CONVERGENCE)
+    assert r.status in (Status.INADMISSIBLE, Status.NO_CONVERGENCE, Status.STRAIGHTENED)  # no helix
     assert np.isnan(r.alpha)
 
 

@@ -13,8 +13,19 @@ RUNS = Path("runs")
 
 
 def default_output(stage: str) -> Path:
+    """``runs/<stage>-<date>-<time>.h5``; a second call in the same second gets ``-2``, ``-3``...
+    (the name is checked for an existing result and for one this process handed out already)."""
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    return RUNS / f"{stage}-{stamp}.h5"
+    k = 1
+    while True:
+        out = RUNS / (f"{stage}-{stamp}.h5" if k == 1 else f"{stage}-{stamp}-{k}.h5")
+        if out not in _HANDED_OUT and not out.exists() and not Path(str(out) + ".partial.h5").exists():
+            _HANDED_OUT.add(out)
+            return out
+        k += 1
+
+
+_HANDED_OUT: set[Path] = set()
 
 
 def output_path(out, overwrite: bool, stage: str) -> Path:
@@ -23,9 +34,27 @@ def output_path(out, overwrite: bool, stage: str) -> Path:
     from ..results import ResultExistsError
 
     out = Path(out) if out is not None else default_output(stage)
+    check_writable(out)
     if out.exists() and not overwrite:
         raise ResultExistsError(f"{out} exists; pass --force (overwrite=True) to replace it")
     return out
+
+
+def check_writable(out: Path) -> None:
+    """Refuse, before any work, an output that is a folder or lies in a folder this process
+    cannot write (the nearest existing ancestor is checked when the folder is still to be made)."""
+    import os
+
+    if out.is_dir():
+        raise IsADirectoryError(f"{out}: is a folder; name a result file (e.g. {out / 'result.h5'})")
+    parent = out.parent if str(out.parent) else Path(".")
+    probe = parent
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise NotADirectoryError(f"{out}: {probe} is a file, not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise PermissionError(f"{out}: the folder {probe} is not writable")
 
 
 @dataclass

@@ -20,7 +20,7 @@ from scipy.optimize import least_squares
 from .. import fiber
 from ..data import read_torsion_csv
 from ..results import Dataset, Timer, write_result
-from .common import StageResult, default_output
+from .common import StageResult, default_output, output_path
 
 NAMES = {
     "material.torsional_rigidity": ("C_tot", "N m^2"),
@@ -41,6 +41,7 @@ def _params_from_vector(names, v, base: fiber.FiberParams) -> fiber.FiberParams:
 def fit_fiber(scene, data_path: str | Path, out: str | Path | None = None, *, overwrite=False,
               command: str | None = None) -> StageResult:
     """Fit C_tot, C_3, zeta_C, zeta_C3 and tau_00 (Lambda given) to a torsion CSV."""
+    out = output_path(out, overwrite, "fit-fiber")  # refused before the work if it exists
     with Timer() as timer:
         data = read_torsion_csv(data_path, scene)
         L = scene.torsion_test.length
@@ -103,7 +104,6 @@ def fit_fiber(scene, data_path: str | Path, out: str | Path | None = None, *, ov
             "rotation_rad": float(np.sqrt(np.mean(resid_rows[~data.fixed] ** 2))) if (~data.fixed).any() else float("nan"),
         }
     fitted_scene = scene.with_values(params)
-    out = Path(out) if out is not None else default_output("fit-fiber")
     content = {
         "params": {k: v for k, v in params.items()},
         "uncertainty": {k: float(s) for k, s in zip(names, sigma)},

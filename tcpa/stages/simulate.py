@@ -11,7 +11,7 @@ from ..energy.base import TermContext
 from ..model import build_model, rest_constants
 from ..results import Dataset, Timer, write_result
 from ..solver import Status, equilibrium
-from .common import StageResult, apply_params, default_output
+from .common import StageResult, apply_params, default_output, output_path
 
 
 def _status_summary(status: np.ndarray) -> dict[str, int]:
@@ -23,6 +23,7 @@ def simulate_dma(scene, params: dict | None = None, out: str | Path | None = Non
                  command: str | None = None, inputs=None) -> StageResult:
     """Stress-strain at both temperatures, free stroke at the preload, blocked force at fixed
     length, and the stiffness ratio hot/cold (the paper's DMA validation)."""
+    out = output_path(out, overwrite, "simulate-dma")  # refused before the work if it exists
     with Timer() as timer:
         sc = apply_params(scene, params).with_values({"boundary.axial": "force"})
         pr = sc.protocol
@@ -60,7 +61,6 @@ def simulate_dma(scene, params: dict | None = None, out: str | Path | None = Non
         "preload_strain": Dataset(pre.strain, "-"), "blocked_force": Dataset(iso.force, "N"),
         **{k: v for k, v in summary.items() if not isinstance(v, dict)},
     }
-    out = Path(out) if out is not None else default_output("simulate-dma")
     path = write_result(out, "simulate-dma", content, scene=sc, inputs=inputs, wall_time_s=timer.elapsed,
                         overwrite=overwrite, command=command)
     return StageResult("simulate-dma", status, path, dict(params or {}), summary=summary)
@@ -112,11 +112,17 @@ def isobaric_work(scene, loads, tau_00=None, alpha_0=None, l_0=None):
 def simulate_isobaric(scene, params: dict | None = None, out: str | Path | None = None, *, loads=None,
                       twists=None, overwrite=False, command: str | None = None, inputs=None) -> StageResult:
     """For each load: strain at both temperatures, actuation strain, work; and work against tau_00."""
+    out = output_path(out, overwrite, "simulate-isobaric")  # refused before the work if it exists
     with Timer() as timer:
         sc = apply_params(scene, params)
         pr = sc.protocol
         loads = np.asarray(loads if loads is not None else (pr.loads or np.linspace(pr.preload, pr.max_force, pr.points)), dtype=float)
         twists = np.asarray(twists if twists is not None else (pr.twists or np.linspace(0.0, 200.0, 9)), dtype=float)
+        for name, a in (("loads (--loads)", loads), ("twists (--twists)", twists)):
+            if a.ndim != 1 or a.size == 0:
+                raise ValueError(f"{name}: no points given (need at least one value)")
+            if not np.isfinite(a).all():
+                raise ValueError(f"{name} = {a.tolist()!r}: every value must be finite")
         base = isobaric_work(sc, loads)
         tw = isobaric_work(sc, loads, tau_00=twists)
         wmax = np.nanmax(np.where(np.isfinite(tw["work_per_length"]), tw["work_per_length"], -np.inf), axis=-1)
@@ -143,7 +149,6 @@ def simulate_isobaric(scene, params: dict | None = None, out: str | Path | None 
                   "status": Dataset(tw["status"], "")},
         **{k: v for k, v in summary.items() if not isinstance(v, dict)},
     }
-    out = Path(out) if out is not None else default_output("simulate-isobaric")
     path = write_result(out, "simulate-isobaric", content, scene=sc, inputs=inputs, wall_time_s=timer.elapsed,
                         overwrite=overwrite, command=command)
     summary["work_vs_tau00"] = dict(zip(map(float, twists), map(float, wmax)))

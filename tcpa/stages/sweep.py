@@ -61,8 +61,17 @@ def max_work_map(scene, spring_index, pitch_ratio, tau_00, loads):
             "equilibria": int(w.size * 2)}
 
 
-def _grid(spec):
-    lo, hi, n = spec
+def _grid(spec, name: str = "grid"):
+    """(low, high, count) as the grid's points; a grid without points is refused, named."""
+    try:
+        lo, hi, n = spec
+        lo, hi = float(lo), float(hi)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {spec!r}: expected (low, high, count)") from None
+    if int(n) != n or n < 1:
+        raise ValueError(f"{name} = {tuple(spec)!r}: the count must be a whole number >= 1 (a grid with no points)")
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise ValueError(f"{name} = {tuple(spec)!r}: the range must be finite")
     return np.linspace(lo, hi, int(n))
 
 
@@ -162,16 +171,22 @@ def sweep(scene, params: dict | None = None, out: str | Path | None = None, *, s
     t0 = time.perf_counter()
     sc = apply_params(scene, params)
     sw = sc.sweep
-    SI = _grid(spring_index or sw.spring_index)
-    PD = _grid(pitch_ratio or sw.pitch_ratio)
-    TW = _grid(twist or sw.twist)
+    SI = _grid(sw.spring_index if spring_index is None else spring_index, "spring_index (--si)")
+    PD = _grid(sw.pitch_ratio if pitch_ratio is None else pitch_ratio, "pitch_ratio (--pd)")
+    TW = _grid(sw.twist if twist is None else twist, "twist (--twist)")
     # Geometric load spacing: the load of maximum work falls from ~1 N to ~0.1 N across the
     # spring-index range, and a linear grid resolves the small loads poorly.
-    fmax = max_force or sw.max_force
-    R = np.geomspace(fmax * 1e-3, fmax, int(loads or sw.loads))
-    chunk = int(chunk or DEFAULT_CHUNK)
-    if chunk < 1:
-        raise ValueError(f"chunk = {chunk}: need at least one geometry per chunk")
+    fmax = sw.max_force if max_force is None else float(max_force)
+    if not (np.isfinite(fmax) and fmax > 0):
+        raise ValueError(f"max_force = {fmax!r}: the largest load must be a positive number [N]")
+    n_loads = sw.loads if loads is None else loads
+    if int(n_loads) != n_loads or n_loads < 2:
+        raise ValueError(f"loads (--loads) = {n_loads!r}: need a whole number >= 2 of loads per geometry")
+    R = np.geomspace(fmax * 1e-3, fmax, int(n_loads))
+    chunk = DEFAULT_CHUNK if chunk is None else chunk
+    if int(chunk) != chunk or chunk < 1:
+        raise ValueError(f"chunk (--chunk) = {chunk!r}: need a whole number >= 1 of geometries per chunk")
+    chunk = int(chunk)
     out = output_path(out, overwrite, "sweep")
     geo = {"si_twist": np.broadcast_arrays(SI[:, None], np.float64(sw.pitch_ratio_fixed), TW[None, :]),
            "pitch_si": np.broadcast_arrays(SI[None, :], PD[:, None], np.float64(sw.twist_fixed))}
