@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from . import synthetic
+from .cases import ALL_CASES, case_overrides
 from .scene import load_scene
 from .solver import equilibrium
 
@@ -115,8 +116,8 @@ def claim_existence(cfg, extra=None) -> dict:
 def claim_active_stroke(cfg, extra=None) -> dict:
     dma = load_scene(cfg / "dma.toml", extra or {})
     out, ok = [], True
-    for c in ("A1", "A2", "B1", "B2", "C1", "C2"):
-        sc = dma.with_values({"model.torsion": c[0], "model.coupling": int(c[1]), "coupling.B_C2": 1e-8})
+    for c in ALL_CASES:
+        sc = dma.with_values({**case_overrides(c), "coupling.B_C2": 1e-8})
         r = equilibrium(sc, np.array([25.0, 62.0]), force=0.5)
         d = float(r.strain[1] - r.strain[0])
         out.append(f"{c} {d:+.3f}")

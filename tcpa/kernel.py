@@ -1,630 +1,220 @@
-"""The compiled core: energy-term formulas and the per-point damped Newton solver (numba).
+"""The compiled kernel: generated from the registered effects, compiled by numba, with the effects
+a scene calls for chosen by one bit mask.
 
-Each energy term of MODEL.md section 2 is written once, as a scalar function of the strains
-``q = (kappa, tau, tau_i)`` and one point's parameter row ``p`` (columns below), returning
-``(energy, g_kappa, g_tau, g_taui, H_kk, H_tt, H_ii, H_kt, H_ki, H_ti)``. The solver kernel
-adds exactly the terms the scene's flags name (a term that is off is never called), maps the
-sum to the helix variables ``x = (alpha, l, tau_i)`` and then to the solver's scaled
-coordinates ``y = (alpha, l/l_0, lambda l_0)``, and runs a damped Newton iteration per point,
-in parallel over points. The vectorised :mod:`tcpa.energy` classes call the same functions.
+From the registry of :mod:`tcpa.effects` (its strain and frame effects: the *universe*) this
+module writes a Python module that holds
 
-Performance notes (measured with ``tcpa benchmark``): the per-point loop bodies are inlined
-(``inline="always"``) into the ``prange`` loops. Called as separate functions with a dozen array
-arguments they ran two to three times slower, more than the Newton step itself costs; only the
-derivative evaluation, the small solve and the eigenvalue routine stay separate functions, which
-keeps the first compilation (cached afterwards) near ten seconds.
+- the parameter layout: the core rows the solver reads (:data:`tcpa.effects.rows.CORE`), then
+  the rows the effects read, numbered in that order;
+- each strain effect's ``formula``, copied from its module, and ``_elastic_q``, their sum, each
+  under its bit of a run-time ``mask`` (only the outputs each effect declares are added): an
+  effect whose bit is off is never evaluated, and its parameter rows are never read;
+- ``MATERIAL_BIT``, the bit of the frame effect that locks the internal twist;
+- the load-work formulas of :mod:`tcpa.effects.work_force` and :mod:`tcpa.effects.work_torque`;
+- the solver body of :mod:`tcpa._kernel_body` (damped Newton per point, in parallel over
+  points; paths; stability inspection).
+
+The module is written once per distinct source text to a cache folder (``$TCPA_KERNEL_CACHE``,
+else ``~/.cache/tcpa/kernels``), named by the hash of its text, and imported; numba caches its
+compiled code beside it, so later processes (runs, worker processes) load it instead of compiling
+(a first compilation takes some ten to twenty seconds). One kernel serves every scene of the
+built-in effects; registering another effect makes a new universe, hence one more kernel.
+Boundary conditions (force or displacement control, free or clamped end) are run-time arguments.
 """
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
-from numba import njit, prange
-
-# Rows of the parameter vector of a point. The solver passes them split: PC (NP,) holds every
-# row's value where it is one for all points, PV (nv, n) the rows VI (nv,) that vary per point.
-B, C, CAM, CTOT, C3 = 0, 1, 2, 3, 4
-A0, L0, T00, KP, TP, TAU0, TC, TI1, LINK0 = 5, 6, 7, 8, 9, 10, 11, 12, 13
-R, K, LINK, AFIX = 14, 15, 16, 17
-BC1, BC2, TI2 = 18, 19, 20
-LS, ES = 21, 22
-NP = 23
-
-# Torsion flags.
-ONE_PHASE, TWO_PHASE, TWO_PHASE_CUBIC = 0, 1, 2
-
-# Fast-math flags that keep NaN and inf semantics (the guards rely on them): fused multiply-add,
-# reciprocal division and reassociation only.
-_opts = dict(cache=True, fastmath={"contract", "arcp", "reassoc"}, nogil=True, error_model="numpy")
-
-
-# --- energy terms (per point, in the strains) --------------------------------------------
-
-@njit(inline="always", **_opts)
-def bending(k, t, i, p):
-    dk = k - p[KP]
-    b = p[B]
-    return 0.5 * b * dk * dk, b * dk, 0.0, 0.0, b, 0.0, 0.0, 0.0, 0.0, 0.0
-
-
-@njit(inline="always", **_opts)
-def torsion_one_phase(k, t, i, p):
-    d = t - p[TAU0]
-    c = p[CTOT]
-    return 0.5 * c * d * d, 0.0, c * d, 0.0, 0.0, c, 0.0, 0.0, 0.0, 0.0
-
-
-@njit(inline="always", **_opts)
-def torsion_two_phase(k, t, i, p):
-    d1 = t - p[TP]
-    d2 = t - p[TAU0]
-    c, cam = p[C], p[CAM]
-    return (0.5 * (c * d1 * d1 + cam * d2 * d2), 0.0, c * d1 + cam * d2, 0.0,
-            0.0, c + cam, 0.0, 0.0, 0.0, 0.0)
-
-
-@njit(inline="always", **_opts)
-def torsion_cubic(k, t, i, p):
-    d = t - p[TC]
-    c3 = p[C3]
-    return c3 * d * d * d / 3.0, 0.0, c3 * d * d, 0.0, 0.0, 2.0 * c3 * d, 0.0, 0.0, 0.0, 0.0
-
-
-@njit(inline="always", **_opts)
-def coupling_linear(k, t, i, p):
-    dk = k - p[KP]
-    di = i - p[TI1]
-    b = p[BC1]
-    return b * di * dk, b * di, 0.0, b * dk, 0.0, 0.0, 0.0, 0.0, b, 0.0
-
-
-@njit(inline="always", **_opts)
-def coupling_quadratic(k, t, i, p):
-    dk = k - p[KP]
-    di = i - p[TI2]
-    b = p[BC2]
-    return (b * di * dk * dk, 2.0 * b * di * dk, 0.0, b * dk * dk,
-            2.0 * b * di, 0.0, 0.0, 0.0, 2.0 * b * dk, 0.0)
-
-
-@njit(inline="always", **_opts)
-def work_force_derivs(c, s, p):
-    """dW_R/dalpha and d2W_R/dalpha2 of W_R = R (sin alpha_0 - sin alpha), from cos, sin alpha."""
-    return -p[R] * c, p[R] * s
-
-
-@njit(**_opts)
-def work_force(a, p):
-    """W_R = R (sin alpha_0 - sin alpha): (energy, dW/dalpha, d2W/dalpha2)."""
-    ga, haa = work_force_derivs(math.cos(a), math.sin(a), p)
-    return p[R] * (math.sin(p[A0]) - math.sin(a)), ga, haa
-
-
-@njit(inline="always", **_opts)
-def work_torque_derivs(il, p):
-    """dW_K/dl, dW_K/dtau_i, d2W_K/dl2 of W_K = -K (tau_i + 1/l - link_0), from 1/l."""
-    return p[K] * il * il, -p[K], -2.0 * p[K] * il * il * il
-
-
-@njit(**_opts)
-def work_torque(l, ti, p):
-    """W_K = -K (tau_i + 1/l - link_0): (energy, dW/dl, dW/dtau_i, d2W/dl2)."""
-    gl, gi, hll = work_torque_derivs(1.0 / l, p)
-    return -p[K] * (ti + 1.0 / l - p[LINK0]), gl, gi, hll
-
-
-# --- the potential in the solver's coordinates -------------------------------------------
-
-@njit(inline="always", **_opts)
-def _elastic_q(k, t, i, p, torsion, coupling):
-    """Sum of exactly the named terms: (e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti)."""
-    e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti = bending(k, t, i, p)
-    if torsion == ONE_PHASE:
-        r = torsion_one_phase(k, t, i, p)
-    else:
-        r = torsion_two_phase(k, t, i, p)
-    e += r[0]; gt += r[2]; htt += r[5]
-    if torsion == TWO_PHASE_CUBIC:
-        r = torsion_cubic(k, t, i, p)
-        e += r[0]; gt += r[2]; htt += r[5]
-    if coupling >= 1:
-        r = coupling_linear(k, t, i, p)
-        e += r[0]; gk += r[1]; gi += r[3]; hki += r[8]
-    if coupling == 2:
-        r = coupling_quadratic(k, t, i, p)
-        e += r[0]; gk += r[1]; gi += r[3]; hkk += r[4]; hki += r[8]
-    return e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti
-
-
-@njit(**_opts)
-def elastic_x(a, l, ti, p, torsion, coupling):
-    """Elastic energy, gradient (3) and Hessian (aa, ll, ii, al, ai, li) in x = (alpha, l, tau_i)."""
-    return _elastic_cs(math.cos(a), math.sin(a), 1.0 / l, ti, p, torsion, coupling)
-
-
-@njit(inline="always", **_opts)
-def _elastic_cs(c, s, il, ti, p, torsion, coupling):
-    """:func:`elastic_x` from cos(alpha), sin(alpha) and 1/l."""
-    il2 = il * il
-    kap = c * il
-    tau = ti + s * il
-    e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti = _elastic_q(kap, tau, ti, p, torsion, coupling)
-    # Columns of dq/dx: (d kappa, d tau, d tau_i) / d(alpha, l, tau_i).
-    ka, ta = -s * il, c * il
-    kl, tl = -c * il2, -s * il2
-    ga = gk * ka + gt * ta
-    gl = gk * kl + gt * tl
-    gti = gt + gi
-    # u^T Hq v for the columns u, v (the tau_i column is (0, 1, 1)).
-    qa_k = hkk * ka + hkt * ta
-    qa_t = hkt * ka + htt * ta
-    qa_i = hki * ka + hti * ta
-    ql_k = hkk * kl + hkt * tl
-    ql_t = hkt * kl + htt * tl
-    ql_i = hki * kl + hti * tl
-    haa = ka * qa_k + ta * qa_t
-    hal = kl * qa_k + tl * qa_t
-    hll = kl * ql_k + tl * ql_t
-    hai = qa_t + qa_i
-    hli = ql_t + ql_i
-    hii_x = htt + 2.0 * hti + hii
-    # Second derivatives of kappa and tau in (alpha, l).
-    il3 = il2 * il
-    haa += gk * (-c * il) + gt * (-s * il)
-    hal += gk * (s * il2) + gt * (-c * il2)
-    hll += gk * (2.0 * c * il3) + gt * (2.0 * s * il3)
-    return e, ga, gl, gti, haa, hll, hii_x, hal, hai, hli
-
-
-@njit(**_opts)
-def _derivs(y0, y1, y2, p, torsion, coupling, force_control, clamped, material, out):
-    """Scaled gradient out[0:3] and Hessian out[3:9] (00,11,22,01,02,12) in y; out[9:12] = x;
-    out[12:14] = elastic (dU/dalpha, dU/dl) for the reactions."""
-    Ls = p[LS]
-    a = y0
-    l = Ls * y1
-    il = 1.0 / l
-    if material:
-        ti = p[T00]
-    else:
-        ti = y2 / Ls - il
-    c, s = math.cos(a), math.sin(a)
-    e, ga, gl, gti, haa, hll, hii, hal, hai, hli = _elastic_cs(c, s, il, ti, p, torsion, coupling)
-    out[12] = ga
-    out[13] = gl
-    if force_control:
-        wa, waa = work_force_derivs(c, s, p)
-        ga += wa
-        haa += waa
-    if not clamped:  # on a clamped end the linking rate is held: W_K is constant
-        wl, wi, wll = work_torque_derivs(il, p)
-        gl += wl
-        gti += wi
-        hll += wll
-    iLs = 1.0 / Ls
-    if material:
-        m1 = 0.0
-        m2 = 0.0
-    else:
-        m1 = iLs / (y1 * y1)
-        m2 = iLs
-    iE = 1.0 / p[ES]
-    out[0] = ga * iE
-    out[1] = (Ls * gl + m1 * gti) * iE
-    out[2] = m2 * gti * iE
-    h11 = Ls * Ls * hll + 2.0 * Ls * m1 * hli + m1 * m1 * hii
-    if not material:
-        h11 -= 2.0 * gti * m1 / y1
-    out[3] = haa * iE
-    out[4] = h11 * iE
-    out[5] = m2 * m2 * hii * iE
-    out[6] = (Ls * hal + m1 * hai) * iE
-    out[7] = m2 * hai * iE
-    out[8] = (Ls * m2 * hli + m1 * m2 * hii) * iE
-    out[9] = a
-    out[10] = l
-    out[11] = ti
-
-
-@njit(inline="always", **_opts)
-def _h(w, i, j):
-    """Entry (i, j) of the symmetric Hessian stored in w[3:9]."""
-    if i == j:
-        return w[3 + i]
-    if i + j == 1:
-        return w[6]
-    if i + j == 2:
-        return w[7]
-    return w[8]
-
-
-@njit(inline="always", **_opts)
-def _free_system(w, free, nf, A, g):
-    for a in range(nf):
-        g[a] = w[free[a]]
-        for b in range(nf):
-            A[a, b] = _h(w, free[a], free[b])
-
-
-@njit(**_opts)
-def _solve_small(A, g, nf, d, M):
-    """Solve A d = -g for nf <= 3 by Gaussian elimination with partial pivoting (A, g kept;
-    M is a 3 x 4 workspace)."""
-    scale = 0.0
-    for i in range(nf):
-        for j in range(nf):
-            M[i, j] = A[i, j]
-            scale = max(scale, abs(A[i, j]))
-        M[i, 3] = -g[i]
-    tiny = 1e-14 * (scale + 1e-300)
-    for c in range(nf):
-        piv = c
-        for r in range(c + 1, nf):
-            if abs(M[r, c]) > abs(M[piv, c]):
-                piv = r
-        if piv != c:
-            for j in range(4):
-                M[c, j], M[piv, j] = M[piv, j], M[c, j]
-        if abs(M[c, c]) < tiny:
-            M[c, c] = tiny if M[c, c] >= 0 else -tiny  # a singular direction: a tiny shift
-        for r in range(c + 1, nf):
-            f = M[r, c] / M[c, c]
-            for j in range(c, 4):
-                M[r, j] -= f * M[c, j]
-    for c in range(nf - 1, -1, -1):
-        s = M[c, 3]
-        for j in range(c + 1, nf):
-            s -= M[c, j] * d[j]
-        d[c] = s / M[c, c]
-
-
-@njit(**_opts)
-def _eig_min(A, nf):
-    """(smallest eigenvalue, number of negative eigenvalues) of a symmetric nf x nf matrix."""
-    if nf == 1:
-        return A[0, 0], 1 if A[0, 0] < 0 else 0
-    if nf == 2:
-        tr = A[0, 0] + A[1, 1]
-        det = A[0, 0] * A[1, 1] - A[0, 1] * A[0, 1]
-        disc = math.sqrt(max(0.25 * tr * tr - det, 0.0))
-        lo, hi = 0.5 * tr - disc, 0.5 * tr + disc
-        return lo, (1 if lo < 0 else 0) + (1 if hi < 0 else 0)
-    p1 = A[0, 1] ** 2 + A[0, 2] ** 2 + A[1, 2] ** 2
-    q = (A[0, 0] + A[1, 1] + A[2, 2]) / 3.0
-    if p1 == 0.0:
-        e0, e1, e2 = A[0, 0], A[1, 1], A[2, 2]
-    else:
-        p2 = (A[0, 0] - q) ** 2 + (A[1, 1] - q) ** 2 + (A[2, 2] - q) ** 2 + 2.0 * p1
-        pp = math.sqrt(p2 / 6.0)
-        b00, b11, b22 = (A[0, 0] - q) / pp, (A[1, 1] - q) / pp, (A[2, 2] - q) / pp
-        b01, b02, b12 = A[0, 1] / pp, A[0, 2] / pp, A[1, 2] / pp
-        detb = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02)
-        r = min(max(0.5 * detb, -1.0), 1.0)
-        phi = math.acos(r) / 3.0
-        e0 = q + 2.0 * pp * math.cos(phi)
-        e2 = q + 2.0 * pp * math.cos(phi + 2.0 * math.pi / 3.0)
-        e1 = 3.0 * q - e0 - e2
-    lo = min(e0, min(e1, e2))
-    neg = (1 if e0 < 0 else 0) + (1 if e1 < 0 else 0) + (1 if e2 < 0 else 0)
-    return lo, neg
-
-
-_HALF_PI = 0.5 * math.pi
-
-
-@njit(inline="always", **_opts)
-def _fix(y, p, force_control, clamped, material):
-    if not force_control:
-        y[0] = p[AFIX]
-    if clamped:
-        y[2] = p[LINK] * p[LS]
-        if material:
-            y[1] = 1.0 / ((p[LINK] - p[T00]) * p[LS])
-
-
-@njit(inline="always", **_opts)
-def _norms(w, p, free, nf):
-    """(max, 2-norm) of the balance equations of MODEL.md section 3 at the point of ``w``, in
-    physical units: each free equation is a moment [N m], divided by the scene's moment scale
-    ``(B + C_tot)/l_0`` plus the moments of the imposed loads ``|R| l + |K|``.
-
-    The solver's scaled gradient ``w[0:3]`` maps to the equations as ``l dPi/dalpha = g0 l/l_0``,
-    ``(dPi/dtau_i + l^2 dPi/dl) = g1 (l/l_0)^2`` and ``dPi/dtau_i = g2`` (all over the moment
-    scale); with both l and tau_i free the second is replaced by ``-l^2 dPi/dl = g2 - g1 (l/l_0)^2``,
-    so the residual is exactly the largest of the printed equations. So a coil that runs off to ``l >> l_0`` no longer looks converged because its
-    gradient falls like ``1/l^2``."""
-    y1 = w[10] / p[LS]
-    if not (math.isfinite(y1) and y1 > 0.0):
-        return np.inf, np.inf
-    scale = 1.0 + (abs(p[R]) * w[10] + abs(p[K])) / (p[ES] * p[LS])
-    twist_free = nf > 0 and free[nf - 1] == 2
-    mx = 0.0
-    s2 = 0.0
-    for a in range(nf):
-        j = free[a]
-        v = w[j]
-        if j == 0:
-            v *= y1
-        elif j == 1:
-            v *= y1 * y1
-            if twist_free:  # both free: check -l^2 dPi/dl itself, as the printed equation
-                v = w[2] - v
-        v /= scale
-        if not math.isfinite(v):  # max() would silently drop a NaN
-            return np.inf, np.inf
-        mx = max(mx, abs(v))
-        s2 += v * v
-    return mx, math.sqrt(s2)
-
-
-@njit(inline="always", **_opts)
-def _free_set(force_control, clamped, material):
-    free = np.empty(3, dtype=np.int64)
-    nf = 0
-    if force_control:
-        free[nf] = 0
-        nf += 1
-    if not (material and clamped):
-        free[nf] = 1
-        nf += 1
-    if not material and not clamped:
-        free[nf] = 2
-        nf += 1
-    return free, nf
-
-
-@njit(inline="always", **_opts)
-def _load(p, PV, VI, i):
-    """Point i's varying parameters into p (rows VI of the full parameter vector)."""
-    for k in range(VI.shape[0]):
-        p[VI[k]] = PV[k, i]
-
-
-@njit(inline="always", **_opts)
-def _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                 free, nf, w, w2, yt, A, g, d, full, M):
-    """Damped Newton for one point, in place on y; returns (residual, iterations, finite)."""
-    _fix(y, p, force_control, clamped, material)
-    _derivs(y[0], y[1], y[2], p, torsion, coupling, force_control, clamped, material, w)
-    r, r0 = _norms(w, p, free, nf)
-    ok = math.isfinite(r)
-    k = 0
-    stall = 0
-    while ok and r >= tol and k < max_iter and stall < 3 and nf > 0:
-        _free_system(w, free, nf, A, g)
-        _solve_small(A, g, nf, d, M)
-        for a in range(3):
-            full[a] = 0.0
-        for a in range(nf):
-            full[free[a]] = d[a]
-        # Keep the step in the domain: |d alpha| <= 0.3, l > 0, |alpha| < pi/2.
-        s = 1.0
-        da, du, dw = full[0], full[1], full[2]
-        if abs(da) > 0.3:
-            s = min(s, 0.3 / abs(da))
-        if du < -0.5 * y[1]:
-            s = min(s, -0.5 * y[1] / du)
-        lim = 0.5 * (abs(y[2]) + 0.1)
-        if abs(dw) > lim:
-            s = min(s, lim / abs(dw))
-        room = (_HALF_PI - y[0]) if da > 0 else (y[0] + _HALF_PI)
-        if abs(da) * s > 0.9 * room:
-            s = 0.9 * room / abs(da)
-        if not math.isfinite(s):
-            ok = False
-            break
-        # Backtracking on the residual norm (saddles are equilibria too: no energy descent).
-        t = s
-        rt = r
-        rt2 = r0
-        for ls in range(7):
-            for a in range(3):
-                yt[a] = y[a] + t * full[a]
-            _derivs(yt[0], yt[1], yt[2], p, torsion, coupling, force_control, clamped, material, w2)
-            rt, rt2 = _norms(w2, p, free, nf)
-            if rt2 <= (1.0 - 1e-4 * t) * r0:
-                break
-            t *= 0.5
-        # No decrease three times running: the point has stalled (no solution near).
-        stall = 0 if rt2 < r0 else stall + 1
-        for a in range(3):
-            y[a] = yt[a]
-        for a in range(14):
-            w[a] = w2[a]
-        r, r0 = rt, rt2
-        k += 1
-        if not math.isfinite(r):
-            ok = False
-    return (r if ok else np.inf), k, ok
-
-
-@njit(inline="always", **_opts)
-def _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                 free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite):
-    """Solve point i from y and store its solution and outcome."""
-    r, k, ok = _solve_point(y, p, torsion, coupling, force_control, clamped, material, tol,
-                            max_iter, free, nf, w, w2, yt, A, g, d, full, M)
-    Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
-    res[i] = r
-    its[i] = k
-    finite[i] = ok
-    conv[i] = ok and r < tol
-
-
-@njit(inline="always", **_opts)
-def _newton_range(Y, PC, PV, VI, lo, hi, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                  res, its, conv, finite):
-    """Points lo .. hi - 1 of :func:`newton`, serially (everything below is inlined here: a
-    call per point with array arguments costs more than the Newton step itself)."""
-    free, nf = _free_set(force_control, clamped, material)
-    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
-    A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
-    p = PC.copy()  # one point's parameters: the constant ones once, the varying per point
-    for i in range(lo, hi):
-        _load(p, PV, VI, i)
-        y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-        _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                     free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
-
-
-@njit(parallel=True, **_opts)
-def newton(Y, PC, PV, VI, torsion, coupling, force_control, clamped, material, tol, max_iter,
-           res, its, conv, finite):
-    """Damped Newton for every point (columns of Y; parameters PC, PV, VI), in place on Y.
-
-    res: final max-norm of the scaled gradient in the free directions; its: iterations;
-    conv: residual below tol; finite: no NaN/inf met.
-    """
-    n = Y.shape[1]
-    nchunk = min(n, 64)
-    bs = (n + nchunk - 1) // max(nchunk, 1)
-    for c in prange(nchunk):
-        _newton_range(Y, PC, PV, VI, c * bs, min(n, (c + 1) * bs), torsion, coupling, force_control, clamped,
-                      material, tol, max_iter, res, its, conv, finite)
-
-
-@njit(inline="always", **_opts)
-def _newton_path(q, Y, PC, PV, VI, n_steps, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                 res, its, conv, finite, X, GE, EIG, NEG):
-    """Path q of :func:`newton_paths`, serially (everything below it inlined)."""
-    free, nf = _free_set(force_control, clamped, material)
-    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
-    A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
-    prev_ok = False
-    prev2_ok = False
-    y1 = np.empty(3)
-    p = PC.copy()
-    for j in range(n_steps):
-        i = q * n_steps + j
-        _load(p, PV, VI, i)
-        if not prev_ok:
-            y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-        elif prev2_ok:
-            # Secant predictor from the two previous solutions: on a smooth path one Newton
-            # step then usually suffices.
-            for a in range(3):
-                t_ = y[a]
-                y[a] = 2.0 * y[a] - y1[a]
-                y1[a] = t_
-        else:
-            for a in range(3):
-                y1[a] = y[a]
-        _solve_store(i, y, p, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                     free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
-        prev2_ok = prev_ok and conv[i]
-        prev_ok = conv[i]
-        # w holds the derivatives at the final point: inspect it here, no second pass.
-        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
-        GE[0, i], GE[1, i] = w[12], w[13]
-        EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
-
-
-@njit(parallel=True, **_opts)
-def newton_paths(Y, PC, PV, VI, n_steps, torsion, coupling, force_control, clamped, material, tol, max_iter,
-                 res, its, conv, finite, X, GE, EIG, NEG):
-    """Newton along paths: points i*n_steps .. i*n_steps + n_steps - 1 form path i, solved in
-    order, each started from its predecessor's solution when that converged (else from its own
-    column of Y). Parallel over paths. Also returns, at each final point, what :func:`inspect`
-    gives (helix variables, elastic gradient, smallest eigenvalue and negative count)."""
-    n_paths = Y.shape[1] // n_steps
-    for q in prange(n_paths):
-        _newton_path(q, Y, PC, PV, VI, n_steps, torsion, coupling, force_control, clamped, material, tol,
-                     max_iter, res, its, conv, finite, X, GE, EIG, NEG)
-
-
-@njit(inline="always", **_opts)
-def _inspect_w(w, free, nf, A, g):
-    """(smallest eigenvalue, negative count) of the scaled Hessian in w, free directions."""
-    if nf == 0:
-        return np.inf, 0
-    _free_system(w, free, nf, A, g)
-    for a in range(nf):
-        for b in range(nf):
-            if not math.isfinite(A[a, b]):
-                return -np.inf, 3
-    return _eig_min(A, nf)
-
-
-@njit(inline="always", **_opts)
-def _inspect_range(Y, PC, PV, VI, lo, hi, torsion, coupling, force_control, clamped, material, X, GE, EIG, NEG):
-    free, nf = _free_set(force_control, clamped, material)
-    w = np.empty(14)
-    A = np.empty((3, 3))
-    g = np.empty(3)
-    p = PC.copy()
-    for i in range(lo, hi):
-        _load(p, PV, VI, i)
-        _derivs(Y[0, i], Y[1, i], Y[2, i], p, torsion, coupling, force_control, clamped, material, w)
-        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
-        GE[0, i], GE[1, i] = w[12], w[13]
-        EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
-
-
-@njit(parallel=True, **_opts)
-def inspect(Y, PC, PV, VI, torsion, coupling, force_control, clamped, material, X, GE, EIG, NEG):
-    """Helix variables X (3, n), elastic gradient GE (2, n) = (dU/dalpha, dU/dl), smallest
-    eigenvalue EIG and negative count NEG of the scaled Hessian in the free directions."""
-    n = Y.shape[1]
-    nchunk = min(n, 64)
-    bs = (n + nchunk - 1) // max(nchunk, 1)
-    for c in prange(nchunk):
-        _inspect_range(Y, PC, PV, VI, c * bs, min(n, (c + 1) * bs), torsion, coupling, force_control, clamped,
-                       material, X, GE, EIG, NEG)
-
-
-# --- vectorised access to single terms (the energy-term interface) --------------------------
-
-#: The terms by name, in the order :func:`term_loop` numbers them.
-TERM_NAMES = ("bending", "torsion_one_phase", "torsion_two_phase", "torsion_cubic", "coupling_linear",
-              "coupling_quadratic")
-
-
-@njit(cache=True, error_model="numpy")
-def term_loop(which, q, P):
-    """Term number ``which`` of TERM_NAMES at every column of the strains q (3, n), with the
-    full parameter matrix P (NP, n): the 10 outputs of the term per point."""
-    n = q.shape[1]
-    out = np.empty((10, n))
-    for i in range(n):
-        k, t, ti, p = q[0, i], q[1, i], q[2, i], P[:, i]
-        if which == 0:
-            r = bending(k, t, ti, p)
-        elif which == 1:
-            r = torsion_one_phase(k, t, ti, p)
-        elif which == 2:
-            r = torsion_two_phase(k, t, ti, p)
-        elif which == 3:
-            r = torsion_cubic(k, t, ti, p)
-        elif which == 4:
-            r = coupling_linear(k, t, ti, p)
-        else:
-            r = coupling_quadratic(k, t, ti, p)
-        for j in range(10):
-            out[j, i] = r[j]
-    return out
-
-
-@njit(cache=True, error_model="numpy")
-def work_loop(x, P):
-    """(W_R, dW_R/dalpha, d2W_R/dalpha2, W_K, dW_K/dl, dW_K/dtau_i, d2W_K/dl2) per point."""
-    n = x.shape[1]
-    out = np.empty((7, n))
-    for i in range(n):
-        out[0, i], out[1, i], out[2, i] = work_force(x[0, i], P[:, i])
-        out[3, i], out[4, i], out[5, i], out[6, i] = work_torque(x[1, i], x[2, i], P[:, i])
-    return out
-
-
-@njit(**_opts)
-def derivatives(Y, PC, PV, VI, torsion, coupling, force_control, clamped, material):
-    """The 14 per-point quantities of ``_derivs`` for every column of Y (for tests and tools)."""
-    n = Y.shape[1]
-    W = np.empty((14, n))
-    w = np.empty(14)
-    p = PC.copy()
-    for i in range(n):
-        _load(p, PV, VI, i)
-        _derivs(Y[0, i], Y[1, i], Y[2, i], p, torsion, coupling, force_control, clamped, material, w)
-        W[:, i] = w
-    return W
+import ast
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import tempfile
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Sequence
+
+from .effects.base import STRAIN_OUTPUTS, Effect
+from .effects.rows import CORE
+
+_MARKER = "# ---- BODY ----\n"
+_KERNELS: dict[str, "Kernel"] = {}
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Names of the parameter rows of one kernel, in order."""
+
+    names: tuple[str, ...]
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
+
+    @property
+    def size(self) -> int:
+        return len(self.names)
+
+
+class Kernel:
+    """The compiled functions of one effect universe (see the solver body for their arguments);
+    :meth:`mask` gives the bit mask of the effects a model calls for."""
+
+    def __init__(self, effects: tuple[str, ...], layout: Layout, bits: dict[str, int], rows_of: dict[str, tuple],
+                 module: ModuleType, path: Path):
+        self.effects, self.layout, self.bits, self.module, self.path = effects, layout, bits, module, path
+        self.rows_of = rows_of
+        self.newton = module.newton
+        self.newton_paths = module.newton_paths
+        self.inspect = module.inspect
+        self.derivatives = module.derivatives
+        self.elastic_x = module.elastic_x
+
+    def mask(self, effects: Sequence[Effect]) -> int:
+        """The bit mask of ``effects`` (those of them the kernel evaluates)."""
+        m = 0
+        for e in effects:
+            m |= self.bits.get(e.name, 0)
+        return m
+
+    def rows_read(self, mask: int) -> set[str]:
+        """The parameter rows the effects of ``mask`` read (with the core rows)."""
+        out = set(CORE)
+        for name, bit in self.bits.items():
+            if mask & bit:
+                out |= set(self.rows_of.get(name, ()))
+        return out
+
+    def __repr__(self) -> str:
+        return f"<kernel of {', '.join(self.effects)} at {self.path}>"
+
+
+def _function_source(fn, new_name: str) -> str:
+    """The source of a plain formula function, renamed and compiled inline."""
+    try:
+        src = textwrap.dedent(inspect.getsource(fn))
+    except (OSError, TypeError) as exc:
+        raise ValueError(f"formula {fn!r}: its source is not available ({exc}); define it in a .py file") from None
+    tree = ast.parse(src)
+    node = tree.body[0]
+    if not isinstance(node, ast.FunctionDef):
+        raise ValueError(f"formula {fn!r}: expected a plain 'def' function")
+    node.name = new_name
+    node.decorator_list = []
+    return '@njit(inline="always", **_opts)\n' + ast.unparse(node) + "\n"
+
+
+def _layout(strain: Sequence[Effect]) -> Layout:
+    names = list(CORE)
+    for e in strain:
+        for r in e.rows:
+            if r not in names:
+                names.append(r)
+    return Layout(tuple(names))
+
+
+def generate(universe: Sequence[Effect]) -> tuple[str, Layout, dict[str, int]]:
+    """The source text of the kernel module of the effects ``universe``, its layout and the bit
+    of each effect."""
+    from .effects import registry
+
+    strain = [e for e in universe if e.kind == "strain"]
+    frames = [e for e in universe if e.kind == "frame" and getattr(e, "locks_internal_twist", False)]
+    if len(frames) > 1:
+        raise ValueError(f"more than one frame effect registered: {[e.name for e in frames]}")
+    bits = {e.name: 1 << j for j, e in enumerate(strain + frames)}
+    layout = _layout(strain)
+    body = (Path(__file__).with_name("_kernel_body.py")).read_text()
+    body = body[body.index(_MARKER) + len(_MARKER):]
+    lines = [
+        f'"""Generated by tcpa.kernel: the kernel of the effects {", ".join(bits) or "(none)"}.',
+        "",
+        'Do not edit: the file is rewritten from the effects\' modules and tcpa/_kernel_body.py."""',
+        "",
+        "import math",
+        "",
+        "import numpy as np",
+        "from numba import njit, prange",
+        "",
+        '_opts = dict(cache=True, fastmath={"contract", "arcp", "reassoc"}, nogil=True, error_model="numpy")',
+        "",
+        "# Parameter rows.",
+        *(f"{n} = {i}" for i, n in enumerate(layout.names)),
+        f"NP = {layout.size}",
+        "# Effect bits of the run-time mask.",
+        *(f"BIT_{n.upper()} = {b}" for n, b in bits.items()),
+        f"MATERIAL_BIT = {bits[frames[0].name] if frames else 0}",
+        "",
+    ]
+    src = "\n".join(lines) + "\n\n"
+    for j, e in enumerate(strain):
+        src += f"# {e.name}: tcpa effect, MODEL.md {e.model_md}\n" + _function_source(type(e).formula, f"_f{j}") + "\n\n"
+    acc = "\n".join(f"    {o} = 0.0" for o in STRAIN_OUTPUTS)
+    calls = []
+    for j, e in enumerate(strain):
+        bad = [o for o in e.outputs if o not in STRAIN_OUTPUTS]
+        if bad:
+            raise ValueError(f"effect {e.name!r}: unknown outputs {bad} (known: {STRAIN_OUTPUTS})")
+        args = ", ".join(f"p[{r}]" for r in e.rows)
+        calls.append(f"    if mask & BIT_{e.name.upper()}:")
+        calls.append(f"        r = _f{j}(k, t, i, {args})")
+        calls.append("        " + "; ".join(f"{o} += r[{STRAIN_OUTPUTS.index(o)}]" for o in e.outputs))
+    src += ('@njit(inline="always", **_opts)\n'
+            "def _elastic_q(k, t, i, p, mask):\n"
+            '    """Sum of the strain effects whose bit is in mask: (e, gk, gt, gi, hkk, htt, hii, hkt, hki, hti)."""\n'
+            f"{acc}\n" + "\n".join(calls) + "\n"
+            f"    return {', '.join(STRAIN_OUTPUTS)}\n\n\n")
+    src += _function_source(type(registry.get("work_force")).formula, "_work_force") + "\n\n"
+    src += _function_source(type(registry.get("work_torque")).formula, "_work_torque") + "\n\n"
+    src += body
+    return src, layout, bits
+
+
+def cache_dir() -> Path:
+    """Where generated kernels (and numba's compiled code of them) are kept."""
+    env = os.environ.get("TCPA_KERNEL_CACHE")
+    cands = [Path(env)] if env else []
+    cands += [Path.home() / ".cache" / "tcpa" / "kernels",
+              Path(tempfile.gettempdir()) / f"tcpa-kernels-{os.getuid() if hasattr(os, 'getuid') else 0}"]
+    for c in cands:
+        try:
+            c.mkdir(parents=True, exist_ok=True)
+            if os.access(c, os.W_OK):
+                return c
+        except OSError:
+            continue
+    raise OSError("no writable folder for the compiled kernels (set TCPA_KERNEL_CACHE)")
+
+
+def universe() -> list[Effect]:
+    """The registered effects a kernel is built from (strain and frame effects)."""
+    from .effects import registry
+
+    return [e for e in registry.all_effects() if e.kind in ("strain", "frame")]
+
+
+def kernel_for(effects: Sequence[Effect] | None = None) -> Kernel:
+    """The kernel of an effect universe (default: the registry's), generated, imported and
+    cached on first use."""
+    effects = universe() if effects is None else list(effects)
+    src, layout, bits = generate(effects)
+    key = hashlib.sha256(src.encode()).hexdigest()[:20]
+    k = _KERNELS.get(key)
+    if k is not None:
+        return k
+    name = f"tcpa_kernel_{key}"
+    path = cache_dir() / f"{name}.py"
+    if not path.exists() or path.read_text() != src:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{name}.", suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(src)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    k = Kernel(tuple(bits), layout, bits, {e.name: tuple(e.rows) for e in effects}, module, path)
+    _KERNELS[key] = k
+    return k

@@ -7,8 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .energy import terms as T
-from .energy.base import EnergyTerm
+from .effects import effects_for
+from .effects.base import Effect
+from .effects.softening import Rigidities, rigidities
 from .scene import Scene, SceneError
 
 
@@ -39,27 +40,14 @@ class RestConstants:
                                for f in self.__dataclass_fields__))
 
 
-@dataclass(frozen=True)
-class Rigidities:
-    """Rigidities at the requested temperatures (arrays broadcasting with the points).
-
-    B, C, C_am, C_tot [N m^2]; C_3 [N m^3]. ``C`` is the constant crystalline part.
-    """
-
-    B: np.ndarray
-    C: float
-    C_am: np.ndarray
-    C_tot: np.ndarray
-    C_3: np.ndarray
-
-
 @dataclass
 class Model:
-    """A scene turned into numbers: rest constants, temperature laws, and the energy terms."""
+    """A scene turned into numbers: rest constants, the effects it calls for (from the registry
+    of :mod:`tcpa.effects`), their temperature laws, and the compiled kernel of that effect set."""
 
     scene: Scene
     rest: RestConstants
-    terms: list[EnergyTerm]
+    effects: list[Effect]
     length_scale: float = field(init=False)
     energy_scale: float = field(init=False)
 
@@ -68,22 +56,47 @@ class Model:
         # Scales for the solver: lengths in units of l_0, energies per length in (B + C_tot)/l_0^2.
         self.length_scale = self.rest.l_0
         self.energy_scale = (m.bending_rigidity + m.torsional_rigidity) / self.rest.l_0**2
+        self._kernel = None
+
+    @property
+    def terms(self) -> list[Effect]:
+        """The elastic (strain) effects, in assembly order: the energy-term interface."""
+        return [e for e in self.effects if e.kind == "strain"]
 
     @property
     def term_names(self) -> list[str]:
         return [t.name for t in self.terms]
 
+    @property
+    def effect_names(self) -> list[str]:
+        """Every effect this model uses, by name (recorded in each result's provenance)."""
+        return [e.name for e in self.effects]
+
+    @property
+    def material_frame(self) -> bool:
+        return any(e.kind == "frame" for e in self.effects)
+
+    @property
+    def kernel(self):
+        """The compiled kernel of the registered effects (built once per effect universe)."""
+        if self._kernel is None:
+            from .kernel import kernel_for
+
+            self._kernel = kernel_for()
+        return self._kernel
+
+    @property
+    def kernel_mask(self) -> int:
+        """The bits of this model's effects in its kernel: exactly these are evaluated."""
+        return self.kernel.mask(self.effects)
+
+    def twist_coupled(self) -> bool:
+        """Does the energy depend on tau_i other than through tau (a bend-twist coupling)?"""
+        return any(e.twist_coupled(self.scene) for e in self.effects if e.kind == "strain")
+
     def rigidities(self, temperature: np.ndarray | float) -> Rigidities:
-        """Rigidities at ``temperature`` [C] by the linear laws of MODEL.md section 5."""
-        m, soft = self.scene.material, set(self.scene.model.softening)
-        dt = np.asarray(temperature, dtype=float) - m.T_ref
-        B = m.bending_rigidity + (m.bending_rigidity_slope * dt if "bending" in soft else 0.0 * dt)
-        C = m.crystallinity * m.torsional_rigidity
-        C_am = (1.0 - m.crystallinity) * m.torsional_rigidity + (
-            m.amorphous_rigidity_slope * dt if "amorphous" in soft else 0.0 * dt
-        )
-        C_3 = m.cubic_torsional_rigidity + (m.cubic_rigidity_slope * dt if "cubic" in soft else 0.0 * dt)
-        return Rigidities(B=B, C=C, C_am=C_am, C_tot=C + C_am, C_3=C_3)
+        """Rigidities at ``temperature`` [C] by the laws of :mod:`tcpa.effects.softening`."""
+        return rigidities(self.scene, temperature)
 
 
 def rest_constants(scene: Scene, alpha_0=None, l_0=None, tau_00=None) -> RestConstants:
@@ -116,20 +129,7 @@ def rest_constants(scene: Scene, alpha_0=None, l_0=None, tau_00=None) -> RestCon
 
 
 def build_model(scene: Scene) -> Model:
-    """Assemble the energy from exactly the effects the scene names (work terms are the solver's)."""
+    """Assemble the model from exactly the effects the scene calls for (the registry, filtered)."""
     if scene.material.bending_rigidity is None:
         raise SceneError("material.bending_rigidity is required for a coiled muscle (it is not set)")
-    rest = rest_constants(scene)
-    eff = scene.model
-    terms: list[EnergyTerm] = [T.Bending()]
-    if eff.torsion == "A":
-        terms.append(T.OnePhaseTorsion())
-    else:
-        terms.append(T.TwoPhaseTorsion())
-        if eff.torsion == "C":
-            terms.append(T.CubicTorsion())
-    if eff.coupling >= 1:
-        terms.append(T.LinearCoupling())
-    if eff.coupling == 2:
-        terms.append(T.QuadraticCoupling())
-    return Model(scene=scene, rest=rest, terms=terms)
+    return Model(scene=scene, rest=rest_constants(scene), effects=effects_for(scene))

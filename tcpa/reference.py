@@ -1,8 +1,8 @@
 """A per-point reference solver: ``scipy.optimize.root`` on the equations of MODEL.md section 3.
 
-Written separately from the energy terms (the torsional couple T and bending couple M are
-coded directly from the printed equations), so that tests compare two computations that share
-only the scene. Slow by design: one scipy call per point.
+Written separately from the energy terms: each effect's part of the torsional couple T and the
+bending couple M is coded in its module directly from the printed equations
+(``Effect.couples``), apart from its energy formula, so that tests compare two computations. Slow by design: one scipy call per point.
 """
 
 from __future__ import annotations
@@ -12,28 +12,25 @@ import math
 import numpy as np
 from scipy.optimize import root
 
+from .effects.base import TermContext
 from .model import Model, build_model
 from .scene import Scene
 
 
 def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: float):
-    """Torsional couple T and bending couple M [N m], and the twist-equation coupling part."""
-    sc, r = model.scene, model.rest
-    rig = model.rigidities(temperature)
+    """Torsional couple T and bending couple M [N m], and the twist-equation coupling part: the
+    sum of every chosen effect's part of MODEL.md section 3 (``Effect.couples``, written from the
+    printed equations, not from the effects' energy formulas)."""
+    sc = model.scene
+    ctx = TermContext(rig=model.rigidities(temperature), rest=model.rest, coupling=sc.coupling,
+                      scene=sc, temperature=temperature)
     kappa = math.cos(alpha) / l
     tau = tau_i + math.sin(alpha) / l
-    dk = kappa - r.kappa_p
-    if sc.model.torsion == "A":
-        T = float(rig.C_tot) * (tau - r.tau_0)
-    else:
-        T = rig.C * (tau - r.tau_p) + float(rig.C_am) * (tau - r.tau_0)
-        if sc.model.torsion == "C":
-            T += float(rig.C_3) * (tau - r.tau_c) ** 2
-    b1 = sc.coupling.B_C1 if sc.model.coupling >= 1 else 0.0
-    b2 = sc.coupling.B_C2 if sc.model.coupling == 2 else 0.0
-    M = float(rig.B) * dk + b1 * (tau_i - r.tau_i1) + 2 * b2 * (tau_i - sc.coupling.tau_i2) * dk
-    twist_coupling = b1 * dk + b2 * dk * dk
-    return T, M, twist_coupling
+    T = M = tc = 0.0
+    for e in model.effects:
+        c = e.couples(ctx, kappa, tau, tau_i)
+        T, M, tc = T + float(c.T), M + float(c.M), tc + float(c.twist)
+    return T, M, tc
 
 
 def moment_scale(model: Model, force: float = 0.0, torque: float = 0.0, l: float | None = None) -> float:

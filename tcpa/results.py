@@ -26,7 +26,7 @@ import h5py
 import numpy as np
 
 from ._version import __version__
-from .solver import STATUS_TEXT
+from .status import STATUS_TEXT
 
 SCHEMA_VERSION = 1
 _DEPENDENCIES = ("numpy", "scipy", "numba", "pandas", "h5py", "optuna", "pydantic", "typer", "matplotlib", "rich")
@@ -92,8 +92,11 @@ def provenance(kind: str, scene=None, inputs: dict[str, str | Path] | None = Non
         "versions": json.dumps(versions()),
     }
     if scene is not None:
+        from .effects import effects_for
+
         attrs["scene_toml"] = scene.to_toml()
         attrs["scene_sha256"] = scene.sha256()
+        attrs["effects"] = json.dumps([e.name for e in effects_for(scene)])
     for name, path in (inputs or {}).items():
         attrs[f"input_{name}_path"] = str(Path(path).resolve())
         attrs[f"input_{name}_sha256"] = file_sha256(path)
@@ -245,7 +248,9 @@ def fitted_params(path: str | Path) -> dict[str, float]:
         case = f.attrs.get("best_case")
         if case is not None:
             case = case.decode() if isinstance(case, bytes) else str(case)
-            out.update({"model.torsion": case[0], "model.coupling": int(case[1])})
+            from .cases import case_overrides
+
+            out.update(case_overrides(case))
     return out
 
 

@@ -162,6 +162,7 @@ class ModelEffects(_Table):
     bending_frame: Literal["normal", "material"] = Field(
         "normal", description="rest curvature turning with the normal (paper) or fixed in the material frame"
     )
+    extra: list[str] = Field(default_factory=list, description="further effects by registered name (tcpa.effects.register)")
 
     @field_validator("softening")
     @classmethod
@@ -320,20 +321,21 @@ class Scene(_Table):
         return min(ts), max(ts)
 
     def rigidities_over_range(self) -> list[tuple[str, float, float]]:
-        """(name, value, temperature) at both ends of the temperature range, for the checks."""
-        m, soft = self.material, set(self.model.softening)
+        """(name, value, temperature) at both ends of the temperature range, for the checks
+        (by the temperature laws of :mod:`tcpa.effects.softening`)."""
+        from .effects.softening import rigidities
+
         out = []
         for t in self.temperature_range:
-            dt = t - m.T_ref
-            if m.bending_rigidity is not None:
-                b = m.bending_rigidity + (m.bending_rigidity_slope * dt if "bending" in soft else 0.0)
-                out.append(("material.bending_rigidity (B)", b, t))
-            cam = (1 - m.crystallinity) * m.torsional_rigidity + (
-                m.amorphous_rigidity_slope * dt if "amorphous" in soft else 0.0
-            )
-            label = "amorphous rigidity C_am" if self.model.torsion != "A" else "torsional rigidity C_tot"
-            out.append((f"{label} (material.torsional_rigidity, amorphous_rigidity_slope)",
-                        cam + (m.crystallinity * m.torsional_rigidity if self.model.torsion == "A" else 0.0), t))
+            rig = rigidities(self, t)
+            if self.material.bending_rigidity is not None:
+                out.append(("material.bending_rigidity (B)", float(rig.B), t))
+            if self.model.torsion != "A":
+                out.append(("amorphous rigidity C_am (material.torsional_rigidity, amorphous_rigidity_slope)",
+                            float(rig.C_am), t))
+            else:
+                out.append(("torsional rigidity C_tot (material.torsional_rigidity, amorphous_rigidity_slope)",
+                            float(rig.C_tot), t))
         return out
 
     def rest_helix(self) -> tuple[float, float]:

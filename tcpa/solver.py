@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 
-from . import kernel as kern
+from .effects.base import TermContext
+from .effects.rows import value as row_value
 from .model import Model, RestConstants, build_model, rest_constants
+from .params import Params, one_value as _one_value, pack  # noqa: F401  (Params, pack re-exported)
 from .scene import Scene
 
 #: Default residual tolerance (scaled gradient). Newton converges quadratically, so the last
@@ -112,13 +113,14 @@ class _Batch:
 
 
 class _Problem:
-    """Flags and coordinates of one model and boundary condition; derivatives come from the
-    compiled kernel (:mod:`tcpa.kernel`), which evaluates only the terms the scene names."""
+    """Coordinates of one model and boundary condition; derivatives come from the model's
+    compiled kernel (:mod:`tcpa.kernel`), which holds exactly the effects the scene names."""
 
     def __init__(self, model: Model):
         self.model = model
         sc = model.scene
-        self.material_frame = sc.model.bending_frame == "material"
+        self.kernel = model.kernel
+        self.material_frame = model.material_frame
         self.force_control = sc.boundary.axial == "force"
         self.clamped = sc.boundary.torsion == "clamped"
         free = []
@@ -129,12 +131,9 @@ class _Problem:
         if not self.material_frame and not self.clamped:
             free.append(2)
         self.free = tuple(free)
-        # The kernel's flags come from the assembled terms: it adds exactly these, no others.
-        names = set(model.term_names)
-        self.torsion = (kern.ONE_PHASE if "torsion_one_phase" in names else
-                        kern.TWO_PHASE_CUBIC if "torsion_cubic" in names else kern.TWO_PHASE)
-        self.coupling = 2 if "coupling_quadratic" in names else 1 if "coupling_linear" in names else 0
-        self.flags = (self.torsion, self.coupling, self.force_control, self.clamped, self.material_frame)
+        # Run-time arguments of the kernel: the boundary conditions and the bits of the effects.
+        self.mask = model.kernel_mask
+        self.flags = (self.force_control, self.clamped, self.mask)
 
     # -- coordinates ---------------------------------------------------------------------
     def helix(self, y: np.ndarray, b: _Batch) -> np.ndarray:
@@ -168,12 +167,12 @@ class _Problem:
         return b.P
 
     def _pack(self, b: _Batch) -> "Params":
-        return pack(self.model.rigidities(b.T), b.rest, self.model.scene.coupling, b.force, b.torque,
-                    b.link, b.alpha_fix, b.Ls, b.Es)
+        return pack_batch(self.model, self.kernel.layout.names, b.T, b.rest, b.force, b.torque, b.link,
+                          b.alpha_fix, b.Ls, b.Es, read=self.kernel.rows_read(self.mask))
 
     def derivatives(self, y: np.ndarray, b: _Batch):
         """Scaled gradient (3, n) and Hessian (3, 3, n) in y, the helix x, and dU/d(alpha, l)."""
-        W = kern.derivatives(np.ascontiguousarray(y, dtype=float), *self.matrix(b).args, *self.flags)
+        W = self.kernel.derivatives(np.ascontiguousarray(y, dtype=float), *self.matrix(b).args, *self.flags)
         g = W[0:3]
         H = np.empty((3, 3, y.shape[1]))
         for (i, j), k in {(0, 0): 3, (1, 1): 4, (2, 2): 5, (0, 1): 6, (0, 2): 7, (1, 2): 8}.items():
@@ -181,55 +180,19 @@ class _Problem:
         return g, H, W[9:12], W[12:14]
 
 
-class Params(NamedTuple):
-    """The kernel's per-point parameters, split: ``const`` (kernel.NP,) holds every row whose
-    value is one for all points, ``var`` (nv, n) the rows ``rows`` (nv,) that vary per point.
-    A batch at one temperature with one geometry varies in its load only: the kernel then
-    reads one or two numbers per point instead of kernel.NP."""
-
-    const: np.ndarray
-    var: np.ndarray
-    rows: np.ndarray
-    n: int
-
-    def take(self, idx: np.ndarray) -> "Params":
-        return Params(self.const, self.var[:, idx], self.rows, len(idx))
-
-    @property
-    def args(self) -> tuple:
-        return self.const, self.var, self.rows
-
-    def full(self) -> np.ndarray:
-        """The whole (kernel.NP, n) matrix."""
-        P = np.repeat(self.const[:, None], self.n, axis=1)
-        P[self.rows] = self.var
-        return P
-
-
-def _uniform(a: np.ndarray) -> bool:
-    """One value for every point (a scalar, a broadcast view, or an array of equal entries)."""
-    if a.size <= 1 or _one_value(a):
-        return True
-    return bool(a.ndim == 1 and np.isfinite(a[0]) and (a == a[0]).all())
-
-
-def pack(rig, rest, coupling, force, torque, link, alpha_fix, Ls, Es) -> Params:
-    """Assemble the kernel's parameters from rigidities, rest constants and loads."""
-    cols = {
-        kern.B: rig.B, kern.C: rig.C, kern.CAM: rig.C_am, kern.CTOT: rig.C_tot, kern.C3: rig.C_3,
-        kern.A0: rest.alpha_0, kern.L0: rest.l_0, kern.T00: rest.tau_00, kern.KP: rest.kappa_p,
-        kern.TP: rest.tau_p, kern.TAU0: rest.tau_0, kern.TC: rest.tau_c, kern.TI1: rest.tau_i1,
-        kern.LINK0: rest.link_0, kern.R: force, kern.K: torque, kern.LINK: link, kern.AFIX: alpha_fix,
-        kern.BC1: coupling.B_C1, kern.BC2: coupling.B_C2, kern.TI2: coupling.tau_i2, kern.LS: Ls, kern.ES: Es,
-    }
-    cols = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
-    n = max(a.size for a in cols.values())
-    const = np.array([cols[k].flat[0] if cols[k].size else np.nan for k in range(kern.NP)])
-    rows = [k for k, a in cols.items() if not _uniform(a)]
-    var = np.empty((len(rows), n))
-    for j, k in enumerate(rows):
-        var[j] = cols[k]
-    return Params(const, var, np.array(rows, dtype=np.int64), n)
+def pack_batch(model: Model, names, T, rest, force, torque, link, alpha_fix, Ls, Es, read=None) -> Params:
+    """The kernel parameters of a batch: the core rows from the loads and the as-made helix,
+    every other row of the layout from the model (rigidities at ``T``, rest constants, coupling)
+    or from the effect that provides it. Rows not in ``read`` (those only effects that are off
+    read) are NaN: the kernel never reads them."""
+    core = {"A0": rest.alpha_0, "L0": rest.l_0, "T00": rest.tau_00, "LINK0": rest.link_0, "R": force,
+            "K": torque, "LINK": link, "AFIX": alpha_fix, "LS": Ls, "ES": Es}
+    sc = model.scene
+    ctx = TermContext(rig=model.rigidities(T), rest=rest, coupling=sc.coupling, force=force, torque=torque,
+                      scene=sc, temperature=T)
+    values = {n: core[n] if n in core else (row_value(n, ctx) if read is None or n in read else np.nan)
+              for n in names}
+    return pack(tuple(names), values)
 
 
 def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
@@ -244,7 +207,7 @@ def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
     conv = np.empty(n, dtype=np.bool_)
     finite = np.empty(n, dtype=np.bool_)
     if n:
-        kern.newton(Y, *p.matrix(b).args, *p.flags, float(tol), int(max_iter), res, its, conv, finite)
+        p.kernel.newton(Y, *p.matrix(b).args, *p.flags, float(tol), int(max_iter), res, its, conv, finite)
     return Y, res, its, conv, finite
 
 
@@ -255,7 +218,7 @@ def _inspect(p: _Problem, y: np.ndarray, b: _Batch):
     X, GE = np.empty((3, n)), np.empty((2, n))
     eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
     if n:
-        kern.inspect(np.ascontiguousarray(y, dtype=float), *p.matrix(b).args, *p.flags, X, GE, eig, neg)
+        p.kernel.inspect(np.ascontiguousarray(y, dtype=float), *p.matrix(b).args, *p.flags, X, GE, eig, neg)
     return X, GE, eig, neg
 
 
@@ -324,10 +287,6 @@ def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: 
     conv = (t >= 1.0) & ~failed
     res[~conv] = np.inf
     return y, res, its, conv, fold
-
-
-def _one_value(a: np.ndarray) -> bool:
-    return a.ndim == 0 or all(st == 0 for st in a.strides)
 
 
 def _flat_view(a: np.ndarray) -> np.ndarray:
@@ -440,8 +399,7 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     # Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin alpha),
     # so K and R of one sign (both zero: the degenerate rest state). Say so instead of iterating.
     impossible = np.zeros(n, dtype=bool)
-    no_coupling = sc.model.coupling == 0 or (sc.coupling.B_C1 == 0 and (sc.model.coupling == 1 or sc.coupling.B_C2 == 0))
-    if no_coupling and p.force_control and not p.clamped and not p.material_frame:
+    if not model.twist_coupled() and p.force_control and not p.clamped and not p.material_frame:
         with np.errstate(invalid="ignore"):  # inf * 0 at non-finite inputs (already status 4)
             same_sign = batch.torque * batch.force > 0
         impossible = inputs_ok & ~(same_sign | ((batch.torque == 0) & (batch.force == 0)))
@@ -569,7 +527,7 @@ def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y
     fin = np.empty(n, dtype=np.bool_)
     X, GE = np.empty((3, n)), np.empty((2, n))
     eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
-    kern.newton_paths(Y, *p.matrix(b).args, n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin,
+    p.kernel.newton_paths(Y, *p.matrix(b).args, n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin,
                       X, GE, eig, neg)
     conv &= valid
     st = _classify(p, Y, b, conv, X)

@@ -30,21 +30,15 @@ from scipy.stats import qmc
 from ..data import TensileData, read_tensile_csv
 from ..results import Dataset, write_result
 from ..solver import Status, equilibrium
+from ..cases import ALL_CASES, case_overrides  # noqa: F401  (re-exported)
 from .common import StageResult, output_path
 
-ALL_CASES = ("A1", "A2", "B1", "B2", "C1", "C2")
 DEFAULT_BOUNDS = {
     "geometry.initial_internal_twist": (0.0, 500.0),
     "coupling.B_C1": (-1e-3, 1e-3),
     "coupling.B_C2": (-1e-6, 1e-6),
     "coupling.tau_i2": (-500.0, 500.0),
 }
-
-
-def case_overrides(case: str) -> dict:
-    if len(case) != 2 or case[0] not in "ABC" or case[1] not in "012":
-        raise ValueError(f"fit.case = {case!r}: expected a torsion letter A/B/C and a coupling digit 0/1/2, or 'all'")
-    return {"model.torsion": case[0], "model.coupling": int(case[1])}
 
 
 def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:

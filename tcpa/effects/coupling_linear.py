@@ -1,0 +1,39 @@
+"""First-order bend-twist coupling: ``U_C = B_C1 (tau_i - tau_i1)(kappa - kappa_p)``.
+
+MODEL.md sections 2, 3, 4. Fields: ``coupling.B_C1`` [N m^2], ``model.coupling >= 1``; the
+reference ``tau_i1 = tau_00`` (section 4). It adds ``B_C1 (tau_i - tau_i1)`` to the bending couple
+and ``B_C1 (kappa - kappa_p)`` to the twist equation. Under ``bending_frame = "material"`` the
+internal twist is locked at ``tau_00``, so this term vanishes identically.
+"""
+
+from __future__ import annotations
+
+from .base import Couples, Effect
+
+
+def formula(k, t, i, B_C1, kappa_p, tau_i1):
+    dk = k - kappa_p
+    di = i - tau_i1
+    return B_C1 * di * dk, B_C1 * di, 0.0, B_C1 * dk, 0.0, 0.0, 0.0, 0.0, B_C1, 0.0
+
+
+class LinearCoupling(Effect):
+    """Coupling 1: U_C = B_C1 (tau_i - tau_i1)(kappa - kappa_p)."""
+
+    name = "coupling_linear"
+    kind = "strain"
+    model_md = "section 2 (U_C, case 1), section 3, section 4 (tau_i1)"
+    fields = {"coupling.B_C1": "N m^2", "model.coupling": "1 | 2"}
+    rows = ("BC1", "KP", "TI1")
+    outputs = ("e", "gk", "gi", "hki")
+    formula = staticmethod(formula)
+
+    def enabled(self, scene) -> bool:
+        return scene.model.coupling >= 1
+
+    def twist_coupled(self, scene) -> bool:
+        return scene.coupling.B_C1 != 0
+
+    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
+        b = ctx.coupling.B_C1
+        return Couples(M=b * (tau_i - ctx.rest.tau_i1), twist=b * (kappa - ctx.rest.kappa_p))

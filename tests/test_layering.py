@@ -1,0 +1,88 @@
+"""The package's layering: no import cycle among its modules, and every module imports alone."""
+
+import ast
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import tcpa
+
+PKG = Path(tcpa.__file__).resolve().parent
+
+
+def _modules():
+    out = {}
+    for f in sorted(PKG.rglob("*.py")):
+        rel = f.relative_to(PKG.parent).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = f
+    return out
+
+
+def _imports(name: str, path: Path, known: set[str]) -> set[str]:
+    """Modules of the package this module imports at its top level (not inside functions)."""
+    tree = ast.parse(path.read_text())
+    pkg = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    out = set()
+    for node in tree.body:
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.split(".")[0] == "tcpa"}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = pkg.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if not mod.startswith("tcpa"):
+                continue
+            for a in node.names:
+                sub = f"{mod}.{a.name}"
+                out.add(sub if sub in known else mod)
+    return {m for m in out if m in known and m != name}
+
+
+def test_no_import_cycle():
+    mods = _modules()
+    known = set(mods)
+    graph = {m: _imports(m, p, known) for m, p in mods.items()}
+    # A module importing a submodule also runs its package's __init__: count that edge too.
+    for m in list(graph):
+        for dep in list(graph[m]):
+            parent = dep.rsplit(".", 1)[0]
+            if parent in known and parent != m and not m.startswith(parent + ".") and parent != "tcpa":
+                graph[m].add(parent)
+    state, stack, cycles = {}, [], []
+
+    def visit(m):
+        state[m] = 1
+        stack.append(m)
+        for d in sorted(graph[m]):
+            if d == "tcpa":
+                continue
+            if state.get(d) == 1:
+                cycles.append(stack[stack.index(d):] + [d])
+            elif d not in state:
+                visit(d)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
+    assert not cycles, "import cycles: " + "; ".join(" -> ".join(c) for c in cycles)
+
+
+def test_every_module_imports_alone_in_a_fresh_interpreter():
+    mods = [m for m in _modules() if m != "tcpa._kernel_body"]
+
+    def run(m):
+        r = subprocess.run([sys.executable, "-c", f"import {m}"], capture_output=True, text=True, timeout=300)
+        return m, r.returncode, r.stderr[-500:]
+
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        bad = [(m, err) for m, rc, err in ex.map(run, mods) if rc != 0]
+    assert not bad, bad
