@@ -358,7 +358,7 @@ def show_cmd(file: Path):
 def make_synthetic_cmd(out: Path = typer.Option(Path("experiments"), "--out", help="folder for the files"),
                        force: bool = ForceOpt):
     """Write the SYNTHETIC example data of every stage (documented parameters and noise)."""
-    from tcpa.experiments import make_synthetic
+    from tcpa.synthetic import make_synthetic
 
     paths = _run(lambda: make_synthetic(out, overwrite=force))
     for p in paths:
@@ -370,7 +370,7 @@ def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's p
                   out: Optional[Path] = typer.Option(None, "--out", help="run folder (default runs/reproduce-<time>)"),
                   force: bool = ForceOpt, quiet: bool = typer.Option(False, "--quiet")):
     """Run the stages end to end on the bundled data and evaluate the paper's claims."""
-    from tcpa.experiments import reproduce
+    from tcpa.reproduce import reproduce
 
     from tcpa.progress import Progress
 
@@ -387,34 +387,6 @@ def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's p
     typer.echo(f"claims table: {res['claims_path']}")
 
 
-def _rows_to_group(rows: list[dict]):
-    from tcpa.results import Dataset
-
-    keys = rows[0].keys()
-    out = {}
-    for k in keys:
-        vals = [r[k] for r in rows]
-        out[k] = Dataset(np.asarray(vals, dtype=str if isinstance(vals[0], str) else float), "")
-    return out
-
-
-def _timed_report(out: Path, name: str, force: bool, compute, content_of, scene=None):
-    """Run ``compute`` and write ``out/<name>.h5`` (refused if present without --force)."""
-    import time
-
-    from tcpa.results import write_result
-
-    target = out / f"{name}.h5"
-    if target.exists() and not force:
-        _fail(FileExistsError(f"{target} exists; pass --force to replace it"))
-    t0 = time.perf_counter()
-    res = compute()
-    out.mkdir(parents=True, exist_ok=True)
-    write_result(target, name, content_of(res), scene=scene, wall_time_s=time.perf_counter() - t0,
-                 overwrite=True, command=_command_plain())
-    return res, target
-
-
 @app.command("benchmark")
 def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes: checks that it runs"),
                   paper_trials: Optional[int] = typer.Option(None, "--paper-trials",
@@ -423,19 +395,10 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
                   out: Path = typer.Option(Path("runs/benchmark"), "--out", help="folder for the result"),
                   force: bool = ForceOpt):
     """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost."""
-    import json as _json
+    from tcpa.reports import benchmark_report
 
-    from tcpa.bench import run_benchmark
-
-    res, target = _timed_report(
-        out, "benchmark", force, lambda: run_benchmark(quick=quick, paper_trials=paper_trials, out_dir=out, with_scaling=scaling),
-        lambda res: {"throughput": _rows_to_group(res["throughput"]), "fits": _rows_to_group(res["fits"]),
-                     **({"scaling": {r["executor"]: {k: v for k, v in r.items() if k != "executor"}
-                                     for r in res["scaling"]}} if res["scaling"] else {}),
-                     "sweep": dict(res["sweep"]), "fit_fast_total_s": res["fit_fast_total_s"],
-                     "fit_paper_total_s": res["fit_paper_total_s"], "quick": int(quick)})
-    (out / "benchmark.json").write_text(_json.dumps({k: v for k, v in res.items() if k != "synthetic_generator"},
-                                                    indent=1, default=float))
+    res, target = _run(lambda: benchmark_report(out, quick=quick, paper_trials=paper_trials, scaling=scaling,
+                                                overwrite=force, command=_command_plain()))
     _print_table("equilibrium throughput (converged solves per second, one run)",
                  [{"scene": r["scene"], "points": r["points"], "warm/s": f"{r['warm_per_s']:.3g}",
                    "cold/s": f"{r['cold_per_s']:.3g}", "scipy/s": f"{r['scipy_per_s']:.3g}",
@@ -449,7 +412,7 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
         _print_table("paper protocol on one study (SYNTHETIC DMA data, case B1): wall time (s)",
                      [r for r in res["scaling"] if "fit_s" in r])
     typer.echo(f"fast route total {res['fit_fast_total_s']:.2f} s; paper route total {res['fit_paper_total_s']:.2f} s")
-    typer.echo(f"written: {target}, {out / 'benchmark.json'}")
+    typer.echo(f"written: {target}, {target.with_suffix('.json')}")
 
 
 @app.command("accuracy")
@@ -457,11 +420,9 @@ def accuracy_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes:
                  out: Path = typer.Option(Path("runs/accuracy"), "--out", help="folder for the result"),
                  force: bool = ForceOpt):
     """What accuracy costs in time: solver tolerance, fit budget, sweep resolution."""
-    from tcpa.accuracy import run_accuracy
+    from tcpa.reports import accuracy_report
 
-    res, target = _timed_report(
-        out, "accuracy", force, lambda: run_accuracy(out, quick=quick),
-        lambda res: {k: _rows_to_group(res[k]) for k in ("tolerance", "fit_budget", "sweep_resolution")})
+    res, target = _run(lambda: accuracy_report(out, quick=quick, overwrite=force, command=_command_plain()))
     _print_table("solver tolerance", res["tolerance"])
     _print_table("fit budget (SYNTHETIC DMA data, case B2)", res["fit_budget"])
     _print_table("sweep resolution", res["sweep_resolution"])
@@ -481,31 +442,15 @@ def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
                        out: Path = typer.Option(Path("runs/cosserat"), "--out", help="folder for the result"),
                        force: bool = ForceOpt):
     """Check both uniform-helix readings against a PyElastica Cosserat rod (needs tcpa[cosserat])."""
-    import csv as _csv
-
-    try:
-        import elastica  # noqa: F401
-    except ImportError:
-        _fail(ImportError("PyElastica is not installed: pip install 'tcpa[cosserat]'"))
-    from tcpa.cosserat import check
+    from tcpa.reports import cosserat_report
 
     sc = _run(lambda: _scene(scene, None))
-    if quick:
-        kw = dict(forces=(0.5,), coils=5, elements_per_coil=10, shear_factor=10.0, epc_levels=(),
-                  shear_levels=(), final_time=0.006, workers=1)
-    else:
-        kw = dict(forces=tuple(float(x) for x in forces.split(",")), elements_per_coil=elements_per_coil,
-                  shear_factor=shear_factor, epc_levels=(8, 16, 32) if convergence else (),
-                  shear_levels=(1.0, 10.0, 100.0) if convergence else (), workers=workers)
-    res, target = _timed_report(out, "cosserat-check", force, lambda: check(sc, **kw),
-                                lambda res: {"runs": _rows_to_group(res["rows"])}, scene=sc)
-    with open(out / "cosserat-check.csv", "w", newline="") as f:
-        w = _csv.DictWriter(f, fieldnames=list(res["rows"][0]))
-        w.writeheader()
-        w.writerows(res["rows"])
+    res, target = _run(lambda: cosserat_report(sc, out, quick=quick, elements_per_coil=elements_per_coil,
+                                               shear_factor=shear_factor, forces=forces, convergence=convergence,
+                                               workers=workers, overwrite=force, command=_command_plain()))
     _print_table("Cosserat rod (PyElastica) against the uniform helix, case A0, tau_00 = 0, clamped",
                  [{k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()} for r in res["rows"]])
-    typer.echo(f"written: {target}, {out / 'cosserat-check.csv'}")
+    typer.echo(f"written: {target}, {target.with_suffix('.csv')}")
 
 
 @app.command("fuzz")

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .experiments import _configs, _experiments
+from .paths import configs_dir, experiments_dir
 from .reference import reference_point
 from .scene import load_scene
 from .solver import equilibrium
@@ -26,7 +26,7 @@ TOLERANCES = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13]
 
 
 def tolerance_curve(points: int = 200_000, ref_points: int = 100) -> list[dict]:
-    sc = load_scene(_configs() / "dma.toml", {"model.torsion": "C", "model.coupling": 2,
+    sc = load_scene(configs_dir() / "dma.toml", {"model.torsion": "C", "model.coupling": 2,
                                               "coupling.B_C2": 1e-8, "coupling.tau_i2": 20.0})
     rng = np.random.default_rng(0)
     T = rng.uniform(25.0, 62.0, points)
@@ -50,8 +50,8 @@ def fit_budget_curve(trials: list[int], case: str = "B2") -> list[dict]:
     from .data import read_tensile_csv
     from .stages.fit_coupling import Objective, fit_fast, fit_paper
 
-    dma = load_scene(_configs() / "dma.toml")
-    path = _experiments() / "synthetic-dma-B2.csv"
+    dma = load_scene(configs_dir() / "dma.toml")
+    path = experiments_dir() / "synthetic-dma-B2.csv"
     data = read_tensile_csv(path, dma)
     rows = []
     f = fit_fast(Objective(dma, data, case), seed=0, starts=dma.fit.starts)
@@ -70,7 +70,7 @@ def sweep_resolution_curve(load_counts: list[int], geom_counts: list[int], fine_
                            fine_geom: int = 100) -> list[dict]:
     from .stages.sweep import max_work_map
 
-    dma = load_scene(_configs() / "dma.toml")
+    dma = load_scene(configs_dir() / "dma.toml")
     SI = np.linspace(1.5, 8.0, 12)[:, None]
     TW = np.linspace(25.0, 200.0, 8)[None, :]
     ref = max_work_map(dma, SI, 1.1, TW, np.geomspace(2e-3, 2.0, fine_loads))["max_work"]

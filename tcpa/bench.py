@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .experiments import SYNTHETIC_DMA_B2, _configs, _experiments
+from .paths import configs_dir, experiments_dir
+from .synthetic import SYNTHETIC_DMA_B2
 from .reference import reference_point
 from .scene import load_scene
 from .solver import equilibrium
@@ -44,7 +45,7 @@ def _time(fn, repeat=3):
 
 
 def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
-    dma = load_scene(_configs() / "dma.toml")
+    dma = load_scene(configs_dir() / "dma.toml")
     rows = []
     for name, over in SCENES.items():
         sc = dma.with_values(over)
@@ -81,7 +82,7 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
 def sweep_cost(n_geom: int, n_loads: int) -> dict:
     from .stages.sweep import max_work_map
 
-    dma = load_scene(_configs() / "dma.toml")
+    dma = load_scene(configs_dir() / "dma.toml")
     SI = np.linspace(1.5, 8.0, n_geom)
     TW = np.linspace(0.0, 200.0, n_geom)
     R = np.geomspace(2e-3, 2.0, n_loads)
@@ -100,8 +101,8 @@ def sweep_cost(n_geom: int, n_loads: int) -> dict:
 def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
     from .stages.fit_coupling import fit_coupling
 
-    dma = load_scene(_configs() / "dma.toml")
-    data = _experiments() / "synthetic-dma-B2.csv"
+    dma = load_scene(configs_dir() / "dma.toml")
+    data = experiments_dir() / "synthetic-dma-B2.csv"
     method = "compare" if paper_trials else "fast"
     res = fit_coupling(dma, data, out_dir / "bench-fit.h5", case="all", method=method,
                        trials=max(paper_trials, 1), overwrite=True)
@@ -114,7 +115,7 @@ def _warm(ex, n_tasks: int) -> None:
     """Start the executor's workers and load the compiled kernel in each (outside the timing)."""
     from .stages.sweep import sweep_chunk
 
-    toml = load_scene(_configs() / "dma.toml").to_toml()
+    toml = load_scene(configs_dir() / "dma.toml").to_toml()
     one = np.array([3.0])
     futs = [ex.submit(sweep_chunk, toml, one, one * 0.4, one * 20.0, np.array([0.1, 0.2]), ex.task_threads)
             for _ in range(n_tasks)]
@@ -133,8 +134,8 @@ def scaling(quick: bool, out_dir: Path) -> list[dict]:
     from .stages.fit_coupling import fit_coupling
     from .stages.sweep import sweep
 
-    dma = load_scene(_configs() / "dma.toml")
-    data = _experiments() / "synthetic-dma-B2.csv"
+    dma = load_scene(configs_dir() / "dma.toml")
+    data = experiments_dir() / "synthetic-dma-B2.csv"
     n = 12 if quick else 50
     grid = dict(spring_index=(1.5, 8.0, n), pitch_ratio=(1.0, 2.0, n), twist=(0.0, 200.0, n),
                 loads=20 if quick else 100, chunk=25 if quick else 100)

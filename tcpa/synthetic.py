@@ -71,3 +71,36 @@ def tensile_csv(scene, path: str | Path, *, loads=None, noise: float = 0.02, see
                             f"plus {floor:.3g} absolute; {'strain' if force_ctrl else 'force'} measured.")
                     + "\n".join(rows) + "\n")
     return path
+
+
+# The generating parameters of the synthetic examples (stated here and in each file's header).
+SYNTHETIC_DMA_B2 = {"model.torsion": "B", "model.coupling": 2, "coupling.B_C1": 5e-6,
+                    "coupling.B_C2": 5e-8, "coupling.tau_i2": 20.0, "geometry.initial_internal_twist": 80.0}
+
+
+def make_synthetic(out: str | Path = "experiments", overwrite: bool = False) -> list[Path]:
+    """Write the SYNTHETIC example data of every stage (``tcpa make-synthetic``) from the generating
+    scenes stated here and in each file's header."""
+    from .paths import configs_dir
+    from .scene import load_scene
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = configs_dir()
+    jobs = [
+        ("synthetic-torsion.csv", lambda p: torsion_csv(load_scene(cfg / "torsion.toml"), p, noise=0.02, seed=0)),
+        ("synthetic-dma-B2.csv", lambda p: tensile_csv(load_scene(cfg / "dma.toml", SYNTHETIC_DMA_B2), p,
+                                                                  noise=0.02, floor=1e-3, seed=1)),
+        ("synthetic-isobaric-water.csv", lambda p: tensile_csv(
+            load_scene(cfg / "water.toml"), p, loads=np.linspace(0.05, 1.0, 8), noise=0.02, floor=1e-4, seed=2)),
+    ]
+    paths = []
+    for name, fn in jobs:
+        p = out / name
+        if p.exists() and not overwrite:
+            raise FileExistsError(f"{p} exists; pass --force to regenerate it")
+        tmp = p.with_name(f".{name}.tmp")
+        fn(tmp)
+        tmp.replace(p)
+        paths.append(p)
+    return paths

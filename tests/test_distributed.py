@@ -21,7 +21,7 @@ import tcpa
 from tcpa import synthetic
 from tcpa.data import read_tensile_csv
 from tcpa.executors import make_executor
-from tcpa.experiments import SYNTHETIC_DMA_B2
+from tcpa.synthetic import SYNTHETIC_DMA_B2
 from tcpa.results import fitted_params
 from tcpa.stages.bootstrap import bootstrap, resample_rows
 from tcpa.stages.sweep import FIELDS, max_work_map, partial_path, sweep

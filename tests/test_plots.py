@@ -8,7 +8,7 @@ import pytest  # noqa: E402
 
 import tcpa  # noqa: E402
 from tcpa import plots, synthetic  # noqa: E402
-from tcpa.experiments import SYNTHETIC_DMA_B2  # noqa: E402
+from tcpa.synthetic import SYNTHETIC_DMA_B2  # noqa: E402
 
 from conftest import CONFIGS  # noqa: E402
 

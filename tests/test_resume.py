@@ -11,7 +11,7 @@ import pytest
 
 import tcpa
 from tcpa import synthetic
-from tcpa.experiments import SYNTHETIC_DMA_B2
+from tcpa.synthetic import SYNTHETIC_DMA_B2
 from tcpa.stages.fit_coupling import storage_for
 
 from conftest import CONFIGS, ROOT

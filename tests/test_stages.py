@@ -9,7 +9,7 @@ import pytest
 
 import tcpa
 from tcpa import synthetic
-from tcpa.experiments import SYNTHETIC_DMA_B2
+from tcpa.synthetic import SYNTHETIC_DMA_B2
 from tcpa.results import fitted_params
 
 from conftest import CONFIGS, SHARED_DATA

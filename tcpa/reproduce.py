@@ -1,7 +1,6 @@
-"""The bundled examples: synthetic data generation, and the end-to-end reproduction job.
+"""The end-to-end reproduction job (``tcpa reproduce``).
 
-``make_synthetic`` writes the SYNTHETIC example data under ``experiments/`` from the stated
-generating scenes below. ``reproduce`` runs every stage on the bundled data (and on the real
+``reproduce`` runs every stage on the bundled data (and on the real
 isometric data of ``../shared/data`` when it is present), then evaluates each claim of MODEL.md
 section 11 and writes the table: a claim that does not reproduce is reported as such.
 """
@@ -18,61 +17,21 @@ from pathlib import Path
 import numpy as np
 
 from . import synthetic
+from .paths import configs_dir, experiments_dir
+from .synthetic import SYNTHETIC_DMA_B2, make_synthetic  # noqa: F401  (re-exported)
 from .cases import ALL_CASES, case_overrides
 from .scene import load_scene
 from .solver import equilibrium
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _configs() -> Path:
-    for base in (Path.cwd(), ROOT):
-        if (base / "configs" / "dma.toml").exists():
-            return base / "configs"
-    raise FileNotFoundError("configs/dma.toml not found: run from the project folder")
-
-
-def _experiments() -> Path:
-    return _configs().parent / "experiments"
-
 
 def shared_data() -> Path | None:
     """The real-data folder: $TCPA_SHARED_DATA, else ../shared/data beside the project."""
     env = os.environ.get("TCPA_SHARED_DATA")
     cands = [Path(env)] if env else []
-    cands += [_configs().parent.parent / "shared" / "data"]
+    cands += [configs_dir().parent.parent / "shared" / "data"]
     for c in cands:
         if (c / "monocoil-0p74mm-isometric.csv").exists():
             return c
     return None
-
-
-# The generating parameters of the synthetic examples (stated here and in each file's header).
-SYNTHETIC_DMA_B2 = {"model.torsion": "B", "model.coupling": 2, "coupling.B_C1": 5e-6,
-                    "coupling.B_C2": 5e-8, "coupling.tau_i2": 20.0, "geometry.initial_internal_twist": 80.0}
-
-
-def make_synthetic(out: str | Path = "experiments", overwrite: bool = False) -> list[Path]:
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    cfg = _configs()
-    jobs = [
-        ("synthetic-torsion.csv", lambda p: synthetic.torsion_csv(load_scene(cfg / "torsion.toml"), p, noise=0.02, seed=0)),
-        ("synthetic-dma-B2.csv", lambda p: synthetic.tensile_csv(load_scene(cfg / "dma.toml", SYNTHETIC_DMA_B2), p,
-                                                                  noise=0.02, floor=1e-3, seed=1)),
-        ("synthetic-isobaric-water.csv", lambda p: synthetic.tensile_csv(
-            load_scene(cfg / "water.toml"), p, loads=np.linspace(0.05, 1.0, 8), noise=0.02, floor=1e-4, seed=2)),
-    ]
-    paths = []
-    for name, fn in jobs:
-        p = out / name
-        if p.exists() and not overwrite:
-            raise FileExistsError(f"{p} exists; pass --force to regenerate it")
-        tmp = p.with_name(f".{name}.tmp")
-        fn(tmp)
-        tmp.replace(p)
-        paths.append(p)
-    return paths
 
 
 # --- claims of MODEL.md section 11 ------------------------------------------------------------
@@ -230,8 +189,8 @@ def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: b
     from .stages.sweep import sweep
 
     say = echo or (lambda *_: None)
-    cfg = _configs()
-    exp = _experiments()
+    cfg = configs_dir()
+    exp = experiments_dir()
     run = Path(out) if out else Path("runs") / f"reproduce-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
     if run.exists() and any(run.iterdir()) and not overwrite:
         raise FileExistsError(f"{run} exists and is not empty; pass --force to replace its results")

@@ -1,0 +1,166 @@
+"""The fit-coupling objective (the paper's): the sum over the two states (temperatures) of the mean
+squared error of the measured quantity (strain under force control, force under displacement
+control). A point whose equilibrium fails counts with a miss of ``max|data| + range(data)`` (a
+penalty, reported in the per-point status), never as a silent NaN."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..cases import case_overrides
+from ..data import TensileData
+from ..solver import Status, equilibrium
+
+DEFAULT_BOUNDS = {
+    "geometry.initial_internal_twist": (0.0, 500.0),
+    "coupling.B_C1": (-1e-3, 1e-3),
+    "coupling.B_C2": (-1e-6, 1e-6),
+    "coupling.tau_i2": (-500.0, 500.0),
+}
+
+
+def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
+    """Dotted names and bounds fitted for ``case``: the case's own plus the scene's ``fit.free``."""
+    names = ["geometry.initial_internal_twist"]
+    # Under the material-frame reading the internal twist is locked at tau_00, so the
+    # first-order coupling term vanishes identically: B_C1 is not a parameter there.
+    if case[1] in "12" and scene.model.bending_frame != "material":
+        names.append("coupling.B_C1")
+    if case[1] == "2":
+        names += ["coupling.B_C2", "coupling.tau_i2"]
+    free = {n: tuple(scene.fit.free.get(n, DEFAULT_BOUNDS[n])) for n in names}
+    for n, b in scene.fit.free.items():
+        if n not in free and not (n in DEFAULT_BOUNDS and n not in names):
+            free[n] = tuple(b)
+    if scene.model.bending_frame == "material":
+        free.pop("coupling.B_C1", None)
+    return free
+
+
+class Objective:
+    """The fit objective for one case, with its per-state parts and residual vector."""
+
+    def __init__(self, scene, data: TensileData, case: str):
+        self.base = scene.with_values(case_overrides(case))
+        self.data = data
+        self.case = case
+        self.free = free_parameters(scene, case)
+        self.names = list(self.free)
+        self.lo = np.array([b[0] for b in self.free.values()])
+        self.hi = np.array([b[1] for b in self.free.values()])
+        self.states = data.states()
+        self.rows = [np.flatnonzero(data.temperature == t) for t in self.states]
+        v = data.values
+        self.penalty = float(np.max(np.abs(v)) + np.ptp(v) + 1e-12)
+        self.evaluations = 0
+
+    # Coupling constants span orders of magnitude around zero with either sign: the fast route
+    # searches them on an asinh scale (resolution near zero), the rest linearly.
+    _ASINH = ("coupling.B_C1", "coupling.B_C2")
+
+    def _scale(self, j):
+        return 1e-3 * max(abs(self.lo[j]), abs(self.hi[j]))
+
+    def params(self, u: np.ndarray) -> dict[str, float]:
+        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+        out = {}
+        for j, n in enumerate(self.names):
+            if n in self._ASINH:
+                c = self._scale(j)
+                a, b = np.arcsinh(self.lo[j] / c), np.arcsinh(self.hi[j] / c)
+                out[n] = float(np.clip(c * np.sinh(a + u[j] * (b - a)), self.lo[j], self.hi[j]))
+            else:
+                out[n] = float(self.lo[j] + u[j] * (self.hi[j] - self.lo[j]))
+        return out
+
+    def unit(self, params: dict[str, float]) -> np.ndarray:
+        """Inverse of :meth:`params` (missing names at zero, clipped to the bounds)."""
+        u = np.empty(len(self.names))
+        for j, n in enumerate(self.names):
+            x = min(max(params.get(n, 0.0), self.lo[j]), self.hi[j])
+            if n in self._ASINH:
+                c = self._scale(j)
+                a, b = np.arcsinh(self.lo[j] / c), np.arcsinh(self.hi[j] / c)
+                u[j] = (np.arcsinh(x / c) - a) / (b - a)
+            else:
+                u[j] = (x - self.lo[j]) / (self.hi[j] - self.lo[j])
+        return np.clip(u, 0.0, 1.0)
+
+    def predict(self, params: dict[str, float], states=None):
+        """Predicted measured quantity and status per row (NaN where the point failed)."""
+        self.evaluations += 1
+        try:
+            sc = self.base.with_values(params)
+        except Exception:
+            n = self.data.temperature.size
+            return np.full(n, np.nan), np.full(n, Status.NO_CONVERGENCE, dtype=np.int8)
+        d = self.data
+        pred = np.full(d.temperature.size, np.nan)
+        status = np.full(d.temperature.size, Status.NO_CONVERGENCE, dtype=np.int8)
+        for i in (range(len(self.states)) if states is None else states):
+            rows = self.rows[i]
+            T = d.temperature[rows]
+            if d.measured == "strain":
+                r = equilibrium(sc, T, force=d.force[rows])
+                out = r.strain
+            else:
+                r = equilibrium(sc, T, strain=d.strain[rows])
+                out = r.force
+            pred[rows] = np.where(r.converged, out, np.nan)
+            status[rows] = r.status
+        return pred, status
+
+    def state_errors(self, params, states=None) -> list[float]:
+        pred, _ = self.predict(params, states)
+        v = self.data.values
+        out = []
+        for i in (range(len(self.states)) if states is None else states):
+            rows = self.rows[i]
+            miss = np.where(np.isfinite(pred[rows]), pred[rows] - v[rows], self.penalty)
+            out.append(float(np.mean(miss**2)))
+        return out
+
+    def value(self, params) -> float:
+        return float(sum(self.state_errors(params)))
+
+    def residuals(self, u: np.ndarray) -> np.ndarray:
+        """Residuals whose squared sum is the objective: (pred - data)/sqrt(n_state)."""
+        pred, _ = self.predict(self.params(u))
+        v = self.data.values
+        miss = np.where(np.isfinite(pred), pred - v, self.penalty)
+        w = np.empty_like(v)
+        for rows in self.rows:
+            w[rows] = 1.0 / math.sqrt(rows.size)
+        return miss * w
+
+
+@dataclass
+class CaseFit:
+    case: str
+    method: str
+    params: dict[str, float]
+    objective: float
+    state_mse: list[float]
+    prediction: np.ndarray
+    point_status: np.ndarray
+    wall_time_s: float
+    evaluations: int
+    trials: int = 0
+    pruned: int = 0
+    at_bound: list[str] = field(default_factory=list)
+    status: str = "converged"
+
+
+def _finish(obj: Objective, method, params, t0, trials=0, pruned=0, status="converged") -> CaseFit:
+    pred, st = obj.predict(params)
+    errs = obj.state_errors(params)
+    at_bound = [n for n, v in params.items()
+                if min(abs(v - obj.free[n][0]), abs(v - obj.free[n][1])) < 1e-3 * (obj.free[n][1] - obj.free[n][0])]
+    if not np.all((st == Status.CONVERGED) | (st == Status.FOLD)):
+        status = f"{int(np.sum((st != Status.CONVERGED) & (st != Status.FOLD)))} data points without equilibrium"
+    return CaseFit(obj.case, method, params, float(sum(errs)), errs, pred, st, time.perf_counter() - t0,
+                   obj.evaluations, trials, pruned, at_bound, status)
