@@ -374,7 +374,7 @@ def reproduce_cmd(full: bool = typer.Option(False, "--full", help="the paper's p
 
     from tcpa.progress import Progress
 
-    with Progress(11, "reproduce", enabled=None if not quiet else False) as bar:
+    with Progress(12, "reproduce", enabled=None if not quiet else False) as bar:
         def step(msg):
             bar.advance(description=msg[:60])
             if not quiet and not bar.enabled:
@@ -451,6 +451,28 @@ def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
     _print_table("Cosserat rod (PyElastica) against the uniform helix, case A0, tau_00 = 0, clamped",
                  [{k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()} for r in res["rows"]])
     typer.echo(f"written: {target}, {target.with_suffix('.csv')}")
+
+
+@app.command("validate")
+def validate_cmd(ctx: typer.Context,
+                 dataset: Optional[list[str]] = typer.Option(None, "--dataset", help="a shipped dataset by name (repeatable; default all)"),
+                 starts: int = typer.Option(32, "--starts", help="multistart points per fit (fast route)"),
+                 seed: int = typer.Option(0, "--seed"),
+                 plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt,
+                 quiet: bool = typer.Option(False, "--quiet")):
+    """Fit every shipped REAL dataset under both readings and three mechanisms (microstructure,
+    thermal untwist, both), with physical bounds; RMSE, at-bound flags, AIC/BIC, held-out RMSE."""
+    from tcpa.stages.validate import table, validate
+
+    res = _run(lambda: validate(out, datasets=dataset, starts=starts, seed=seed, overwrite=force,
+                                command=_command(ctx), progress=None if quiet else typer.echo))
+    _print_table("REAL data: best fit per reading and mechanism (RMSE and held-out RMSE in N)",
+                 table(res.summary["rows"]))
+    for name, v in res.summary["verdicts"].items():
+        for reading, text in v.items():
+            typer.echo(f"{name}, {reading} reading: {text}")
+    typer.echo(f"validate: {res.status} -> {res.path}")
+    _maybe_plot(res, plot)
 
 
 @app.command("fuzz")

@@ -42,6 +42,7 @@ from .effects.rows import CORE
 
 _MARKER = "# ---- BODY ----\n"
 _KERNELS: dict[str, "Kernel"] = {}
+_BY_VERSION: dict[int, "Kernel"] = {}  # the registry's kernel, by registry version
 
 
 @dataclass(frozen=True)
@@ -198,7 +199,16 @@ def universe() -> list[Effect]:
 def kernel_for(effects: Sequence[Effect] | None = None) -> Kernel:
     """The kernel of an effect universe (default: the registry's), generated, imported and
     cached on first use."""
-    effects = universe() if effects is None else list(effects)
+    from .effects import registry
+
+    if effects is None:
+        k = _BY_VERSION.get(registry.version())
+        if k is not None:
+            return k
+        k = kernel_for(universe())
+        _BY_VERSION[registry.version()] = k
+        return k
+    effects = list(effects)
     src, layout, bits = generate(effects)
     key = hashlib.sha256(src.encode()).hexdigest()[:20]
     k = _KERNELS.get(key)

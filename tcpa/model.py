@@ -94,6 +94,14 @@ class Model:
         """Does the energy depend on tau_i other than through tau (a bend-twist coupling)?"""
         return any(e.twist_coupled(self.scene) for e in self.effects if e.kind == "strain")
 
+    def rest_at(self, rest: RestConstants, temperature) -> RestConstants:
+        """The rest constants at ``temperature`` [C]: ``rest`` changed by every effect of kind
+        ``"rest"`` the scene calls for (e.g. thermal untwist); ``rest`` itself when there is none."""
+        for e in self.effects:
+            if e.kind == "rest":
+                rest = e.rest_at(rest, self.scene, temperature)
+        return rest
+
     def rigidities(self, temperature: np.ndarray | float) -> Rigidities:
         """Rigidities at ``temperature`` [C] by the laws of :mod:`tcpa.effects.softening`."""
         return rigidities(self.scene, temperature)

@@ -59,7 +59,8 @@ def plot_result(path: str | Path) -> list[Path]:
         kind = f.attrs.get("kind", "")
         kind = kind.decode() if isinstance(kind, bytes) else str(kind)
         fn = {"fit-fiber": _fit_fiber, "fit-coupling": _fit_coupling, "simulate-dma": _simulate_dma,
-              "simulate-isobaric": _simulate_isobaric, "sweep": _sweep, "bootstrap": _bootstrap}.get(kind)
+              "simulate-isobaric": _simulate_isobaric, "sweep": _sweep, "bootstrap": _bootstrap,
+              "validate": _validate}.get(kind)
         if fn is None:
             raise ValueError(f"{path}: no figures for result kind {kind!r}")
         return fn(f, path)
@@ -228,6 +229,39 @@ def _bootstrap(f, path):
         ax.set(xlabel=f"{n} [{unit}]", ylabel="resamples", title=f"case {f.attrs['case']}, {lab}")
         ax.legend(fontsize=7)
     return [_save(fig, _stem(path, "bootstrap"))]
+
+
+def _validate(f, path):
+    """Per REAL dataset: force against strain per temperature, the data and each mechanism's fit,
+    one panel per reading (failed points are left out and said so in the legend)."""
+    out = []
+    styles = {"microstructure": "-", "untwist": "--", "both": ":"}
+    for name in f:
+        g = f[name]
+        if "data" not in g:
+            continue
+        T, e, F = (g["data"][k][()] for k in ("temperature", "strain", "force"))
+        readings = [r for r in ("normal", "material") if r in g]
+        fig, axes = plt.subplots(1, len(readings), figsize=(5.6 * len(readings), 4.2), squeeze=False)
+        for ax, reading in zip(axes[0], readings):
+            for j, t in enumerate(np.unique(T)):
+                rows = np.flatnonzero(T == t)
+                rows = rows[np.argsort(e[rows])]
+                ax.plot(e[rows], F[rows], "o", color=f"C{j}", ms=4, label=f"REAL data, {t:g} C" if True else None)
+                for mech, ls in styles.items():
+                    if mech not in g[reading]:
+                        continue
+                    h = g[reading][mech]
+                    pred = h["prediction"][()][rows]
+                    ok = np.isfinite(pred)
+                    lab = f"{mech} (RMSE {h.attrs['rmse_N']:.3g} N)" if j == 0 else None
+                    if j == 0 and not ok.all():
+                        lab += f", {int((~ok).sum())} failed"
+                    ax.plot(e[rows][ok], pred[ok], ls, color=f"C{j}", label=lab)
+            ax.set(xlabel="strain (clamp reference) [-]", ylabel="force [N]", title=f"{name}: {reading} reading")
+            ax.legend(fontsize=7)
+        out.append(_save(fig, _stem(path, name)))
+    return out
 
 
 def _sweep(f, path):

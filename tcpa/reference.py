@@ -22,8 +22,8 @@ def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: flo
     sum of every chosen effect's part of MODEL.md section 3 (``Effect.couples``, written from the
     printed equations, not from the effects' energy formulas)."""
     sc = model.scene
-    ctx = TermContext(rig=model.rigidities(temperature), rest=model.rest, coupling=sc.coupling,
-                      scene=sc, temperature=temperature)
+    ctx = TermContext(rig=model.rigidities(temperature), rest=model.rest_at(model.rest, temperature),
+                      coupling=sc.coupling, scene=sc, temperature=temperature)
     kappa = math.cos(alpha) / l
     tau = tau_i + math.sin(alpha) / l
     T = M = tc = 0.0

@@ -23,15 +23,20 @@ from .cases import ALL_CASES, case_overrides
 from .scene import load_scene
 from .solver import equilibrium
 
-def shared_data() -> Path | None:
-    """The real-data folder: $TCPA_SHARED_DATA, else ../shared/data beside the project."""
+def real_data_dir() -> Path | None:
+    """The folder of the real measurements: the copies shipped in ``experiments/data`` (with
+    their provenance), else ``$TCPA_SHARED_DATA``, else ``../shared/data`` beside the project."""
+    cands = [experiments_dir() / "data"]
     env = os.environ.get("TCPA_SHARED_DATA")
-    cands = [Path(env)] if env else []
+    cands += [Path(env)] if env else []
     cands += [configs_dir().parent.parent / "shared" / "data"]
     for c in cands:
         if (c / "monocoil-0p74mm-isometric.csv").exists():
             return c
     return None
+
+
+shared_data = real_data_dir  # the earlier name
 
 
 # --- claims of MODEL.md section 11 ------------------------------------------------------------
@@ -147,10 +152,10 @@ def _provenance_line(path: Path) -> str:
                 f"data sha256 {str(a.get('data_sha256', '-'))[:80]}, wall time {float(a['wall_time_s']):.2f} s")
 
 
-def _report(run: Path, claims, ff, fc, real, figures, full: bool, wall: float) -> Path:
+def _report(run: Path, claims, ff, fc, real, figures, full: bool, wall: float, val=None) -> Path:
     L = [f"# tcpa reproduction report ({'full' if full else 'quick'} mode)", "",
          "Every stage ran on the bundled data: SYNTHETIC data made by the model (labelled so) and, where",
-         "present, the REAL isometric monocoil measurements of `../shared/data`. A claim that does not",
+         "present, the REAL isometric measurements shipped in `experiments/data`. A claim that does not",
          "reproduce is reported as such.", "", f"Wall time: {wall:.1f} s.", "",
          "## Claims of the paper (MODEL.md section 11), under both bending-frame readings", "",
          "| reading | claim | computed | reproduced |", "|---|---|---|---|"]
@@ -171,6 +176,15 @@ def _report(run: Path, claims, ff, fc, real, figures, full: bool, wall: float) -
                 ps = ", ".join(f"{k.split('.')[-1]}={v:.4g}" for k, v in r["params"].items())
                 rm = math.sqrt(r["objective"] / 2)
                 L.append(f"| {frame} | {r['case']} | {rm:.4f} | {ps} | {','.join(r['at_bound'])} |")
+    if val is not None:
+        from .stages.validate import table
+
+        rows = table(val.summary["rows"])
+        L += ["", "## REAL data: validation (both readings, three mechanisms, physical bounds)", "",
+              "| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
+        L += ["| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in r.values()) + " |" for r in rows]
+        for name, v in val.summary["verdicts"].items():
+            L += [""] + [f"- {name}, {reading} reading: {text}" for reading, text in v.items()]
     L += ["", "## Figures", ""]
     L += [f"![{p.stem}]({p.name})" for p in figures]
     L += ["", "## Provenance", ""]
@@ -215,13 +229,17 @@ def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: b
     real = None
     data = shared_data()
     if data is not None:
-        say("fit of the REAL isometric monocoil data (both bending frames) ...")
+        say("fit-coupling of the REAL isometric monocoil data (both bending frames) ...")
         mono = load_scene(cfg / "monocoil.toml")
         real = {}
         for frame in ("normal", "material"):
             real[frame] = fit_coupling(mono.with_values({"model.bending_frame": frame}), data / "monocoil-0p74mm-isometric.csv",
                                        run / f"fit-monocoil-{frame}.h5", case="all" if full else "B1", method="fast",
                                        overwrite=True)
+    say("validate: every REAL dataset, both readings, three mechanisms ...")
+    from .stages.validate import validate
+
+    val = validate(run / "validate.h5", starts=32 if full else 8, overwrite=True)
     claims = [claim_moduli(cfg), claim_existence(cfg), claim_active_stroke(cfg),
               claim_best_case(fc.summary["table"], "SYNTHETIC DMA data generated with B2 (circular)")]
     if real is not None and full:
@@ -249,11 +267,11 @@ def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: b
     lines += [f"| {c['reading']} | {c['claim']} | {c['computed']}{' (' + c['note'] + ')' if c['note'] else ''} | {c['reproduced']} |" for c in claims]
     (run / "claims.md").write_text("\n".join(lines) + "\n")
     say("figures and report ...")
-    figures = _figures(run, cfg, [ff, fc, sd, si, sw] + ([real["normal"], real["material"]] if real else []))
-    report = _report(run, claims, ff, fc, real, figures, full, time.perf_counter() - t0)
+    figures = _figures(run, cfg, [ff, fc, sd, si, sw, val] + ([real["normal"], real["material"]] if real else []))
+    report = _report(run, claims, ff, fc, real, figures, full, time.perf_counter() - t0, val)
     results.update(figures=figures, report=report)
     results.update(claims=claims, claims_path=claims_path, fit_fiber=ff, fit_coupling=fc, dma=sd, isobaric=si,
-                   sweep=sw, real=real, wall_time_s=time.perf_counter() - t0)
+                   sweep=sw, real=real, validate=val, wall_time_s=time.perf_counter() - t0)
     say(f"done in {results['wall_time_s']:.1f} s -> {run}")
     return results
 

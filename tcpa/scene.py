@@ -69,6 +69,7 @@ class Material(_Table):
     bending_rigidity_slope: float = Field(0.0, description="dB/dT [N m^2 / C]")
     amorphous_rigidity_slope: float = Field(0.0, description="zeta_C = dC_am/dT [N m^2 / C]")
     cubic_rigidity_slope: float = Field(0.0, description="zeta_C3 = dC_3/dT [N m^3 / C]")
+    untwist_rate: float = Field(0.0, description="thermal untwist u: shift of the stress-free twist per degree [rad/m / C] (model.thermal_untwist)")
 
     @field_validator("*", mode="after")
     @classmethod
@@ -162,6 +163,8 @@ class ModelEffects(_Table):
     bending_frame: Literal["normal", "material"] = Field(
         "normal", description="rest curvature turning with the normal (paper) or fixed in the material frame"
     )
+    thermal_untwist: bool = Field(False, description="heating shifts the stress-free twists by material.untwist_rate (MODEL.md section 13)")
+    slack: bool = Field(False, description="the muscle's rest length is offset from the clamp length by protocol.slack (no compression when slack)")
     extra: list[str] = Field(default_factory=list, description="further effects by registered name (tcpa.effects.register)")
 
     @field_validator("softening")
@@ -238,6 +241,7 @@ class Protocol(_Table):
     points: int = Field(41, ge=2, description="points of a ramp")
     loads: list[float] = Field(default_factory=list, description="isobaric loads [N]; empty: a ramp to max_force")
     twists: list[float] = Field(default_factory=list, description="tau_00 values for work against tau_00 [rad/m]")
+    slack: float = Field(0.0, gt=-0.5, lt=0.5, description="rest length of the muscle over the clamp length at zero strain, minus 1 [-] (model.slack)")
 
 
 class Sweep(_Table):

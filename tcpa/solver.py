@@ -188,8 +188,8 @@ def pack_batch(model: Model, names, T, rest, force, torque, link, alpha_fix, Ls,
     core = {"A0": rest.alpha_0, "L0": rest.l_0, "T00": rest.tau_00, "LINK0": rest.link_0, "R": force,
             "K": torque, "LINK": link, "AFIX": alpha_fix, "LS": Ls, "ES": Es}
     sc = model.scene
-    ctx = TermContext(rig=model.rigidities(T), rest=rest, coupling=sc.coupling, force=force, torque=torque,
-                      scene=sc, temperature=T)
+    ctx = TermContext(rig=model.rigidities(T), rest=model.rest_at(rest, T), coupling=sc.coupling, force=force,
+                      torque=torque, scene=sc, temperature=T)
     values = {n: core[n] if n in core else (row_value(n, ctx) if read is None or n in read else np.nan)
               for n in names}
     return pack(tuple(names), values)

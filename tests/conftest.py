@@ -6,7 +6,7 @@ import tcpa
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
-SHARED_DATA = ROOT.parent / "shared" / "data"
+SHARED_DATA = ROOT / "experiments" / "data"  # copies of ../shared/data, shipped with their provenance
 
 
 def pytest_addoption(parser):

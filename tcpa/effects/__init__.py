@@ -12,7 +12,9 @@ effect                     kind         MODEL.md
 ``work_force``             load         section 2, W_R; section 7
 ``work_torque``            load         section 2, W_K; section 7
 ``temperature_softening``  temperature  section 5
+``thermal_untwist``        rest         section 13 (Haines et al. 2014)
 ``material_frame``         frame        section 12
+``slack``                  protocol     (test protocol: rest-length offset)
 =========================  ===========  ===============================================
 """
 
@@ -23,7 +25,9 @@ from .coupling_linear import LinearCoupling
 from .coupling_quadratic import QuadraticCoupling
 from .material_frame import MaterialFrame
 from .registry import effects_for, register, registered, unregister
+from .slack import Slack
 from .softening import Rigidities, TemperatureSoftening, rigidities
+from .thermal_untwist import ThermalUntwist
 from .torsion_cubic import CubicTorsion
 from .torsion_one_phase import OnePhaseTorsion
 from .torsion_two_phase import TwoPhaseTorsion
@@ -31,11 +35,11 @@ from .work_force import AxialForceWork
 from .work_torque import EndTorqueWork
 
 for _cls in (Bending, OnePhaseTorsion, TwoPhaseTorsion, CubicTorsion, LinearCoupling, QuadraticCoupling,
-             AxialForceWork, EndTorqueWork, TemperatureSoftening, MaterialFrame):
+             AxialForceWork, EndTorqueWork, TemperatureSoftening, ThermalUntwist, MaterialFrame, Slack):
     if _cls.name not in registry.names():
         registry.register(_cls)
 
 __all__ = ["Effect", "TermContext", "Couples", "Rigidities", "rigidities", "register", "registered",
            "unregister", "effects_for", "registry", "Bending", "OnePhaseTorsion", "TwoPhaseTorsion",
            "CubicTorsion", "LinearCoupling", "QuadraticCoupling", "AxialForceWork", "EndTorqueWork",
-           "TemperatureSoftening", "MaterialFrame"]
+           "TemperatureSoftening", "ThermalUntwist", "MaterialFrame", "Slack"]

@@ -28,6 +28,12 @@ Kinds (``kind``):
     A change of the helix's free coordinates (the material-frame reading locks ``tau_i``).
 ``"temperature"``
     A law for how parameters change with temperature (evaluated outside the kernel).
+``"rest"``
+    A change of the rest constants with temperature (``rest_at(rest, scene, T)``), applied
+    wherever the model needs the rest state at a temperature (:meth:`tcpa.model.Model.rest_at`).
+``"protocol"``
+    A property of the test rather than of the muscle (e.g. slack in the clamps), applied where
+    predictions are compared with data.
 
 The formula must use only its arguments, ``math`` and literal numbers: its source is copied into
 the generated kernel module (see :mod:`tcpa.kernel`).

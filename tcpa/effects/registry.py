@@ -13,6 +13,12 @@ from typing import Iterator
 from .base import Effect
 
 _REGISTRY: dict[str, Effect] = {}
+_VERSION = [0]  # bumped on every change: what was built from the registry knows when to rebuild
+
+
+def version() -> int:
+    """A number that changes whenever an effect is registered or removed."""
+    return _VERSION[0]
 
 
 def register(effect: Effect | type[Effect], *, replace: bool = False) -> Effect:
@@ -25,11 +31,13 @@ def register(effect: Effect | type[Effect], *, replace: bool = False) -> Effect:
     if eff.kind == "strain" and eff.formula is None:
         raise ValueError(f"effect {eff.name!r}: a strain effect needs a formula")
     _REGISTRY[eff.name] = eff
+    _VERSION[0] += 1
     return eff
 
 
 def unregister(name: str) -> None:
-    _REGISTRY.pop(name, None)
+    if _REGISTRY.pop(name, None) is not None:
+        _VERSION[0] += 1
 
 
 @contextlib.contextmanager

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..cases import case_overrides
 from ..data import TensileData
+from ..effects.slack import muscle_strain, recorded_strain
 from ..solver import Status, equilibrium
 
 DEFAULT_BOUNDS = {
@@ -44,11 +45,13 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
 class Objective:
     """The fit objective for one case, with its per-state parts and residual vector."""
 
-    def __init__(self, scene, data: TensileData, case: str):
-        self.base = scene.with_values(case_overrides(case))
+    def __init__(self, scene, data: TensileData, case: str | None, free: dict | None = None):
+        """``case`` selects a formulation (None: the scene's own); ``free`` (dotted name ->
+        bounds) replaces the case's free parameters."""
+        self.base = scene.with_values(case_overrides(case)) if case else scene
         self.data = data
-        self.case = case
-        self.free = free_parameters(scene, case)
+        self.case = case or f"{scene.model.torsion}{scene.model.coupling}"
+        self.free = dict(free) if free is not None else free_parameters(scene, case)
         self.names = list(self.free)
         self.lo = np.array([b[0] for b in self.free.values()])
         self.hi = np.array([b[1] for b in self.free.values()])
@@ -101,17 +104,22 @@ class Objective:
         d = self.data
         pred = np.full(d.temperature.size, np.nan)
         status = np.full(d.temperature.size, Status.NO_CONVERGENCE, dtype=np.int8)
+        s = sc.protocol.slack if sc.model.slack else 0.0
         for i in (range(len(self.states)) if states is None else states):
             rows = self.rows[i]
             T = d.temperature[rows]
             if d.measured == "strain":
                 r = equilibrium(sc, T, force=d.force[rows])
-                out = r.strain
+                out = recorded_strain(r.strain, s) if s else r.strain
+                conv, st = r.converged, r.status
             else:
-                r = equilibrium(sc, T, strain=d.strain[rows])
-                out = r.force
-            pred[rows] = np.where(r.converged, out, np.nan)
-            status[rows] = r.status
+                e_m = muscle_strain(d.strain[rows], s) if s else d.strain[rows]
+                r = equilibrium(sc, T, strain=e_m)
+                # A slack muscle (one that would be in compression) buckles: no force.
+                out = np.maximum(r.force, 0.0) if sc.model.slack else r.force
+                conv, st = r.converged, r.status
+            pred[rows] = np.where(conv, out, np.nan)
+            status[rows] = st
         return pred, status
 
     def state_errors(self, params, states=None) -> list[float]:

@@ -1,0 +1,45 @@
+"""Slack: the muscle's rest length differs from the clamp length at zero strain (a test effect).
+
+A muscle mounted in an isometric or tensile test is rarely exactly taut at the strain the
+machine calls zero. With ``s`` the offset of the muscle's rest length against the clamp length
+at zero strain (``L_rest = L_clamp (1 + s)``), a recorded strain ``e`` is the muscle strain
+``e_m = (1 + e)/(1 + s) - 1``; a muscle that would be in compression there (cold and shorter
+than its rest length) buckles instead: it carries no compression, so its force is
+``max(F(e_m), 0)``. A heated muscle that contracts stays taut at the same clamp distance. Under force control the recorded strain of a muscle at strain ``e_m`` is
+``(1 + s)(1 + e_m) - 1``.
+
+Fields: ``model.slack = true``, ``protocol.slack`` s [-] (fitted with ``fit.free``). Off by
+default; a fit that frees it reports its value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Couples, Effect
+
+
+def muscle_strain(recorded_strain, s: float):
+    """The muscle's strain from its own rest length at a recorded strain (clamp reference)."""
+    return (1.0 + np.asarray(recorded_strain, dtype=float)) / (1.0 + s) - 1.0
+
+
+def recorded_strain(muscle_strain_, s: float):
+    """The recorded strain (clamp reference) of a muscle at strain ``muscle_strain_``."""
+    return (1.0 + s) * (1.0 + np.asarray(muscle_strain_, dtype=float)) - 1.0
+
+
+class Slack(Effect):
+    """Offset of the muscle's rest length against the clamps; no compression when slack."""
+
+    name = "slack"
+    kind = "protocol"
+    model_md = "(test protocol; not in the paper)"
+    fields = {"model.slack": "bool", "protocol.slack": "-"}
+    internal_twist_explicit = False
+
+    def enabled(self, scene) -> bool:
+        return bool(scene.model.slack)
+
+    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
+        return Couples()

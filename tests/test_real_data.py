@@ -1,0 +1,114 @@
+"""Real muscles: shipped data, the thermal-untwist effect against its closed form, the slack
+effect, and the validation stage recovering a known untwist from SYNTHETIC data."""
+
+import math
+
+import numpy as np
+import pytest
+
+import tcpa
+from tcpa.data import read_tensile_csv
+from tcpa.reproduce import real_data_dir
+from tcpa.stages import validate as V
+
+from conftest import CONFIGS, ROOT
+
+
+def test_real_data_ship_with_the_project_and_their_provenance():
+    d = ROOT / "experiments" / "data"
+    assert real_data_dir() == d
+    readme = (d / "README.md").read_text()
+    for ds in V.DATASETS:
+        assert (d / ds.file).exists() and ds.file in readme
+        data = read_tensile_csv(d / ds.file, tcpa.load_scene(CONFIGS / ds.scene))
+        assert data.measured == "force" and data.temperature.size > 30
+    assert "not produced by the model" in readme
+
+
+@pytest.mark.parametrize("u, dT", [(-2.0, 37.0), (1.5, 20.0)])
+def test_untwist_equals_a_shifted_tau00_with_the_end_rotated_back(u, dT):
+    """MODEL.md section 13: case A, no softening, no coupling, clamped ends: heating by dT equals
+    the scene whose tau_00 is tau_00 + u dT with the end rotated by -u dT S."""
+    base = {"model.torsion": "A", "model.coupling": 0, "model.softening": [], "boundary.torsion": "clamped",
+            "temperatures.actuation": 80.0}
+    sc = tcpa.load_scene(CONFIGS / "dma.toml", {**base, "model.thermal_untwist": True, "material.untwist_rate": u})
+    t00, S = sc.geometry.initial_internal_twist, sc.geometry.fiber_length
+    ref = tcpa.load_scene(CONFIGS / "dma.toml", {**base, "geometry.initial_internal_twist": t00 + u * dT,
+                                                 "boundary.end_rotation": -u * dT * S})
+    F = np.linspace(0.0, 1.5, 7)
+    a = tcpa.equilibrium(sc, 25.0 + dT, force=F, tol=1e-13)
+    b = tcpa.equilibrium(ref, 25.0, force=F, tol=1e-13)
+    assert a.converged.all() and b.converged.all()
+    for q in ("alpha", "l", "tau_i", "strain", "torque"):
+        np.testing.assert_allclose(getattr(a, q), getattr(b, q), rtol=1e-9, atol=1e-12, err_msg=q)
+    # Nothing changes at T_ref, and the effect is really on (heating moves the muscle).
+    off = tcpa.load_scene(CONFIGS / "dma.toml", base)
+    np.testing.assert_allclose(tcpa.equilibrium(sc, 25.0, force=F).strain, tcpa.equilibrium(off, 25.0, force=F).strain,
+                               rtol=0, atol=1e-12)
+    assert np.max(np.abs(a.strain - tcpa.equilibrium(off, 25.0 + dT, force=F).strain)) > 1e-3
+
+
+def test_a_one_phase_fibre_contracts_when_it_untwists():
+    base = {"model.torsion": "A", "model.coupling": 0, "model.softening": []}
+    sc = tcpa.load_scene(CONFIGS / "dma.toml", {**base, "model.thermal_untwist": True, "material.untwist_rate": -1.0})
+    r = tcpa.equilibrium(sc, np.array([25.0, 62.0]), force=0.1)
+    assert r.converged.all() and r.strain[1] < r.strain[0]
+    # Without untwist, case A only elongates when heated (softening) or stays (no softening).
+    r0 = tcpa.equilibrium(tcpa.load_scene(CONFIGS / "dma.toml", base), np.array([25.0, 62.0]), force=0.1)
+    assert r0.strain[1] == pytest.approx(r0.strain[0], abs=1e-12)
+
+
+def test_untwist_enters_the_reference_equations():
+    from tcpa.reference import balance_residual
+
+    sc = tcpa.load_scene(CONFIGS / "dma.toml", {"model.thermal_untwist": True, "material.untwist_rate": -0.8})
+    m = tcpa.build_model(sc)
+    r = tcpa.equilibrium(m, 62.0, force=0.5)
+    assert balance_residual(m, 62.0, float(r.alpha), float(r.l), float(r.tau_i), force=0.5,
+                            torque=float(r.torque)) < 1e-9
+    sc0 = sc.with_values({"model.thermal_untwist": False})
+    assert balance_residual(tcpa.build_model(sc0), 62.0, float(r.alpha), float(r.l), float(r.tau_i), force=0.5,
+                            torque=float(r.torque)) > 1e-6
+
+
+def test_slack_muscle_carries_no_compression():
+    from tcpa.effects.slack import muscle_strain, recorded_strain
+    from tcpa.stages.coupling_objective import Objective
+
+    assert muscle_strain(recorded_strain(0.07, 0.03), 0.03) == pytest.approx(0.07)
+    sc = tcpa.load_scene(CONFIGS / "monocoil.toml", {"model.slack": True, "protocol.slack": 0.05})
+    data = read_tensile_csv(ROOT / "experiments" / "data" / "monocoil-0p74mm-isometric.csv", sc)
+    obj = Objective(sc, data, None, free={"protocol.slack": (0.0, 0.1)})
+    pred, st = obj.predict({"protocol.slack": 0.05})
+    cold = data.temperature == 25.0
+    slack = cold & (data.strain < 0.05)
+    assert np.all(pred[slack] == 0.0) and np.all(pred[cold & (data.strain > 0.06)] > 0)
+    # The same rows without slack: compression (negative force) at the clamp's zero.
+    obj0 = Objective(sc.with_values({"model.slack": False}), data, None, free={"protocol.slack": (0.0, 0.1)})
+    p0, _ = obj0.predict({})
+    assert p0[cold & (data.strain == 0.0)][0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_validate_recovers_a_known_untwist_from_synthetic_data(tmp_path):
+    """SYNTHETIC isometric data made by the untwist mechanism (case A, material reading) with a
+    known rate: the validation fit of that mechanism recovers it, and scores it best by AIC."""
+    from tcpa import synthetic
+
+    ds = V.DATASETS[0]
+    sc = tcpa.load_scene(CONFIGS / ds.scene)
+    truth = {**V.mechanism_overrides("untwist", "material"), "material.untwist_rate": -0.9,
+             "material.bending_rigidity": 3.0e-5, "material.torsional_rigidity": 2.0e-5,
+             "material.bending_rigidity_slope": -5e-8, "material.amorphous_rigidity_slope": -3e-8,
+             "protocol.slack": 0.0, "model.slack": False}
+    gen = sc.with_values(truth)
+    path = synthetic.tensile_csv(gen, tmp_path / "synthetic-untwist.csv", loads=np.linspace(0, 0.3, 13),
+                                 noise=0.005, floor=1e-3, seed=4)
+    data = read_tensile_csv(path, sc)
+    r = V.fit_one(ds, sc, data, "untwist", "material", starts=16)
+    got = {p["name"]: p["value"] for p in r["params"]}
+    # Within 10 %: with 0.5 % noise the fitted rate came out at -0.852 (seed 4): the untwist rate
+    # trades against the fitted slack and amorphous softening, which are free in this fit too.
+    assert got["material.untwist_rate"] == pytest.approx(-0.9, rel=0.10)
+    assert r["rmse_N"] < 0.02 and r["failed_points"] == 0
+    micro = V.fit_one(ds, sc, data, "microstructure", "material", starts=16)
+    assert math.isnan(micro["aic"]) or micro["aic"] >= r["aic"] - 2.0
