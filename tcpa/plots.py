@@ -60,7 +60,7 @@ def plot_result(path: str | Path) -> list[Path]:
         kind = kind.decode() if isinstance(kind, bytes) else str(kind)
         fn = {"fit-fiber": _fit_fiber, "fit-coupling": _fit_coupling, "simulate-dma": _simulate_dma,
               "simulate-isobaric": _simulate_isobaric, "sweep": _sweep, "bootstrap": _bootstrap,
-              "validate": _validate}.get(kind)
+              "validate": _validate, "design": _design}.get(kind)
         if fn is None:
             raise ValueError(f"{path}: no figures for result kind {kind!r}")
         return fn(f, path)
@@ -229,6 +229,36 @@ def _bootstrap(f, path):
         ax.set(xlabel=f"{n} [{unit}]", ylabel="resamples", title=f"case {f.attrs['case']}, {lab}")
         ax.legend(fontsize=7)
     return [_save(fig, _stem(path, "bootstrap"))]
+
+
+def _design(f, path):
+    """The designs that meet the target: work against actuated stiffness (the Pareto front in
+    colour by the twist to store, the recommended design starred), and tau_00* over (SI, P/d)."""
+    meets, front = f["meets_target"][()], f["pareto"][()]
+    w, k, tw = f["work_per_length"][()] * 1e3, f["stiffness_act"][()], f["tau_00"][()]
+    SI, PD = f["spring_index"][()], f["pitch_ratio"][()]
+    out = []
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    ax.scatter(w[meets & ~front], k[meets & ~front], s=8, color="0.75", label="meets the target")
+    sc = ax.scatter(w[front], k[front], s=18, c=tw[front], cmap="viridis", label="Pareto front")
+    fig.colorbar(sc, ax=ax, label="tau_00 to store [rad/m]")
+    if "recommended" in f:
+        r = f["recommended"].attrs
+        ax.plot(r["predicted_work_per_length"] * 1e3, r["predicted_stiffness_act"], "r*", ms=14, label="recommended")
+    t = f.attrs.get("scene_toml", "")
+    ax.set(xlabel="work per fibre length [mJ/m]", ylabel="stiffness when actuated [N per unit strain]",
+           title="designs meeting the stroke at the load (model)")
+    ax.legend(fontsize=8)
+    out.append(_save(fig, _stem(path, "pareto")))
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    cs = ax.contourf(PD, SI, np.where(meets, tw, np.nan), levels=20, cmap="viridis")
+    fig.colorbar(cs, ax=ax, label="tau_00* giving the stroke [rad/m]")
+    if "recommended" in f:
+        ax.plot(f["recommended"].attrs["pitch_ratio"], f["recommended"].attrs["spring_index"], "r*", ms=14)
+    ax.set(xlabel="pitch ratio P/d [-]", ylabel="spring index SI [-]", title="twist that meets the target")
+    out.append(_save(fig, _stem(path, "twist-map")))
+    del t
+    return out
 
 
 def _validate(f, path):

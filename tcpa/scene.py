@@ -267,6 +267,28 @@ class Sweep(_Table):
         return v
 
 
+class Design(_Table):
+    """A design task (``tcpa design``): a stroke at a load, a temperature limit, the ranges."""
+
+    section: ClassVar[str] = "design"
+    stroke: float = Field(0.1, gt=0, description="required actuation strain, contraction positive [-]")
+    load: float = Field(1.0, gt=0, description="load the muscle lifts [N]")
+    max_temperature: float = Field(62.0, description="highest actuation temperature allowed [C]")
+    spring_index: tuple[float, float, int] = Field((1.5, 8.0, 27), description="SI range and count")
+    pitch_ratio: tuple[float, float, int] = Field((1.0, 2.0, 21), description="P/d range and count")
+    twist: tuple[float, float, int] = Field((0.0, 300.0, 31), description="tau_00 range [rad/m] and count (scanned)")
+    muscle_length: float | None = Field(None, gt=0, description="muscle length at rest [m] (default: the scene's)")
+    objective: Literal["work", "stiffness", "fiber_length", "twist"] = Field("work", description="what the recommended design maximises (fibre length and twist: minimises)")
+
+    @field_validator("spring_index", "pitch_ratio", "twist")
+    @classmethod
+    def _grid(cls, v: tuple[float, float, int], info: Any) -> tuple[float, float, int]:
+        lo, hi, n = v
+        if n < 2 or not (math.isfinite(lo) and math.isfinite(hi)) or not lo < hi:
+            raise ValueError(f"design.{info.field_name} = {list(v)!r}: need finite low < high and a count >= 2")
+        return v
+
+
 class Scene(_Table):
     """A whole scene. ``geometry`` may be absent only for a straight-fibre torsion scene."""
 
@@ -281,6 +303,7 @@ class Scene(_Table):
     fit: Fit = Field(default_factory=Fit)
     protocol: Protocol = Field(default_factory=Protocol)
     sweep: Sweep = Field(default_factory=Sweep)
+    design: Design = Field(default_factory=Design)
 
     @model_validator(mode="after")
     def _rigidities_positive(self) -> "Scene":

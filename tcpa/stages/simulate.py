@@ -106,7 +106,7 @@ def isobaric_work(scene, loads, tau_00=None, alpha_0=None, l_0=None):
     status = np.where(r.status[0] != Status.CONVERGED, r.status[0], r.status[1])
     return {"strain_low": r.strain[0], "strain_act": r.strain[1], "actuation_strain": act,
             "work_per_length": work, "status": status, "stable": r.stable[0] & r.stable[1],
-            "alpha_low": r.alpha[0], "alpha_act": r.alpha[1]}
+            "alpha_low": r.alpha[0], "alpha_act": r.alpha[1], "l_low": r.l[0], "l_act": r.l[1]}
 
 
 def simulate_isobaric(scene, params: dict | None = None, out: str | Path | None = None, *, loads=None,
