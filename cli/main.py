@@ -405,6 +405,8 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
                    "warm/scipy": f"{r['warm_over_scipy']:.0f}", "iter warm": f"{r['mean_iterations_warm']:.2f}",
                    "iter cold": f"{r['mean_iterations_cold']:.2f}"} for r in res["throughput"]])
     _print_table("design sweep", [{"quantity": k, "value": v} for k, v in res["sweep"].items()])
+    _print_table("actuation in time (10 s Joule step, one equilibrium per step)",
+                 [{"quantity": k, "value": v} for k, v in res["actuation"].items()])
     _print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
     if res["scaling"]:
         _print_table("workers: wall time (s) and speed-up over one local process",
@@ -451,6 +453,60 @@ def cosserat_check_cmd(scene: Path = typer.Argument(Path("configs/dma.toml")),
     _print_table("Cosserat rod (PyElastica) against the uniform helix, case A0, tau_00 = 0, clamped",
                  [{k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()} for r in res["rows"]])
     typer.echo(f"written: {target}, {target.with_suffix('.csv')}")
+
+
+@app.command("simulate-actuation")
+def simulate_actuation_cmd(ctx: typer.Context, scene: Path, params: Optional[Path] = ParamsOpt,
+                           control: Optional[str] = typer.Option(None, "--control", help="pid: close the loop"),
+                           on: Optional[str] = typer.Option(None, "--on", help="controlled quantity: strain | force"),
+                           target: Optional[float] = typer.Option(None, "--target", help="target strain [-] or force [N]"),
+                           kp: float = typer.Option(20.0, "--kp", help="proportional gain [W per unit]"),
+                           ki: float = typer.Option(2.0, "--ki", help="integral gain [W per unit s]"),
+                           kd: float = typer.Option(0.0, "--kd", help="derivative gain [W s per unit]"),
+                           feedforward: bool = typer.Option(True, "--feedforward/--no-feedforward", help="static-model feedforward"),
+                           frequencies: Optional[str] = typer.Option(None, "--frequencies", help="sine sweep [Hz]: lo:hi:n or a,b,c (log spaced for lo:hi:n)"),
+                           plot: bool = PlotOpt, out: Optional[Path] = OutOpt, force: bool = ForceOpt,
+                           set_: Optional[list[str]] = SetOpt):
+    """The muscle heated in time ([actuation]: Joule current/voltage/power, bath or temperature path),
+    quasi-static equilibrium at every step; step-response metrics, sine sweep, optional PID control."""
+    from tcpa.stages.actuation import simulate_actuation
+    from tcpa.stages.common import apply_params
+
+    def freqs():
+        if frequencies is None:
+            return None
+        if ":" in frequencies:
+            lo, hi, n = frequencies.split(":")
+            return np.geomspace(float(lo), float(hi), int(n))
+        return _range(frequencies)
+
+    def go():
+        sc = apply_params(_scene(scene, set_), _params(params))
+        ctl = None
+        if control is not None:
+            if control != "pid":
+                raise ValueError(f"--control {control!r}: only pid is offered")
+            if target is None:
+                raise ValueError("--control pid needs --target")
+            ctl = dict(target=target, kp=kp, ki=ki, kd=kd, on=on, feedforward=feedforward)
+        return simulate_actuation(sc, out, frequencies=freqs(), control_args=ctl, overwrite=force, command=_command(ctx))
+
+    res = _run(go)
+    _summary(res)
+    _maybe_plot(res, plot)
+
+
+@app.command("fit-thermal")
+def fit_thermal_cmd(ctx: typer.Context, scene: Path, data: Path = typer.Option(..., "--data", help="step-response CSV: time_s, current_A|voltage_V|power_W, temperature_C and/or strain"),
+                    out: Optional[Path] = OutOpt, force: bool = ForceOpt, set_: Optional[list[str]] = SetOpt):
+    """Identify the heat capacity, h A (time constant), resistance coefficient and softening lag t_r."""
+    from tcpa.stages.actuation import fit_thermal
+
+    res = _run(lambda: fit_thermal(_scene(scene, set_), data, out, overwrite=force, command=_command(ctx)))
+    typer.echo(f"fit-thermal: {res.status} -> {res.path}")
+    _print_table("fitted thermal parameters" + (" (SYNTHETIC data)" if "synthetic" in data.name.lower() else ""),
+                 [{"parameter": k, "value": v, "uncertainty (1 sigma)": res.summary["uncertainty"].get(k, float("nan"))}
+                  for k, v in res.params.items()])
 
 
 @app.command("design")

@@ -182,6 +182,24 @@ def scaling(quick: bool, out_dir: Path) -> list[dict]:
     return rows
 
 
+def actuation_cost(steps: int = 10000, repeats: int = 3) -> dict:
+    """A 10 s Joule-heated step (DMA table, 0.3 A, isobaric 0.5 N) with ``steps`` time steps:
+    best wall time of ``repeats`` (thermal path, lag, one warm-started equilibrium per step)."""
+    from .stages.actuation import run
+
+    sc = load_scene(configs_dir() / "dma.toml", {"temperatures.actuation": 78.0, "actuation.max_temperature": 75.0,
+                                                  "actuation.amplitude": 0.3, "actuation.duration": 10.0,
+                                                  "actuation.steps": steps, "model.softening_lag": 2.0})
+    run(sc)  # compile and load outside the timing
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = run(sc)
+        best = min(best, time.perf_counter() - t0)
+    return {"steps": steps, "wall_time_s": best, "steps_per_s": steps / best,
+            "failed_steps": int((r["status"] != 0).sum())}
+
+
 def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir: str | Path = "runs",
                   with_scaling: bool = False) -> dict:
     out_dir = Path(out_dir)
@@ -195,7 +213,8 @@ def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir:
         sw = sweep_cost(50, 100)
         fits = fit_cost(paper_trials if paper_trials is not None else 0, out_dir)
     sc_rows = scaling(quick, out_dir) if with_scaling else []
-    return {"throughput": thr, "sweep": sw, "fits": fits, "quick": quick, "scaling": sc_rows,
+    act = actuation_cost(1000 if quick else 10000)
+    return {"throughput": thr, "sweep": sw, "fits": fits, "quick": quick, "scaling": sc_rows, "actuation": act,
             "fit_fast_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "fast"),
             "fit_paper_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "paper"),
             "synthetic_generator": SYNTHETIC_DMA_B2}

@@ -60,7 +60,7 @@ def plot_result(path: str | Path) -> list[Path]:
         kind = kind.decode() if isinstance(kind, bytes) else str(kind)
         fn = {"fit-fiber": _fit_fiber, "fit-coupling": _fit_coupling, "simulate-dma": _simulate_dma,
               "simulate-isobaric": _simulate_isobaric, "sweep": _sweep, "bootstrap": _bootstrap,
-              "validate": _validate, "design": _design}.get(kind)
+              "validate": _validate, "design": _design, "simulate-actuation": _actuation}.get(kind)
         if fn is None:
             raise ValueError(f"{path}: no figures for result kind {kind!r}")
         return fn(f, path)
@@ -229,6 +229,32 @@ def _bootstrap(f, path):
         ax.set(xlabel=f"{n} [{unit}]", ylabel="resamples", title=f"case {f.attrs['case']}, {lab}")
         ax.legend(fontsize=7)
     return [_save(fig, _stem(path, "bootstrap"))]
+
+
+def _actuation(f, path):
+    """Temperature (and the lagged one) and strain or force against time; the sine sweep."""
+    t = f["time"][()]
+    fig, ax = plt.subplots(2, 1, figsize=(6.6, 5.6), sharex=True)
+    ax[0].plot(t, f["temperature"][()], label="fibre")
+    if not np.allclose(f["temperature_eff"][()], f["temperature"][()]):
+        ax[0].plot(t, f["temperature_eff"][()], "--", label="followed by the rigidities (lag)")
+    ax[0].set(ylabel="temperature [C]", title="actuation in time (model)")
+    ax[0].legend(fontsize=8)
+    key = "measured" if "measured" in f else ("strain" if np.isfinite(f["strain"][()]).any() and
+                                               not np.allclose(f["strain"][()], f["strain"][0]) else "force")
+    ax[1].plot(t, f[key][()], label=key)
+    if "target" in f:
+        ax[1].plot(t, f["target"][()], "k:", label="target")
+    ax[1].set(xlabel="time [s]", ylabel=f"{key} [{f[key].attrs.get('units', '')}]")
+    ax[1].legend(fontsize=8)
+    out = [_save(fig, _stem(path, "time"))]
+    if "frequency_response" in f:
+        g = f["frequency_response"]
+        fig, ax = plt.subplots(figsize=(6.0, 4.0))
+        ax.loglog(g["frequency"][()], g["amplitude"][()], "o-")
+        ax.set(xlabel="frequency [Hz]", ylabel="response amplitude", title="sine sweep of the heat input")
+        out.append(_save(fig, _stem(path, "frequency")))
+    return out
 
 
 def _design(f, path):

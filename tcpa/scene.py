@@ -165,6 +165,7 @@ class ModelEffects(_Table):
     )
     thermal_untwist: bool = Field(False, description="heating shifts the stress-free twists by material.untwist_rate (MODEL.md section 13)")
     slack: bool = Field(False, description="the muscle's rest length is offset from the clamp length by protocol.slack (no compression when slack)")
+    softening_lag: float = Field(0.0, ge=0, description="relaxation time t_r of the softening rigidities toward their value at the current temperature [s]; 0: none (MODEL.md section 13)")
     extra: list[str] = Field(default_factory=list, description="further effects by registered name (tcpa.effects.register)")
 
     @field_validator("softening")
@@ -289,6 +290,37 @@ class Design(_Table):
         return v
 
 
+class Actuation(_Table):
+    """Actuation in time (``tcpa simulate-actuation``): the heat input, the lumped thermal model
+    of the fibre, the load, and an optional controller."""
+
+    section: ClassVar[str] = "actuation"
+    input: Literal["current", "voltage", "power", "bath", "temperature"] = Field(
+        "current", description="what drives the heating: current [A], voltage [V], power [W], bath temperature [C], or a prescribed fibre temperature [C]")
+    profile: Literal["step", "square", "ramp", "sine", "csv"] = Field("step", description="shape of the input in time")
+    amplitude: float = Field(0.5, description="input level (A, V, W or C as input says; for ramp: its rate per second)")
+    offset: float = Field(0.0, description="input level before the step / around which the sine swings")
+    t_on: float = Field(0.0, ge=0, description="time the step starts [s]")
+    t_off: float | None = Field(None, description="time the step ends [s] (none: stays on)")
+    period: float = Field(2.0, gt=0, description="period of square and sine inputs [s]")
+    duty: float = Field(0.5, gt=0, le=1, description="duty cycle of a square input [-]")
+    csv: str | None = Field(None, description="CSV with time_s and current_A / voltage_V / power_W / temperature_C")
+    duration: float = Field(10.0, gt=0, description="simulated time [s]")
+    steps: int = Field(10000, ge=2, description="time steps")
+    ambient: float = Field(25.0, description="ambient (air or bath before the step) temperature [C]")
+    specific_heat: float = Field(1700.0, gt=0, description="specific heat of the fibre [J/(kg K)] (nylon 6,6 about 1.7 kJ/(kg K))")
+    h: float | None = Field(None, gt=0, description="heat-transfer coefficient [W/(m^2 K)]; none: natural convection in air (Churchill-Chu, coil outer diameter)")
+    convection_dT: float = Field(40.0, gt=0, description="temperature difference at which the natural-convection h is evaluated [C]")
+    bath_h: float = Field(2000.0, gt=0, description="heat-transfer coefficient in a bath [W/(m^2 K)]")
+    resistance_per_length: float = Field(20.0, gt=0, description="electrical resistance per fibre length at the ambient temperature [ohm/m]")
+    resistance_coefficient: float = Field(0.0, description="temperature coefficient of the resistance beta [1/C]")
+    load: Literal["isobaric", "spring", "isometric"] = Field("isobaric", description="what the muscle works against")
+    force: float = Field(0.5, description="constant load, or the spring's preload [N]")
+    spring_rate: float = Field(100.0, ge=0, description="spring rate [N/m] (load = spring)")
+    strain: float = Field(0.0, description="held strain (load = isometric) [-]")
+    max_temperature: float = Field(150.0, description="fibre temperature the controller never exceeds [C] (well below nylon 6,6's annealing, ~180 C, and melting, ~260 C)")
+
+
 class Scene(_Table):
     """A whole scene. ``geometry`` may be absent only for a straight-fibre torsion scene."""
 
@@ -304,6 +336,7 @@ class Scene(_Table):
     protocol: Protocol = Field(default_factory=Protocol)
     sweep: Sweep = Field(default_factory=Sweep)
     design: Design = Field(default_factory=Design)
+    actuation: Actuation = Field(default_factory=Actuation)
 
     @model_validator(mode="after")
     def _rigidities_positive(self) -> "Scene":

@@ -12,6 +12,7 @@ effect                     kind         MODEL.md
 ``work_force``             load         section 2, W_R; section 7
 ``work_torque``            load         section 2, W_K; section 7
 ``temperature_softening``  temperature  section 5
+``softening_lag``          time         section 13 (heating-rate dependence)
 ``thermal_untwist``        rest         section 13 (Haines et al. 2014)
 ``material_frame``         frame        section 12
 ``slack``                  protocol     (test protocol: rest-length offset)
@@ -27,6 +28,7 @@ from .material_frame import MaterialFrame
 from .registry import effects_for, register, registered, unregister
 from .slack import Slack
 from .softening import Rigidities, TemperatureSoftening, rigidities
+from .softening_lag import SofteningLag
 from .thermal_untwist import ThermalUntwist
 from .torsion_cubic import CubicTorsion
 from .torsion_one_phase import OnePhaseTorsion
@@ -35,11 +37,11 @@ from .work_force import AxialForceWork
 from .work_torque import EndTorqueWork
 
 for _cls in (Bending, OnePhaseTorsion, TwoPhaseTorsion, CubicTorsion, LinearCoupling, QuadraticCoupling,
-             AxialForceWork, EndTorqueWork, TemperatureSoftening, ThermalUntwist, MaterialFrame, Slack):
+             AxialForceWork, EndTorqueWork, TemperatureSoftening, SofteningLag, ThermalUntwist, MaterialFrame, Slack):
     if _cls.name not in registry.names():
         registry.register(_cls)
 
 __all__ = ["Effect", "TermContext", "Couples", "Rigidities", "rigidities", "register", "registered",
            "unregister", "effects_for", "registry", "Bending", "OnePhaseTorsion", "TwoPhaseTorsion",
            "CubicTorsion", "LinearCoupling", "QuadraticCoupling", "AxialForceWork", "EndTorqueWork",
-           "TemperatureSoftening", "ThermalUntwist", "MaterialFrame", "Slack"]
+           "TemperatureSoftening", "SofteningLag", "ThermalUntwist", "MaterialFrame", "Slack"]

@@ -1,0 +1,158 @@
+"""Actuation in time: the lumped thermal model, the softening lag, the quasi-static mechanics,
+identification and control, each against a closed form or an independent computation."""
+
+import math
+
+import numpy as np
+import pytest
+
+import tcpa
+from tcpa.stages.actuation import control, fit_thermal, linearise, run, step_metrics
+from tcpa.stages.simulate import isobaric_work
+from tcpa.thermal import Lumped, lagged, lumped_for, one_relaxation_time, ramp_fraction
+
+from conftest import CONFIGS
+
+BASE = {"temperatures.actuation": 78.0, "actuation.max_temperature": 75.0, "actuation.h": 20.0}
+
+
+def scene(**o):
+    return tcpa.load_scene(CONFIGS / "dma.toml", {**BASE, **o})
+
+
+def test_constant_power_step_is_the_closed_form():
+    P = 0.4
+    sc = scene(**{"actuation.input": "power", "actuation.amplitude": P, "actuation.duration": 60.0,
+                  "actuation.steps": 601})
+    r = run(sc)
+    L = lumped_for(sc)
+    T = 25.0 + P / L.G * (1 - np.exp(-r["time"] / L.tau))
+    assert np.max(np.abs(r["temperature"] - T)) <= 1e-6 * (P / L.G)
+    # tau = m c / (h A) from the fibre's own numbers.
+    d, S = sc.material.fiber_diameter, sc.geometry.fiber_length
+    assert L.tau == pytest.approx(sc.material.density * math.pi * d**2 / 4 * S * 1700.0 / (20.0 * math.pi * d * S))
+
+
+def test_joule_heating_with_a_resistance_coefficient():
+    """P = I^2 R_0 (1 + beta (T - T_0)) makes the equation linear in T: exact exponential."""
+    lump = Lumped(C_th=0.5, G=0.02, R_0=8.0, beta=4e-3, T_0=25.0)
+    I, T, t = 0.25, 25.0, 0.0
+    a = I**2 * lump.R_0 * lump.beta
+    Tss = 25.0 + I**2 * lump.R_0 / (lump.G - a)
+    for _ in range(50):
+        T, _ = lump.step(T, 0.7, current=I, T_amb=25.0)
+        t += 0.7
+    assert T == pytest.approx(Tss + (25.0 - Tss) * math.exp(-(lump.G - a) / lump.C_th * t), rel=1e-12)
+
+
+def test_slow_ramp_without_lag_is_the_static_isobaric_test():
+    sc = scene(**{"actuation.input": "temperature", "actuation.profile": "ramp", "actuation.offset": 25.0,
+                  "actuation.amplitude": 0.37, "actuation.duration": 100.0, "actuation.steps": 101,
+                  "actuation.force": 0.5})
+    r = run(sc)
+    for k in (0, 30, 70, 100):
+        T = r["temperature"][k]
+        st = isobaric_work(sc.with_values({"temperatures.actuation": float(T)}), [0.5])["strain_act"][0]
+        assert r["strain"][k] == pytest.approx(st, abs=1e-8)
+
+
+def test_lag_reaches_the_ramp_fraction_of_model_md():
+    """A ramp at r over dT: the rigidities follow T_eff, and at the end of the ramp the fraction of
+    the equilibrium softening reached, (T_eff - T_0)/dT, is f = 1 - x (1 - exp(-1/x)), x = r t_r/dT."""
+    t = np.linspace(0.0, 20.0, 201)
+    T = 25.0 + 2.0 * t  # 2 C/s over 40 C
+    for t_r in (0.05, 0.5, 3.0, 12.0, 100.0):
+        Te = lagged(T, t, t_r)
+        assert (Te[-1] - 25.0) / 40.0 == pytest.approx(ramp_fraction(2.0, t_r, 40.0), rel=1e-9, abs=1e-12)
+    assert np.array_equal(lagged(T, t, 0.0), T)
+
+
+def test_one_relaxation_time_for_both_tables():
+    r = one_relaxation_time()
+    assert 1.0 < r["t_r_s"] < 5.0
+    assert r["fraction_b"] / r["fraction_a"] == pytest.approx(-0.29 / -1.27, rel=1e-9)
+
+
+def test_linearised_mechanics_is_the_first_order_model():
+    """Isometric, small heating: the force follows F0 + c (T - T0) (Yip and Niemeyer with b = 0)
+    with an error of second order in the temperature change."""
+    sc = scene(**{"actuation.load": "isometric", "actuation.strain": 0.05, "actuation.input": "power",
+                  "actuation.duration": 30.0, "actuation.steps": 301})
+    lin = linearise(sc, 0.05, 25.0)
+    errs = []
+    for P in (0.02, 0.04):
+        r = run(sc.with_values({"actuation.amplitude": P}))
+        F_lin = lin["F0"] + lin["c"] * (r["temperature"] - 25.0)
+        errs.append(np.max(np.abs(r["force"] - F_lin)))
+    assert errs[1] / errs[0] == pytest.approx(4.0, rel=0.1)
+    assert lin["k"] > 0 and lin["c"] > 0  # stiffer in tension; heating raises the held force
+
+
+def test_temperature_guard_holds_for_random_targets_and_gains():
+    rng = np.random.default_rng(0)
+    base = scene(**{"actuation.duration": 40.0, "actuation.steps": 201, "actuation.force": 0.5,
+                    "actuation.max_temperature": 60.0})
+    for _ in range(12):
+        target = rng.uniform(-0.2, 0.2)
+        r = control(base, target, kp=rng.uniform(1, 200), ki=rng.uniform(0, 50), kd=rng.uniform(0, 5),
+                    feedforward=bool(rng.integers(2)))
+        assert r["max_temperature_C"] <= 60.0 + 1e-9
+
+
+def test_pid_tracks_a_reachable_strain():
+    sc = scene(**{"actuation.duration": 200.0, "actuation.steps": 401, "actuation.force": 0.5})
+    cold = isobaric_work(sc.with_values({"temperatures.actuation": 50.0}), [0.5])["strain_act"][0]
+    r = control(sc, float(cold), kp=20.0, ki=2.0)
+    late = r["time"] > 150
+    assert np.max(np.abs(r["measured"][late] - cold)) < 2e-3
+
+
+def test_fit_thermal_recovers_synthetic_parameters(tmp_path):
+    from tcpa.synthetic import thermal_csv
+
+    sc = scene(**{"actuation.input": "current", "actuation.amplitude": 0.25, "actuation.t_on": 1.0,
+                  "actuation.t_off": 40.0, "actuation.duration": 80.0, "actuation.steps": 321,
+                  "model.softening_lag": 2.0})
+    truth = lumped_for(sc)
+    path = thermal_csv(sc, tmp_path / "synthetic-thermal.csv", noise_T=0.05, noise_strain=2e-5, seed=3)
+    res = fit_thermal(sc.with_values({"actuation.h": 12.0, "model.softening_lag": 0.7}), path,
+                      tmp_path / "fit.h5")
+    p, u = res.params, res.summary["uncertainty"]
+    for name, true in (("C_th", truth.C_th), ("G", truth.G), ("t_r", 2.0)):
+        assert abs(p[name] - true) <= 3 * u[name] + 1e-12, (name, p[name], true, u[name])
+        assert u[name] < 0.2 * true
+
+
+def test_step_metrics_of_a_first_order_response():
+    t = np.linspace(0, 50, 5001)
+    y = np.where(t >= 1.0, 1 - np.exp(-(t - 1.0) / 4.0), 0.0)
+    m = step_metrics(t, y, 1.0, None)
+    assert m["time_constant_s"] == pytest.approx(4.0, rel=1e-3)
+    assert m["rise_10_90_s"] == pytest.approx(4.0 * math.log(9.0), rel=1e-3)
+
+
+def test_bandwidth_of_a_power_sine_is_the_thermal_corner():
+    """Small power swings, no lag: the strain follows the first-order thermal model, so its -3 dB
+    bandwidth is 1 / (2 pi tau)."""
+    from tcpa.stages.actuation import frequency_response
+
+    sc = scene(**{"actuation.input": "power", "actuation.offset": 0.2, "actuation.amplitude": 0.02,
+                  "actuation.force": 0.5})
+    tau = lumped_for(sc).tau
+    fc = 1 / (2 * math.pi * tau)
+    fr = frequency_response(sc, np.geomspace(fc / 30, fc * 5, 25), cycles=10, per_cycle=100)
+    assert fr["bandwidth_3dB_Hz"] == pytest.approx(fc, rel=0.05)
+
+
+def test_stage_writes_its_result_and_figures(tmp_path):
+    from tcpa.plots import plot_result
+    from tcpa.stages.actuation import simulate_actuation
+
+    sc = scene(**{"actuation.amplitude": 0.3, "actuation.t_on": 1.0, "actuation.t_off": 30.0,
+                  "actuation.duration": 60.0, "actuation.steps": 601, "model.softening_lag": 2.0})
+    res = simulate_actuation(sc, tmp_path / "a.h5", frequencies=[0.001, 0.01, 0.1])
+    s = res.summary
+    assert s["failed_steps"] == 0 and s["strain_steady_change"] < 0  # contracts when heated
+    assert s["temperature_time_constant_s"] == pytest.approx(lumped_for(sc).tau, rel=0.05)
+    figs = plot_result(res.path)
+    assert len(figs) == 2 and all(p.exists() for p in figs)
