@@ -148,11 +148,12 @@ def test_stage_writes_its_result_and_figures(tmp_path):
     from tcpa.plots import plot_result
     from tcpa.stages.actuation import simulate_actuation
 
-    sc = scene(**{"actuation.amplitude": 0.3, "actuation.t_on": 1.0, "actuation.t_off": 30.0,
-                  "actuation.duration": 60.0, "actuation.steps": 601, "model.softening_lag": 2.0})
+    # The on-phase lasts 7 thermal time constants: the metrics take its end as the steady state.
+    sc = scene(**{"actuation.amplitude": 0.3, "actuation.t_on": 1.0, "actuation.t_off": 151.0,
+                  "actuation.duration": 250.0, "actuation.steps": 2501, "model.softening_lag": 2.0})
     res = simulate_actuation(sc, tmp_path / "a.h5", frequencies=[0.001, 0.01, 0.1])
     s = res.summary
     assert s["failed_steps"] == 0 and s["strain_steady_change"] < 0  # contracts when heated
-    assert s["temperature_time_constant_s"] == pytest.approx(lumped_for(sc).tau, rel=0.05)
+    assert s["temperature_time_constant_s"] == pytest.approx(lumped_for(sc).tau, rel=0.01)
     figs = plot_result(res.path)
     assert len(figs) == 2 and all(p.exists() for p in figs)

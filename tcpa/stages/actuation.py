@@ -132,7 +132,8 @@ def mechanics(scene, T_eff: np.ndarray, path: bool = True) -> dict:
 
 def step_metrics(t, y, t_on: float, t_off: float | None) -> dict:
     """Step-response metrics of a signal y: time constant (63.2 %), 10-90 % rise time, steady
-    change, and (after t_off) the time to recover 90 % of the change."""
+    change, and (after t_off) the time to recover 90 % of the change. The steady value is the one
+    at the end of the on-phase: make it several time constants long."""
     t, y = np.asarray(t), np.asarray(y)
     on = (t >= t_on) & (t < (t_off if t_off is not None else np.inf))
     if on.sum() < 3 or not np.isfinite(y[on]).all():
