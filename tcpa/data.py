@@ -27,17 +27,10 @@ class DataError(ValueError):
 
 
 def _read_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
-    try:
-        # utf-8-sig: a byte-order mark (Excel's "CSV UTF-8") is read, not taken as part of a name.
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise DataError(f"{path}: no such data file") from None
-    except IsADirectoryError:
-        raise DataError(f"{path}: is a folder, not a data file") from None
-    except UnicodeDecodeError as exc:
-        raise DataError(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})") from None
-    except OSError as exc:
-        raise DataError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+    from .scene import read_text
+
+    # utf-8-sig: a byte-order mark (Excel's "CSV UTF-8") is read, not taken as part of a name.
+    text = read_text(path, "data", DataError)
     # Lines starting with '#' are comments (synthetic files say so in their first lines).
     rows = list(csv.reader(text.splitlines()))
     numbered = [(i + 1, r) for i, r in enumerate(rows)

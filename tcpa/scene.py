@@ -48,6 +48,16 @@ class _Table(BaseModel):
     section: ClassVar[str] = "scene"
 
 
+def _check_grid(v: tuple[float, float, int], name: str, min_count: int) -> tuple[float, float, int]:
+    """A (low, high, count) grid: finite ends and at least ``min_count`` points."""
+    lo, hi, n = v
+    if n < min_count:
+        raise ValueError(f"{name} = {list(v)!r}: the count must be >= {min_count} (a grid with too few points)")
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ValueError(f"{name} = {list(v)!r}: the range must be finite")
+    return v
+
+
 def _finite(name: str, value: float | None) -> float | None:
     if value is not None and not math.isfinite(value):
         raise ValueError(f"{name} = {value!r} is not a finite number")
@@ -260,12 +270,7 @@ class Sweep(_Table):
     @field_validator("spring_index", "pitch_ratio", "twist")
     @classmethod
     def _grid(cls, v: tuple[float, float, int], info: Any) -> tuple[float, float, int]:
-        lo, hi, n = v
-        if n < 1:
-            raise ValueError(f"sweep.{info.field_name} = {list(v)!r}: the count must be >= 1 (a grid with no points)")
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise ValueError(f"sweep.{info.field_name} = {list(v)!r}: the range must be finite")
-        return v
+        return _check_grid(v, f"sweep.{info.field_name}", min_count=1)
 
 
 class Design(_Table):
@@ -284,9 +289,9 @@ class Design(_Table):
     @field_validator("spring_index", "pitch_ratio", "twist")
     @classmethod
     def _grid(cls, v: tuple[float, float, int], info: Any) -> tuple[float, float, int]:
-        lo, hi, n = v
-        if n < 2 or not (math.isfinite(lo) and math.isfinite(hi)) or not lo < hi:
-            raise ValueError(f"design.{info.field_name} = {list(v)!r}: need finite low < high and a count >= 2")
+        _check_grid(v, f"design.{info.field_name}", min_count=2)
+        if not v[0] < v[1]:
+            raise ValueError(f"design.{info.field_name} = {list(v)!r}: need low < high")
         return v
 
 
@@ -470,6 +475,21 @@ def _validate(data: dict, source: str) -> Scene:
         raise SceneError(f"{source}: " + "; ".join(parts)) from None
 
 
+def read_text(path: Path, what: str, error: type[Exception]) -> str:
+    """A UTF-8 text file (a byte-order mark is read, not kept), or ``error`` with one line that
+    names the file and why it cannot be read (``what``: "scene", "data", ...)."""
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise error(f"{path}: no such {what} file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, not a {what} file") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot be read: {exc.strerror or exc}") from None
+
+
 def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Scene:
     """Read a scene TOML file, apply dotted-path ``overrides``, validate, and return it.
 
@@ -478,16 +498,9 @@ def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Sce
     Raises :class:`SceneError` naming the field, the value and the reason.
     """
     path = Path(path)
+    text = read_text(path, "scene", SceneError)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
-    except FileNotFoundError:
-        raise SceneError(f"{path}: no such scene file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{path}: is a folder, not a scene file") from None
-    except UnicodeDecodeError as exc:
-        raise SceneError(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})") from None
-    except OSError as exc:
-        raise SceneError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: not valid TOML: {exc}") from None
     data = copy.deepcopy(data)
