@@ -157,3 +157,36 @@ def test_stage_writes_its_result_and_figures(tmp_path):
     assert s["temperature_time_constant_s"] == pytest.approx(lumped_for(sc).tau, rel=0.01)
     figs = plot_result(res.path)
     assert len(figs) == 2 and all(p.exists() for p in figs)
+
+
+def test_spring_load_without_stiffness_is_the_isobaric_load_and_a_stiff_spring_holds_back():
+    base = {"actuation.input": "temperature", "actuation.profile": "ramp", "actuation.offset": 25.0,
+            "actuation.amplitude": 0.35, "actuation.duration": 100.0, "actuation.steps": 51, "actuation.force": 0.5}
+    iso = run(scene(**base, **{"actuation.load": "isobaric"}))
+    free = run(scene(**base, **{"actuation.load": "spring", "actuation.spring_rate": 0.0}))
+    np.testing.assert_allclose(free["strain"], iso["strain"], atol=1e-9)
+    stiff = run(scene(**base, **{"actuation.load": "spring", "actuation.spring_rate": 200.0}))
+    # Against a spring the muscle contracts less and pulls harder as it heats.
+    assert stiff["strain"][-1] > iso["strain"][-1] and stiff["force"][-1] > 0.5
+    # Each step balances the spring: F = F_0 + k L (e_ref - e).
+    sc = scene(**base)
+    L = sc.geometry.fiber_length * math.sin(sc.rest_helix()[0])
+    e_ref = iso["strain"][0]
+    np.testing.assert_allclose(stiff["force"], 0.5 + 200.0 * L * (e_ref - stiff["strain"]), rtol=1e-8)
+
+
+def test_energy_per_cycle_of_a_square_power_input():
+    from tcpa.stages.actuation import cycle_energetics
+
+    P = 0.3
+    sc = scene(**{"actuation.input": "power", "actuation.profile": "square", "actuation.amplitude": P,
+                  "actuation.period": 20.0, "actuation.duty": 0.25, "actuation.duration": 200.0,
+                  "actuation.steps": 2001})
+    r = run(sc)
+    c = cycle_energetics(sc, r)
+    assert c["electrical_energy_per_cycle_J"] == pytest.approx(P * 0.25 * 20.0, rel=0.01)
+    L = sc.geometry.fiber_length * math.sin(sc.rest_helix()[0])
+    last = r["time"] >= r["time"][-1] - 20.0
+    stroke = np.max(r["strain"][last]) - np.min(r["strain"][last])
+    assert c["work_per_cycle_J"] == pytest.approx(0.5 * L * stroke, rel=1e-12)
+    assert c["efficiency"] == pytest.approx(c["work_per_cycle_J"] / c["electrical_energy_per_cycle_J"])
