@@ -101,8 +101,12 @@ class Effect:
         return self.internal_twist_explicit
 
     def couples(self, ctx: TermContext, kappa, tau, tau_i) -> Couples:
-        """This effect's part of the section-3 equations at the strains given."""
-        raise NotImplementedError
+        """This effect's part of the section-3 equations at the strains given. A strain effect
+        writes its own; the others add no couple (loads enter the equations explicitly, rest and
+        temperature effects act through the rest constants and rigidities)."""
+        if self.kind == "strain":
+            raise NotImplementedError(f"strain effect {self.name!r} must give its couples")
+        return Couples()
 
     # -- the vectorised energy-term interface (strain effects) ---------------------------------
     def row_values(self, ctx: TermContext) -> list:

@@ -10,7 +10,7 @@ coupling then vanishes identically.
 
 from __future__ import annotations
 
-from .base import Couples, Effect
+from .base import Effect
 
 
 class MaterialFrame(Effect):
@@ -26,5 +26,3 @@ class MaterialFrame(Effect):
     def enabled(self, scene) -> bool:
         return scene.model.bending_frame == "material"
 
-    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
-        return Couples()

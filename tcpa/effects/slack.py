@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Couples, Effect
+from .base import Effect
 
 
 def muscle_strain(recorded_strain, s: float):
@@ -41,5 +41,3 @@ class Slack(Effect):
     def enabled(self, scene) -> bool:
         return bool(scene.model.slack)
 
-    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
-        return Couples()

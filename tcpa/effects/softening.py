@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Couples, Effect
+from .base import Effect
 
 
 def linear_law(value_ref, slope, dT):
@@ -64,5 +64,3 @@ class TemperatureSoftening(Effect):
     def enabled(self, scene) -> bool:
         return bool(scene.model.softening)
 
-    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
-        return Couples()

@@ -14,7 +14,7 @@ equilibrium by definition and ignores it. With thermal untwist also on, the untw
 
 from __future__ import annotations
 
-from .base import Couples, Effect
+from .base import Effect
 
 
 class SofteningLag(Effect):
@@ -29,5 +29,3 @@ class SofteningLag(Effect):
     def enabled(self, scene) -> bool:
         return scene.model.softening_lag > 0
 
-    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
-        return Couples()

@@ -19,7 +19,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .base import Couples, Effect
+from .base import Effect
 
 
 def shifted_rest(rest, untwist_rate: float, dT):
@@ -43,5 +43,3 @@ class ThermalUntwist(Effect):
     def rest_at(self, rest, scene, temperature):
         return shifted_rest(rest, scene.material.untwist_rate, np.asarray(temperature, dtype=float) - scene.material.T_ref)
 
-    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
-        return Couples()  # acts through the rest constants (Model.rest_at)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Couples, Effect
+from .base import Effect
 
 
 def formula(il, K):
@@ -32,8 +32,6 @@ class EndTorqueWork(Effect):
     def enabled(self, scene) -> bool:
         return scene.boundary.torsion == "free"
 
-    def couples(self, ctx, kappa, tau, tau_i) -> Couples:
-        return Couples()  # the load enters the equations explicitly (tcpa.reference)
 
     def evaluate(self, x, ctx):
         x = np.asarray(x, dtype=float)
