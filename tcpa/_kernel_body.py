@@ -76,10 +76,10 @@ def _elastic_cs(c, s, il, ti, p, mask):
     return e, ga, gl, gti, haa, hll, hii_x, hal, hai, hli
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _derivs(y0, y1, y2, p, force_control, clamped, mask, out):
     """Scaled gradient out[0:3] and Hessian out[3:9] (00,11,22,01,02,12) in y; out[9:12] = x;
-    out[12:14] = elastic (dU/dalpha, dU/dl) for the reactions."""
+    out[12:14] = elastic (dU/dalpha, dU/dl) for the reactions; out[14:16] = cos, sin of alpha."""
     Ls = p[LS]
     a = y0
     l = Ls * y1
@@ -92,6 +92,8 @@ def _derivs(y0, y1, y2, p, force_control, clamped, mask, out):
     e, ga, gl, gti, haa, hll, hii, hal, hai, hli = _elastic_cs(c, s, il, ti, p, mask)
     out[12] = ga
     out[13] = gl
+    out[14] = c
+    out[15] = s
     if force_control:
         wa, waa = _work_force(c, s, p[R])
         ga += wa
@@ -146,8 +148,45 @@ def _free_system(w, free, nf, A, g):
             A[a, b] = _h(w, free[a], free[b])
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _solve_small(A, g, nf, d, M):
+    """Solve A d = -g for nf <= 3: by cofactors (A symmetric) when A is well away from
+    singular, else by :func:`_solve_pivoted`."""
+    if nf == 1:
+        a = A[0, 0]
+        if a != 0.0:
+            d[0] = -g[0] / a
+            return
+    elif nf == 2:
+        a, b, c = A[0, 0], A[0, 1], A[1, 1]
+        det = a * c - b * b
+        sc = max(abs(a), max(abs(b), abs(c)))
+        if abs(det) > 1e-10 * sc * sc:
+            idet = 1.0 / det
+            d[0] = -(c * g[0] - b * g[1]) * idet
+            d[1] = -(a * g[1] - b * g[0]) * idet
+            return
+    else:
+        a00, a01, a02, a11, a12, a22 = A[0, 0], A[0, 1], A[0, 2], A[1, 1], A[1, 2], A[2, 2]
+        c00 = a11 * a22 - a12 * a12
+        c01 = a02 * a12 - a01 * a22
+        c02 = a01 * a12 - a02 * a11
+        c11 = a00 * a22 - a02 * a02
+        c12 = a01 * a02 - a00 * a12
+        c22 = a00 * a11 - a01 * a01
+        det = a00 * c00 + a01 * c01 + a02 * c02
+        sc = max(max(abs(a00), abs(a11)), max(abs(a22), max(abs(a01), max(abs(a02), abs(a12)))))
+        if abs(det) > 1e-10 * sc * sc * sc:
+            idet = -1.0 / det
+            d[0] = (c00 * g[0] + c01 * g[1] + c02 * g[2]) * idet
+            d[1] = (c01 * g[0] + c11 * g[1] + c12 * g[2]) * idet
+            d[2] = (c02 * g[0] + c12 * g[1] + c22 * g[2]) * idet
+            return
+    _solve_pivoted(A, g, nf, d, M)
+
+
+@njit(**_opts)
+def _solve_pivoted(A, g, nf, d, M):
     """Solve A d = -g for nf <= 3 by Gaussian elimination with partial pivoting (A, g kept;
     M is a 3 x 4 workspace)."""
     scale = 0.0
@@ -178,7 +217,7 @@ def _solve_small(A, g, nf, d, M):
         d[c] = s / M[c, c]
 
 
-@njit(**_opts)
+@njit(inline="always", **_opts)
 def _eig_min(A, nf):
     """(smallest eigenvalue, number of negative eigenvalues) of a symmetric nf x nf matrix."""
     if nf == 1:
@@ -189,6 +228,33 @@ def _eig_min(A, nf):
         disc = math.sqrt(max(0.25 * tr * tr - det, 0.0))
         lo, hi = 0.5 * tr - disc, 0.5 * tr + disc
         return lo, (1 if lo < 0 else 0) + (1 if hi < 0 else 0)
+    # 3 x 3: the smallest root of the characteristic cubic f(x) = det(x I - A) by Newton from
+    # Gershgorin's lower bound: left of the smallest root f is negative, increasing and concave,
+    # so the iterates rise to it without overshooting, quadratically at a simple root. Near a
+    # double root (slow) the closed form below takes over.
+    a00, a01, a02, a11, a12, a22 = A[0, 0], A[0, 1], A[0, 2], A[1, 1], A[1, 2], A[2, 2]
+    c2 = a00 + a11 + a22
+    c1 = (a00 * a11 - a01 * a01) + (a00 * a22 - a02 * a02) + (a11 * a22 - a12 * a12)
+    c0 = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (a01 * a12 - a11 * a02)
+    x = min(a00 - abs(a01) - abs(a02), min(a11 - abs(a01) - abs(a12), a22 - abs(a02) - abs(a12)))
+    sc = abs(a00) + abs(a11) + abs(a22) + abs(a01) + abs(a02) + abs(a12)
+    done = False
+    for _ in range(8):
+        f = ((x - c2) * x + c1) * x - c0
+        fp = (3.0 * x - 2.0 * c2) * x + c1
+        if not (f < 0.0 and fp > 0.0):
+            done = f >= 0.0  # at the root (to rounding), or not finite
+            break
+        dx = -f / fp
+        x += dx
+        if dx <= 1e-15 * sc:
+            done = True
+            break
+    if done and math.isfinite(x):
+        sm = c2 - x  # the other two eigenvalues: their sum and product
+        pr = c1 - x * sm
+        n12 = (1 if pr < 0.0 else (2 if sm < 0.0 else 0)) if pr != 0.0 else (1 if sm < 0.0 else 0)
+        return x, (1 if x < 0.0 else 0) + n12
     p1 = A[0, 1] ** 2 + A[0, 2] ** 2 + A[1, 2] ** 2
     q = (A[0, 0] + A[1, 1] + A[2, 2]) / 3.0
     if p1 == 0.0:
@@ -210,6 +276,7 @@ def _eig_min(A, nf):
 
 
 _HALF_PI = 0.5 * math.pi
+NW = 16  # quantities _derivs writes per point
 
 
 @njit(inline="always", **_opts)
@@ -283,14 +350,47 @@ def _load(p, PV, VI, i):
 @njit(inline="always", **_opts)
 def _solve_point(y, p, force_control, clamped, mask, tol, max_iter,
                  free, nf, w, w2, yt, A, g, d, full, M):
-    """Damped Newton for one point, in place on y; returns (residual, iterations, finite)."""
+    """Damped Newton for one point, in place on y; returns (residual, iterations, finite).
+    On return w holds the derivatives at y.
+
+    One loop with one evaluation site (the start, then every trial step of the backtracking
+    line search), so the inlined derivatives are compiled once per solver."""
     _fix(y, p, force_control, clamped, mask)
-    _derivs(y[0], y[1], y[2], p, force_control, clamped, mask, w)
-    r, r0 = _norms(w, p, free, nf)
-    ok = math.isfinite(r)
+    for a in range(3):
+        yt[a] = y[a]
+    ok = True
+    trial = False  # evaluating a trial step (else the start)
+    r = np.inf
+    r0 = np.inf
     k = 0
     stall = 0
-    while ok and r >= tol and k < max_iter and stall < 3 and nf > 0:
+    t = 1.0
+    ls = 0
+    while True:
+        _derivs(yt[0], yt[1], yt[2], p, force_control, clamped, mask, w2)
+        rt, rt2 = _norms(w2, p, free, nf)
+        if trial:
+            # Backtracking on the residual norm (saddles are equilibria too: no energy descent),
+            # at most seven trials.
+            if not (rt2 <= (1.0 - 1e-4 * t) * r0) and ls < 6:
+                t *= 0.5
+                ls += 1
+                for a in range(3):
+                    yt[a] = y[a] + t * full[a]
+                continue
+            # No decrease three times running: the point has stalled (no solution near).
+            stall = 0 if rt2 < r0 else stall + 1
+            k += 1
+        for a in range(3):
+            y[a] = yt[a]
+        for a in range(NW):
+            w[a] = w2[a]
+        r, r0 = rt, rt2
+        if not math.isfinite(r):
+            ok = False
+            break
+        if not (r >= tol and k < max_iter and stall < 3 and nf > 0):
+            break
         _free_system(w, free, nf, A, g)
         _solve_small(A, g, nf, d, M)
         for a in range(3):
@@ -313,123 +413,189 @@ def _solve_point(y, p, force_control, clamped, mask, tol, max_iter,
         if not math.isfinite(s):
             ok = False
             break
-        # Backtracking on the residual norm (saddles are equilibria too: no energy descent).
         t = s
-        rt = r
-        rt2 = r0
-        for ls in range(7):
-            for a in range(3):
-                yt[a] = y[a] + t * full[a]
-            _derivs(yt[0], yt[1], yt[2], p, force_control, clamped, mask, w2)
-            rt, rt2 = _norms(w2, p, free, nf)
-            if rt2 <= (1.0 - 1e-4 * t) * r0:
-                break
-            t *= 0.5
-        # No decrease three times running: the point has stalled (no solution near).
-        stall = 0 if rt2 < r0 else stall + 1
+        ls = 0
+        trial = True
         for a in range(3):
-            y[a] = yt[a]
-        for a in range(14):
-            w[a] = w2[a]
-        r, r0 = rt, rt2
-        k += 1
-        if not math.isfinite(r):
-            ok = False
+            yt[a] = y[a] + t * full[a]
     return (r if ok else np.inf), k, ok
 
 
-@njit(inline="always", **_opts)
-def _solve_store(i, y, p, force_control, clamped, mask, tol, max_iter,
-                 free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite):
-    """Solve point i from y and store its solution and outcome."""
-    r, k, ok = _solve_point(y, p, force_control, clamped, mask, tol,
-                            max_iter, free, nf, w, w2, yt, A, g, d, full, M)
-    Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
-    res[i] = r
-    its[i] = k
-    finite[i] = ok
-    conv[i] = ok and r < tol
+# Status codes (tcpa.status.Status; tests check they agree) and classification margins
+# (tcpa.solver: _STRAIGHT, _RUNAWAY, _STABLE_EPS).
+S_CONVERGED, S_NO_CONVERGENCE, S_INADMISSIBLE, S_FOLD, S_LIMIT_POINT, S_STRAIGHTENED = 0, 1, 2, 5, 6, 7
+STRAIGHT = 1e-4
+RUNAWAY = 100.0
+STABLE_EPS = 1e-9
 
 
 @njit(inline="always", **_opts)
-def _newton_range(Y, PC, PV, VI, lo, hi, force_control, clamped, mask, tol, max_iter,
-                  res, its, conv, finite):
-    """Points lo .. hi - 1 of :func:`newton`, serially (everything below is inlined here: a
-    call per point with array arguments costs more than the Newton step itself)."""
+def _classify(conv, a, l, ti, y1):
+    """The status of a solve that ended at helix (a, l, ti), y1 = l / l_0 (tcpa.solver)."""
+    fin = math.isfinite(a) and math.isfinite(l) and math.isfinite(ti)
+    admissible = a > 0.0 and a < _HALF_PI - STRAIGHT and l > 0.0 and fin
+    if conv:
+        st = S_CONVERGED if admissible else S_INADMISSIBLE
+    else:
+        st = S_NO_CONVERGENCE
+        # Pushed out of the domain (alpha -> 0, l -> 0): no admissible helix.
+        if a <= 1e-6 or not math.isfinite(l) or l <= 0.0:
+            st = S_INADMISSIBLE
+    # Run off toward the straight rod (l without bound, or alpha at pi/2): say so.
+    if (not conv or not admissible) and not math.isnan(y1) and (a >= _HALF_PI - STRAIGHT or y1 > RUNAWAY):
+        st = S_STRAIGHTENED
+    return st
+
+
+@njit(inline="always", **_opts)
+def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, clamped, mask, tol, max_iter, outs):
+    """Points lo .. hi - 1 of :func:`solve`, serially (everything here is inlined: a call per
+    point with array arguments costs more than the Newton step itself). ``params`` and ``outs``
+    are tuples of :func:`solve`'s arrays (a call of more than 30 arguments is not inlined)."""
+    PC, PG, GR, PS, SR, PV, VI = params
+    Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE = outs
     free, nf = _free_set(force_control, clamped, mask)
-    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
+    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(NW), np.empty(NW)
     A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
-    p = PC.copy()  # one point's parameters: the constant ones once, the varying per point
-    for i in range(lo, hi):
-        _load(p, PV, VI, i)
-        y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-        _solve_store(i, y, p, force_control, clamped, mask, tol, max_iter,
-                     free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
-
-
-@njit(parallel=True, **_opts)
-def newton(Y, PC, PV, VI, force_control, clamped, mask, tol, max_iter,
-           res, its, conv, finite):
-    """Damped Newton for every point (columns of Y; parameters PC, PV, VI), in place on Y.
-
-    res: final max-norm of the scaled gradient in the free directions; its: iterations;
-    conv: residual below tol; finite: no NaN/inf met.
-    """
-    n = Y.shape[1]
-    nchunk = min(n, 64)
-    bs = (n + nchunk - 1) // max(nchunk, 1)
-    for c in prange(nchunk):
-        _newton_range(Y, PC, PV, VI, c * bs, min(n, (c + 1) * bs), force_control, clamped, mask,
-                      tol, max_iter, res, its, conv, finite)
-
-
-@njit(inline="always", **_opts)
-def _newton_path(q, Y, PC, PV, VI, n_steps, force_control, clamped, mask, tol, max_iter,
-                 res, its, conv, finite, X, GE, EIG, NEG):
-    """Path q of :func:`newton_paths`, serially (everything below it inlined)."""
-    free, nf = _free_set(force_control, clamped, mask)
-    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(14), np.empty(14)
-    A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
-    prev_ok = False
-    prev2_ok = False
     y1 = np.empty(3)
-    p = PC.copy()
-    for j in range(n_steps):
-        i = q * n_steps + j
-        _load(p, PV, VI, i)
-        if not prev_ok:
+    p = PC.copy()  # one point's parameters: constant rows once, group rows per group, ...
+    has_pre = pre.shape[0] > 0
+    q_cur = -1
+    prev_conv = False  # the previous point of the path converged (warm start from it)
+    prev2 = False  # ... and the one before it too (secant predictor)
+    prev_ok = False  # the previous point's status was CONVERGED (before fold marks)
+    seen = False  # a limit point was met earlier on this path
+    prev_okc = False  # the previous point converged (CONVERGED or FOLD)
+    prev_neg = 0
+    g_last = np.nan
+    isg = np.nan
+    for i in range(lo, hi):
+        q = i // n_steps
+        j = i - q * n_steps
+        if q != q_cur:
+            q_cur = q
+            for k in range(GR.shape[0]):
+                p[GR[k]] = PG[k, q]
+            prev_conv = prev2 = prev_ok = seen = prev_okc = False
+        for k in range(SR.shape[0]):
+            p[SR[k]] = PS[k, j]
+        for k in range(VI.shape[0]):
+            p[VI[k]] = PV[k, i]
+        if has_pre and pre[i] >= 0:  # decided before the solve (non-finite input, ...)
+            ST[i] = pre[i]
+            ALPHA[i] = L[i] = TI[i] = TQ[i] = FO[i] = SN[i] = EIG[i] = np.nan
+            RES[i] = np.inf
+            ITS[i] = 0
+            NEG[i] = 0
+            STABLE[i] = False
+            prev_conv = prev2 = prev_ok = prev_okc = False
+            continue
+        if warm and prev_conv:
+            if prev2:
+                # Secant predictor from the two previous solutions: on a smooth path one
+                # Newton step then usually suffices.
+                for a in range(3):
+                    t_ = y[a]
+                    y[a] = 2.0 * y[a] - y1[a]
+                    y1[a] = t_
+            else:
+                for a in range(3):
+                    y1[a] = y[a]
+        elif given:
             y[0], y[1], y[2] = Y[0, i], Y[1, i], Y[2, i]
-        elif prev2_ok:
-            # Secant predictor from the two previous solutions: on a smooth path one Newton
-            # step then usually suffices.
-            for a in range(3):
-                t_ = y[a]
-                y[a] = 2.0 * y[a] - y1[a]
-                y1[a] = t_
+        else:  # the as-made rest helix, adapted to the fixed coordinates
+            y[0] = p[A0]
+            y[1] = p[L0] / p[LS]
+            y[2] = p[LINK0] * p[LS]
+        r, k, ok = _solve_point(y, p, force_control, clamped, mask, tol,
+                                max_iter, free, nf, w, w2, yt, A, g, d, full, M)
+        conv = ok and r < tol
+        a_, l_, ti_ = w[9], w[10], w[11]
+        st = _classify(conv, a_, l_, ti_, y[1])
+        eig, neg = _inspect_w(w, free, nf, A, g)
+        if warm:
+            prev2 = prev_conv and conv
+            prev_conv = conv
+            ok_st = st == S_CONVERGED
+            # A warm start that fails where its predecessor converged: the path reached a
+            # limit load (a fold); beyond it a converged point may be on another branch.
+            limit = (not ok_st) and prev_ok
+            seen = seen or limit
+            prev_ok = ok_st
+            if not ok_st and seen:
+                st = S_LIMIT_POINT
+            if ok_st and seen and not limit:
+                st = S_FOLD
+            okc = st == S_CONVERGED or st == S_FOLD
+            # A change in the number of negative eigenvalues between neighbours: a fold or
+            # branch point.
+            if okc and prev_okc and neg != prev_neg:
+                st = S_FOLD
+            prev_okc = okc
+            prev_neg = neg
+        if given:
+            Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
+        ST[i] = st
+        ITS[i] = k
+        NEG[i] = neg
+        if st == S_CONVERGED or st == S_FOLD:
+            ALPHA[i], L[i], TI[i] = a_, l_, ti_
+            RES[i] = r
+            EIG[i] = eig
+            STABLE[i] = eig > STABLE_EPS
+            # Reactions: the end torque -l^2 dU/dl on a clamped end (else the load), the axial
+            # force dU/dalpha / cos(alpha) under displacement control (else the load).
+            TQ[i] = -l_ * l_ * w[13] if clamped else p[K]
+            FO[i] = w[12] / w[14] if not force_control else p[R]
+            if force_control:
+                g0 = p[A0] if math.isnan(ga) else ga
+                if g0 != g_last:  # the gauge angle is one per group, mostly: its sine once
+                    g_last = g0
+                    isg = 1.0 / math.sin(g0)
+                SN[i] = w[15] * isg - 1.0
+            else:
+                SN[i] = np.nan
         else:
-            for a in range(3):
-                y1[a] = y[a]
-        _solve_store(i, y, p, force_control, clamped, mask, tol, max_iter,
-                     free, nf, w, w2, yt, A, g, d, full, M, Y, res, its, conv, finite)
-        prev2_ok = prev_ok and conv[i]
-        prev_ok = conv[i]
-        # w holds the derivatives at the final point: inspect it here, no second pass.
-        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
-        GE[0, i], GE[1, i] = w[12], w[13]
-        EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
+            ALPHA[i] = L[i] = TI[i] = TQ[i] = FO[i] = SN[i] = EIG[i] = np.nan
+            RES[i] = r  # the final residual, kept for a homotopy step (the result shows +inf)
+            STABLE[i] = False
 
 
 @njit(parallel=True, **_opts)
-def newton_paths(Y, PC, PV, VI, n_steps, force_control, clamped, mask, tol, max_iter,
-                 res, its, conv, finite, X, GE, EIG, NEG):
-    """Newton along paths: points i*n_steps .. i*n_steps + n_steps - 1 form path i, solved in
-    order, each started from its predecessor's solution when that converged (else from its own
-    column of Y). Parallel over paths. Also returns, at each final point, what :func:`inspect`
-    gives (helix variables, elastic gradient, smallest eigenvalue and negative count)."""
-    n_paths = Y.shape[1] // n_steps
-    for q in prange(n_paths):
-        _newton_path(q, Y, PC, PV, VI, n_steps, force_control, clamped, mask, tol,
-                     max_iter, res, its, conv, finite, X, GE, EIG, NEG)
+def solve(n_steps, warm, given, PC, PG, GR, PS, SR, PV, VI, pre, ga, force_control, clamped, mask,
+          tol, max_iter, Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE):
+    """Equilibria of n points in groups of ``n_steps`` (point i is step ``i % n_steps`` of group
+    ``i // n_steps``), in parallel over chunks of points (of whole groups when ``warm``).
+
+    Parameters of point i: the constant rows PC (NP,), then rows GR from PG[:, group], rows SR
+    from PS[:, step], rows VI from PV[:, i]. ``warm``: the groups are paths, each point started
+    from its predecessor's solution when that converged (secant predictor from two), and limit
+    points and folds along the path are marked; else (and at a path's first point) each point
+    starts from Y[:, i] if ``given``, from the as-made rest helix otherwise. ``pre`` (n,) int8,
+    or empty: a status >= 0 decided before the solve (the point is skipped). ``ga``: the gauge
+    helix angle of the strain output (NaN: the as-made alpha_0). ``max_iter = 0`` inspects the
+    start without iterating.
+
+    Outputs per point: Y (3, n) the final iterate; the helix ALPHA [rad], L [m], TI [rad/m], end
+    torque TQ [N m], axial force FO [N], strain SN (force control; NaN otherwise), residual RES
+    (also where the status is not converged),
+    ITS iterations, status ST, smallest scaled Hessian eigenvalue EIG and negative count NEG in
+    the free directions, STABLE. Points that did not converge hold NaN. Y is written only when
+    ``given`` (it is then the start and the final iterate).
+    """
+    n = ST.shape[0]
+    if n == 0:
+        return
+    units = (n + n_steps - 1) // n_steps if warm else n  # what a chunk holds whole
+    nchunk = min(units, 256)
+    per = (units + nchunk - 1) // nchunk
+    step = per * n_steps if warm else per
+    for c in prange(nchunk):
+        lo = c * step
+        hi = min(n, lo + step)
+        if lo < hi:
+            _run_range(lo, hi, n_steps, warm, given, (PC, PG, GR, PS, SR, PV, VI), pre, ga, force_control,
+                       clamped, mask, tol, max_iter, (Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE))
 
 
 @njit(inline="always", **_opts)
@@ -445,39 +611,12 @@ def _inspect_w(w, free, nf, A, g):
     return _eig_min(A, nf)
 
 
-@njit(inline="always", **_opts)
-def _inspect_range(Y, PC, PV, VI, lo, hi, force_control, clamped, mask, X, GE, EIG, NEG):
-    free, nf = _free_set(force_control, clamped, mask)
-    w = np.empty(14)
-    A = np.empty((3, 3))
-    g = np.empty(3)
-    p = PC.copy()
-    for i in range(lo, hi):
-        _load(p, PV, VI, i)
-        _derivs(Y[0, i], Y[1, i], Y[2, i], p, force_control, clamped, mask, w)
-        X[0, i], X[1, i], X[2, i] = w[9], w[10], w[11]
-        GE[0, i], GE[1, i] = w[12], w[13]
-        EIG[i], NEG[i] = _inspect_w(w, free, nf, A, g)
-
-
-@njit(parallel=True, **_opts)
-def inspect(Y, PC, PV, VI, force_control, clamped, mask, X, GE, EIG, NEG):
-    """Helix variables X (3, n), elastic gradient GE (2, n) = (dU/dalpha, dU/dl), smallest
-    eigenvalue EIG and negative count NEG of the scaled Hessian in the free directions."""
-    n = Y.shape[1]
-    nchunk = min(n, 64)
-    bs = (n + nchunk - 1) // max(nchunk, 1)
-    for c in prange(nchunk):
-        _inspect_range(Y, PC, PV, VI, c * bs, min(n, (c + 1) * bs), force_control, clamped, mask,
-                       X, GE, EIG, NEG)
-
-
 @njit(**_opts)
 def derivatives(Y, PC, PV, VI, force_control, clamped, mask):
-    """The 14 per-point quantities of ``_derivs`` for every column of Y (for tests and tools)."""
+    """The NW per-point quantities of ``_derivs`` for every column of Y (for tests and tools)."""
     n = Y.shape[1]
-    W = np.empty((14, n))
-    w = np.empty(14)
+    W = np.empty((NW, n))
+    w = np.empty(NW)
     p = PC.copy()
     for i in range(n):
         _load(p, PV, VI, i)

@@ -24,6 +24,7 @@ import numpy as np
 from .paths import configs_dir, experiments_dir
 from .synthetic import SYNTHETIC_DMA_B2
 from .reference import reference_point
+from .model import build_model
 from .scene import load_scene
 from .solver import equilibrium
 
@@ -45,6 +46,16 @@ def _time(fn, repeat=3):
 
 
 def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
+    """Converged solves per second on ``paths`` x ``steps`` points of each scene of SCENES
+    (temperatures 25-62 C by path, forces 0-2 N along each path), end to end through
+    :func:`tcpa.solver.equilibrium`: warm-started along the paths, and every point independent
+    (from rest). Against them, like for like, the strong per-point scipy loop of
+    :mod:`tcpa.baseline` (analytic Jacobian, model built once) warm-started along whole paths and
+    cold, each on about ``ref_points`` of the same points; and the weak loop
+    (:func:`tcpa.reference.reference_point`: numerical Jacobian, model built per call, cold) as a
+    labelled row."""
+    from .baseline import ScipyLoop
+
     dma = load_scene(configs_dir() / "dma.toml")
     rows = []
     for name, over in SCENES.items():
@@ -55,27 +66,43 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
         equilibrium(sc, T[:2], force=F)
         t_warm, warm = _time(lambda: equilibrium(sc, T, force=F, path_axis=1))
         t_cold, cold = _time(lambda: equilibrium(sc, T, force=F))
-        # The per-point scipy loop on a subset of the same points (each from the rest state).
+        Tf, Ff = (a.ravel() for a in np.broadcast_arrays(T, F))
+        # The strong loop: whole paths warm-started, and random points cold (same points).
+        loop = ScipyLoop(build_model(sc))
+        n_paths = max(1, min(paths, ref_points // steps))
+        pick = np.linspace(0, paths - 1, n_paths).astype(int)
+        wi = (pick[:, None] * steps + np.arange(steps)[None, :]).ravel()
         rng = np.random.default_rng(0)
-        flat = rng.choice(paths * steps, size=min(ref_points, paths * steps), replace=False)
-        Tf, Ff = np.broadcast_arrays(T, F)
+        ci = np.sort(rng.choice(paths * steps, size=min(ref_points, paths * steps), replace=False))
         t0 = time.perf_counter()
-        ok = 0
-        for i in flat:
-            r = reference_point(sc, float(Tf.ravel()[i]), float(Ff.ravel()[i]))
-            ok += r["success"]
-        t_ref = time.perf_counter() - t0
+        a_w, ok_w = loop.run(loop.params(Tf[wi], Ff[wi]), steps, warm=True)
+        t_loop_warm = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        a_c, ok_c = loop.run(loop.params(Tf[ci], Ff[ci]), 1, warm=False)
+        t_loop_cold = time.perf_counter() - t0
+        # The weak loop, as before: reference_point per point from rest.
+        weak = ci[: max(1, ci.size // 4)]
+        t0 = time.perf_counter()
+        ok_weak = sum(reference_point(sc, float(Tf[i]), float(Ff[i]))["success"] for i in weak)
+        t_weak = time.perf_counter() - t0
         n = paths * steps
         rate_warm = int(warm.converged.sum()) / t_warm
         rate_cold = int(cold.converged.sum()) / t_cold
-        rate_ref = ok / t_ref
-        agree = np.nanmax(np.abs(warm.strain - cold.strain))
-        rows.append({"scene": name, "points": n, "converged": int(warm.converged.sum()),
-                     "warm_per_s": rate_warm, "cold_per_s": rate_cold, "scipy_per_s": rate_ref,
-                     "warm_over_scipy": rate_warm / rate_ref, "cold_over_scipy": rate_cold / rate_ref,
+        rate_lw = int(ok_w.sum()) / t_loop_warm
+        rate_lc = int(ok_c.sum()) / t_loop_cold
+        rate_weak = ok_weak / t_weak
+        rows.append({"scene": name, "points": n, "converged_warm": int(warm.converged.sum()),
+                     "converged_cold": int(cold.converged.sum()),
+                     "warm_per_s": rate_warm, "cold_per_s": rate_cold,
+                     "scipy_warm_per_s": rate_lw, "scipy_cold_per_s": rate_lc, "scipy_weak_per_s": rate_weak,
+                     "warm_over_scipy_warm": rate_warm / rate_lw, "cold_over_scipy_cold": rate_cold / rate_lc,
+                     "warm_over_scipy_weak": rate_warm / rate_weak,
+                     "scipy_points_warm": int(wi.size), "scipy_points_cold": int(ci.size), "scipy_points_weak": int(weak.size),
                      "mean_iterations_warm": float(warm.iterations.mean()),
                      "mean_iterations_cold": float(cold.iterations.mean()),
-                     "max_strain_diff_warm_cold": float(agree)})
+                     "max_alpha_diff_scipy_warm": float(np.nanmax(np.abs(a_w - warm.alpha.ravel()[wi]))),
+                     "max_alpha_diff_scipy_cold": float(np.nanmax(np.abs(a_c - cold.alpha.ravel()[ci]))),
+                     "max_strain_diff_warm_cold": float(np.nanmax(np.abs(warm.strain - cold.strain)))})
     return rows
 
 
@@ -209,7 +236,7 @@ def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir:
         sw = sweep_cost(8, 20)
         fits = fit_cost(paper_trials if paper_trials is not None else 20, out_dir)
     else:
-        thr = solver_throughput(paths=5000, steps=200, ref_points=2000)
+        thr = solver_throughput(paths=1000, steps=1000, ref_points=2000)
         sw = sweep_cost(50, 100)
         fits = fit_cost(paper_trials if paper_trials is not None else 0, out_dir)
     sc_rows = scaling(quick, out_dir) if with_scaling else []

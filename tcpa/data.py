@@ -44,6 +44,22 @@ def _read_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     return header, body
 
 
+def _read_header(path: Path, big: int = 1 << 20):
+    """(header, rows) of a data file; for a file over ``big`` bytes only the header, with rows
+    None (the bulk reader parses the rest)."""
+    try:
+        size = path.stat().st_size
+    except OSError:
+        size = 0
+    if size <= big:
+        return _read_rows(path)
+    with open(path, encoding="utf-8-sig", errors="replace") as f:
+        for line in f:
+            if line.strip() and not line.lstrip().startswith("#"):
+                return [h.strip() for h in next(csv.reader([line]))], None
+    return _read_rows(path)  # no header line: let the full reader say so
+
+
 def _number(path, line, col, cell, allow_empty=False) -> float:
     cell = cell.strip()
     if cell == "" and allow_empty:
@@ -99,11 +115,8 @@ class TensileData:
 
     def states(self) -> list[float]:
         """The distinct temperatures, in order of first appearance."""
-        seen: list[float] = []
-        for t in self.temperature:
-            if t not in seen:
-                seen.append(float(t))
-        return seen
+        u, first = np.unique(self.temperature, return_index=True)
+        return [float(u[j]) for j in np.argsort(first, kind="stable")]
 
 
 def _require(path, header, names):
@@ -143,9 +156,33 @@ def read_torsion_csv(path: str | Path, scene=None) -> TorsionData:
 _FORCE_COLUMNS = {"force_N": 1.0, "stress_Pa": None, "stress_MPa": 1e6}
 
 
+def _fast_columns(path: Path, names: list[str]) -> dict[str, np.ndarray] | None:
+    """The named columns of a plain numeric CSV (comment lines ``#``), parsed in bulk; None when
+    the file is not plain (a cell that is not a finite number, a short row, a byte-order mark
+    or blank lines aside), so that the row-by-row reader names the file, line and column."""
+    try:
+        import pandas as pd
+
+        df = pd.read_csv(path, comment="#", skip_blank_lines=True, skipinitialspace=True,
+                         encoding="utf-8-sig", dtype=str, keep_default_na=False)
+    except Exception:
+        return None
+    df.columns = [c.strip() for c in df.columns]
+    if any(n not in df.columns for n in names) or len(df) == 0:
+        return None
+    out = {}
+    for n in names:
+        col = df[n].str.strip()
+        v = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
+        if not np.isfinite(v).all():
+            return None
+        out[n] = v
+    return out
+
+
 def read_tensile_csv(path: str | Path, scene) -> TensileData:
     path = Path(path)
-    header, body = _read_rows(path)
+    header, body = _read_header(path)
     _require(path, header, ["temperature_C", "strain"])
     present = [c for c in _FORCE_COLUMNS if c in header]
     if len(present) != 1:
@@ -154,6 +191,15 @@ def read_tensile_csv(path: str | Path, scene) -> TensileData:
     fc = present[0]
     area = math.pi * scene.material.fiber_diameter**2 / 4.0
     to_newton = 1.0 if fc == "force_N" else area * (1.0 if fc == "stress_Pa" else 1e6)
+    measured = "strain" if scene.boundary.axial == "force" else "force"
+    cols = _fast_columns(path, ["temperature_C", "strain", fc]) if body is None else None
+    if cols is not None:
+        lo, hi = scene.temperature_range
+        T = cols["temperature_C"]
+        if ((T >= lo - 1e-9) & (T <= hi + 1e-9)).all():
+            return TensileData(path, T, cols["strain"], cols[fc] * to_newton, measured, fc)
+    if body is None:  # not plain, or a temperature out of range: the row reader says where
+        header, body = _read_rows(path)
     it, ie, iff = header.index("temperature_C"), header.index("strain"), header.index(fc)
     T, E, F = [], [], []
     for line, row in body:
@@ -164,5 +210,4 @@ def read_tensile_csv(path: str | Path, scene) -> TensileData:
         E.append(_number(path, line, "strain", row[ie]))
         F.append(_number(path, line, fc, row[iff]) * to_newton)
         T.append(t)
-    measured = "strain" if scene.boundary.axial == "force" else "force"
     return TensileData(path, np.array(T), np.array(E), np.array(F), measured, fc)

@@ -11,8 +11,9 @@ module writes a Python module that holds
   effect whose bit is off is never evaluated, and its parameter rows are never read;
 - ``MATERIAL_BIT``, the bit of the frame effect that locks the internal twist;
 - the load-work formulas of :mod:`tcpa.effects.work_force` and :mod:`tcpa.effects.work_torque`;
-- the solver body of :mod:`tcpa._kernel_body` (damped Newton per point, in parallel over
-  points; paths; stability inspection).
+- the solver body of :mod:`tcpa._kernel_body`: ``solve``, damped Newton per point in parallel
+  over chunks of points (or of load paths, warm-started), with each point's status, stability
+  and reactions computed where its solve ends.
 
 The module is written once per distinct source text to a cache folder (``$TCPA_KERNEL_CACHE``,
 else ``~/.cache/tcpa/kernels``), named by the hash of its text, and imported; numba caches its
@@ -67,9 +68,7 @@ class Kernel:
                  module: ModuleType, path: Path):
         self.effects, self.layout, self.bits, self.module, self.path = effects, layout, bits, module, path
         self.rows_of = rows_of
-        self.newton = module.newton
-        self.newton_paths = module.newton_paths
-        self.inspect = module.inspect
+        self.solve = module.solve
         self.derivatives = module.derivatives
         self.elastic_x = module.elastic_x
 

@@ -26,7 +26,7 @@ import numpy as np
 from .effects.base import TermContext
 from .effects.rows import value as row_value
 from .model import Model, RestConstants, build_model, rest_constants
-from .params import Params, one_value as _one_value, pack  # noqa: F401  (Params, pack re-exported)
+from .params import GridParams, Params, pack, pack_grid  # noqa: F401  (Params, pack re-exported)
 from .scene import Scene
 
 #: Default residual tolerance (scaled gradient). Newton converges quadratically, so the last
@@ -195,113 +195,106 @@ def pack_batch(model: Model, names, T, rest, force, torque, link, alpha_fix, Ls,
     return pack(tuple(names), values)
 
 
-def _newton(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int):
-    """Damped Newton on the free coordinates of every point (compiled, parallel over points).
+@dataclass
+class _Out:
+    """The kernel's per-point outputs (see ``solve`` in :mod:`tcpa._kernel_body`)."""
 
-    Returns (y, residual, iterations, converged, finite).
-    """
-    n = y.shape[1]
-    Y = np.array(y, dtype=float, order="C", copy=True)
-    res = np.empty(n)
-    its = np.empty(n, dtype=np.int64)
-    conv = np.empty(n, dtype=np.bool_)
-    finite = np.empty(n, dtype=np.bool_)
+    Y: np.ndarray
+    alpha: np.ndarray
+    l: np.ndarray
+    tau_i: np.ndarray
+    torque: np.ndarray
+    force: np.ndarray
+    strain: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+    status: np.ndarray
+    min_eig: np.ndarray
+    neg: np.ndarray
+    stable: np.ndarray
+
+    @classmethod
+    def empty(cls, n: int, with_y: bool) -> "_Out":
+        f = lambda: np.empty(n)  # noqa: E731
+        return cls(np.empty((3, n if with_y else 0)), f(), f(), f(), f(), f(), f(), f(),
+                   np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int8), f(), np.empty(n, dtype=np.int8),
+                   np.empty(n, dtype=np.bool_))
+
+    @property
+    def arrays(self) -> tuple:
+        return (self.Y, self.alpha, self.l, self.tau_i, self.torque, self.force, self.strain, self.residual,
+                self.iterations, self.status, self.min_eig, self.neg, self.stable)
+
+    def put(self, idx: np.ndarray, other: "_Out", sel=slice(None)) -> None:
+        """Copy ``other``'s points ``sel`` into this one's points ``idx``."""
+        for f in ("alpha", "l", "tau_i", "torque", "force", "strain", "residual", "status", "min_eig", "neg", "stable"):
+            getattr(self, f)[idx] = getattr(other, f)[sel]
+
+
+_NO_ROWS = np.empty(0, dtype=np.int64)
+_NO_PRE = np.empty(0, dtype=np.int8)
+
+
+def _run(p: _Problem, P: "GridParams", n: int, n_steps: int, warm: bool, tol: float, max_iter: int,
+         y: np.ndarray | None = None, pre: np.ndarray | None = None, gauge_alpha: float = math.nan) -> _Out:
+    """Call the compiled ``solve`` on n points in groups of ``n_steps`` (see its docstring)."""
+    out = _Out.empty(n, y is not None)
+    if y is not None:
+        out.Y[:] = y
     if n:
-        p.kernel.newton(Y, *p.matrix(b).args, *p.flags, float(tol), int(max_iter), res, its, conv, finite)
-    return Y, res, its, conv, finite
+        p.kernel.solve(int(n_steps), bool(warm), y is not None, *P.args, _NO_PRE if pre is None else pre,
+                       float(gauge_alpha), *p.flags, float(tol), int(max_iter), *out.arrays)
+    return out
 
 
-def _inspect(p: _Problem, y: np.ndarray, b: _Batch):
-    """Helix variables, elastic gradient (dU/dalpha, dU/dl), smallest scaled Hessian eigenvalue
-    in the free directions (+inf when none is free) and the number of negative ones."""
-    n = y.shape[1]
-    X, GE = np.empty((3, n)), np.empty((2, n))
-    eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
-    if n:
-        p.kernel.inspect(np.ascontiguousarray(y, dtype=float), *p.matrix(b).args, *p.flags, X, GE, eig, neg)
-    return X, GE, eig, neg
+def _solve_flat(p: _Problem, b: _Batch, y: np.ndarray, tol: float, max_iter: int, gauge_alpha=math.nan) -> _Out:
+    """Damped Newton from ``y`` at every point of the flat batch ``b`` (no warm start)."""
+    return _run(p, GridParams.flat(p.matrix(b)), b.T.shape[0], 1, False, tol, max_iter,
+                y=np.ascontiguousarray(y, dtype=float), gauge_alpha=gauge_alpha)
 
 
 def _stability(p: _Problem, y: np.ndarray, b: _Batch):
-    _, _, eig, neg = _inspect(p, y, b)
-    return eig, neg
-
-
-_STRAIGHT = 1e-4  # [rad] margin below pi/2 where a helix counts as straightened
-_RUNAWAY = 100.0  # l / l_0 beyond which an unconverged coil is running off to the straight rod
-_STABLE_EPS = 1e-9  # scaled eigenvalues are O(1); a zero mode shows as ~1e-16
-
-
-def _classify(p: _Problem, y, b: _Batch, conv, x=None):
-    x = p.helix(y, b) if x is None else x
-    # Within 1e-4 rad of pi/2 the coil has straightened: every equation carries a factor
-    # cos(alpha), so a small residual there no longer certifies a helical equilibrium.
-    admissible = (x[0] > 0) & (x[0] < _HALF_PI - _STRAIGHT) & (x[1] > 0) & np.all(np.isfinite(x), axis=0)
-    status = np.full(y.shape[1], Status.NO_CONVERGENCE, dtype=np.int8)
-    status[conv & admissible] = Status.CONVERGED
-    status[conv & ~admissible] = Status.INADMISSIBLE
-    # Not converged but pushed out of the domain (alpha -> 0, l -> 0): no admissible helix.
-    edge = ~conv & ((x[0] <= 1e-6) | ~np.isfinite(x[1]) | (x[1] <= 0))
-    status[edge] = Status.INADMISSIBLE
-    # Run off toward the straight rod (l without bound, or alpha at pi/2): say so.
-    with np.errstate(invalid="ignore"):
-        straight = (x[0] >= _HALF_PI - _STRAIGHT) | (y[1] > _RUNAWAY)
-    status[(~conv | ~admissible) & straight & ~np.isnan(y[1])] = Status.STRAIGHTENED
-    return status
+    """Smallest scaled Hessian eigenvalue and negative count at y (no iteration)."""
+    o = _solve_flat(p, b, y, 0.0, 0)
+    return o.min_eig, o.neg
 
 
 def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: int = 40,
                   dt_min: float = 5e-3):
     """Adaptive homotopy from the unloaded rest state to each point (the fallback path).
 
-    Returns (y, res, iterations, converged, fold) where ``fold`` flags a change of the number of
+    Returns (y, iterations, converged, fold) where ``fold`` flags a change of the number of
     negative Hessian eigenvalues along the way (a fold or branch point was passed).
     """
     n = b.T.shape[0]
     t = np.zeros(n)
     dt = np.full(n, 0.125)
-    y = p.start(b.toward(t, p.model))
-    res = np.full(n, np.inf)
+    b0 = b.toward(t, p.model)
+    y = p.start(b0)
     its = np.zeros(n, dtype=np.int64)
     failed = np.zeros(n, dtype=bool)
     fold = np.zeros(n, dtype=bool)
-    _, neg_prev = _stability(p, y, b.toward(t, p.model))
+    _, neg_prev = _stability(p, y, b0)
     for _ in range(max_steps):
         act = np.flatnonzero((t < 1.0) & ~failed)
         if act.size == 0:
             break
         tt = np.minimum(t[act] + dt[act], 1.0)
         bt = b.take(act).toward(tt, p.model)
-        ys, r, it, c, _ = _newton(p, bt, y[:, act], tol, min(max_iter, 15))
-        its[act] += it
+        o = _solve_flat(p, bt, y[:, act], tol, min(max_iter, 15))
+        its[act] += o.iterations
+        c = o.residual < tol  # Newton met the tolerance (the helix is judged at the end)
         if c.any():
             ok = act[c]
-            y[:, ok], t[ok], res[ok] = ys[:, c], tt[c], r[c]
+            y[:, ok], t[ok] = o.Y[:, c], tt[c]
             dt[ok] = np.minimum(dt[ok] * 1.5, 0.5)
-            _, neg = _stability(p, ys[:, c], bt.take(np.flatnonzero(c)))
-            fold[ok] |= neg != neg_prev[ok]
-            neg_prev[ok] = neg
+            fold[ok] |= o.neg[c] != neg_prev[ok]
+            neg_prev[ok] = o.neg[c]
         bad = act[~c]
         dt[bad] *= 0.25
         failed[bad[dt[bad] < dt_min]] = True
     conv = (t >= 1.0) & ~failed
-    res[~conv] = np.inf
-    return y, res, its, conv, fold
-
-
-def _flat_view(a: np.ndarray) -> np.ndarray:
-    """a as a flat array: a read-only view when it holds one value broadcast, else a copy."""
-    if _one_value(a):
-        return np.broadcast_to(np.asarray(a).flat[0], (a.size,))
-    return a.ravel().copy()
-
-
-def _lazy(fn, *arrs):
-    """fn of flat arrays, computed once when every input holds one value broadcast."""
-    if all(_one_value(a) for a in arrs):
-        n = max(a.size for a in arrs)
-        return np.broadcast_to(fn(*(np.asarray(a).flat[0] for a in arrs)), (n,))
-    return fn(*arrs)
+    return y, its, conv, fold
 
 
 def _check_load_args(sc, force, strain) -> None:
@@ -311,40 +304,159 @@ def _check_load_args(sc, force, strain) -> None:
         raise ValueError("boundary.axial = 'displacement': give strain= (not force=)")
 
 
-def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha,
-             rest_helix=None):
+
+@dataclass
+class _Grid:
+    """The inputs of a batch laid out as G groups x S steps (the step axis, the path axis if
+    any, moved last): every field is a scalar or an array of shape (1 or G, 1 or S), so that
+    what varies only by group (a temperature, a geometry) or only by step (a load ramp) is held
+    once, not per point."""
+
+    shape: tuple  # the broadcast shape of the inputs
+    axis: int  # the step axis of ``shape`` (-1 for scalar inputs)
+    G: int
+    S: int
+    T: np.ndarray
+    load: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    link: np.ndarray
+    alpha_fix: np.ndarray
+    rest: RestConstants
+    Ls: np.ndarray
+    Es: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.G * self.S
+
+    def full(self, a) -> np.ndarray:
+        """A field at every point (flat, in group-major order)."""
+        return np.broadcast_to(np.asarray(a, dtype=float), (self.G, self.S)).ravel()
+
+    def at(self, a, idx: np.ndarray) -> np.ndarray:
+        a = np.asarray(a, dtype=float)
+        if a.ndim == 0:
+            return np.full(idx.size, float(a))
+        if a.shape[0] == 1 and a.shape[1] == 1:
+            return np.full(idx.size, float(a[0, 0]))
+        g, s = np.divmod(idx, self.S)
+        return a[g if a.shape[0] > 1 else 0, s if a.shape[1] > 1 else 0]
+
+    def batch(self, idx: np.ndarray | None = None) -> _Batch:
+        """The flat batch of the points ``idx`` (all when None)."""
+        idx = np.arange(self.n) if idx is None else np.asarray(idx)
+        r = RestConstants(*(self.at(getattr(self.rest, f), idx) for f in RestConstants.__dataclass_fields__))
+        return _Batch(*(self.at(getattr(self, f), idx) for f in ("T", "force", "torque", "link", "alpha_fix")), r,
+                      self.at(self.Ls, idx), self.at(self.Es, idx))
+
+    def to_output(self, a: np.ndarray) -> np.ndarray:
+        """A flat per-point array in group-major order, back in the inputs' shape."""
+        if not self.shape:
+            return a.reshape(())
+        moved = tuple(np.delete(np.array(self.shape), self.axis)) + (self.shape[self.axis],)
+        a = a.reshape(moved)
+        if self.axis == len(self.shape) - 1:
+            return a
+        return np.ascontiguousarray(np.moveaxis(a, -1, self.axis))
+
+
+def _prepare_grid(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix,
+                  shape: tuple, axis: int | None) -> _Grid:
+    """The batch of the broadcast inputs as a :class:`_Grid` with step axis ``axis`` (default:
+    the last)."""
     sc = model.scene
     force_control = sc.boundary.axial == "force"
-    _check_load_args(sc, force, strain)
+    nd = len(shape)
+    ax = (nd - 1 if axis is None else axis) if nd else -1
+    G = int(np.prod([k for i, k in enumerate(shape) if i != ax])) if nd else 1
+    S = shape[ax] if nd else 1
+
+    def grid(v):
+        a = np.asarray(v, dtype=float)
+        if not nd:
+            return a.reshape(1, 1)
+        a = np.moveaxis(a.reshape((1,) * (nd - a.ndim) + a.shape), ax, -1)
+        by_group = any(k > 1 for k in a.shape[:-1])
+        target = tuple(k for i, k in enumerate(shape) if i != ax) if by_group else a.shape[:-1]
+        a = np.broadcast_to(a, target + (a.shape[-1],))
+        return a.reshape(G if by_group else 1, a.shape[-1])
+
     torque = sc.boundary.torque if torque is None else torque
     end_rotation = sc.boundary.end_rotation if end_rotation is None else end_rotation
-    load = force if force_control else strain
+    T, load = grid(temperature), grid(force if force_control else strain)
+    K, rot = grid(torque), grid(end_rotation)
     geo = dict(rest_helix or {})
-    extra = [geo.get(k) for k in ("alpha_0", "l_0", "tau_00")]
-    given = [v for v in extra if v is not None]
-    arrs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (temperature, load, torque, end_rotation, *given)))
-    shape = arrs[0].shape
-    T, load = (a.ravel().copy() for a in arrs[:2])
-    K, rot = (_flat_view(a) for a in arrs[2:4])
-    it = iter(a.ravel().copy() for a in arrs[4:])
-    extra = [None if v is None else next(it) for v in extra]
-    if given:
-        r = rest_constants(sc, *extra).broadcast(T.size)
-    else:
-        r = model.rest.broadcast(T.size)
-    ga = r.alpha_0 if gauge_alpha is None else np.full(T.size, float(gauge_alpha))
-    link = _lazy(lambda a, b: a + b / sc.geometry.fiber_length, r.link_0, rot)
+    extra = [None if geo.get(k) is None else grid(geo[k]) for k in ("alpha_0", "l_0", "tau_00")]
+    r = rest_constants(sc, *extra) if any(v is not None for v in extra) else model.rest
+    r = RestConstants(*(np.asarray(getattr(r, f), dtype=float) for f in RestConstants.__dataclass_fields__))
+    ga = r.alpha_0 if gauge_alpha is None else float(gauge_alpha)
+    link = r.link_0 + rot / sc.geometry.fiber_length
     if force_control:
         R, alpha_fix = load, r.alpha_0
     else:
-        R = np.broadcast_to(0.0, T.shape)  # no axial load under displacement control
+        R = np.zeros((1, 1))  # no axial load under displacement control
         with np.errstate(invalid="ignore"):
             alpha_fix = np.arcsin(np.clip(np.sin(ga) * (1.0 + load), -1, 1))
     if sc.boundary.torsion == "clamped":
-        K = np.broadcast_to(0.0, T.shape)  # the torque is a reaction there, not a load
+        K = np.zeros((1, 1))  # the torque is a reaction there, not a load
     m = sc.material
-    Es = _lazy(lambda l0: (m.bending_rigidity + m.torsional_rigidity) / l0**2, r.l_0)
-    return shape, _Batch(T, R, K, link, alpha_fix, r, r.l_0, Es), load, ga
+    Es = (m.bending_rigidity + m.torsional_rigidity) / r.l_0**2
+    return _Grid(shape, ax, G, S, T, load, R, K, link, alpha_fix, r, r.l_0, Es)
+
+
+def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix=None):
+    """(shape, flat batch of every point, load, gauge alpha) of the broadcast inputs."""
+    shape = _input_shape(model.scene, temperature, force, strain, torque, end_rotation, rest_helix)
+    g = _prepare_grid(model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, shape, None)
+    b = g.batch()
+    ga = b.rest.alpha_0 if gauge_alpha is None else np.full(g.n, float(gauge_alpha))
+    return shape, b, g.full(g.load), ga
+
+
+def _pre_status(model: Model, p: _Problem, g: _Grid, gauge_alpha) -> np.ndarray | None:
+    """Statuses decided before the solve (int8 per point, -1 where the point is to be solved),
+    or None when every point is to be solved (checked on the grid's own, smaller arrays)."""
+    sc = model.scene
+    fin = [np.isfinite(a) for a in (g.T, g.load, g.torque, g.link)]
+    # Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin alpha),
+    # so K and R of one sign (both zero: the degenerate rest state). Say so instead of iterating.
+    sign_check = not model.twist_coupled() and p.force_control and not p.clamped and not p.material_frame
+    if sign_check:
+        with np.errstate(invalid="ignore"):
+            impossible = ~((g.torque * g.force > 0) | ((g.torque == 0) & (g.force == 0)))
+    else:
+        impossible = np.zeros((1, 1), dtype=bool)
+    if not p.force_control:
+        ga = g.rest.alpha_0 if gauge_alpha is None else float(gauge_alpha)
+        with np.errstate(invalid="ignore"):
+            s = np.sin(ga) * (1.0 + np.where(np.isfinite(g.load), g.load, 0.0))
+        bad_strain = (s <= 0) | (s >= 1)
+    else:
+        bad_strain = np.zeros((1, 1), dtype=bool)
+    if all(f.all() for f in fin) and not impossible.any() and not bad_strain.any():
+        return None
+    ok = np.broadcast_to(fin[0] & fin[1] & fin[2] & fin[3], (g.G, g.S))
+    pre = np.full((g.G, g.S), Status.NONFINITE_INPUT, dtype=np.int8)
+    pre[ok] = -1
+    pre[ok & np.broadcast_to(impossible, (g.G, g.S))] = Status.NO_HELICAL_EQUILIBRIUM
+    pre[ok & np.broadcast_to(bad_strain, (g.G, g.S)) & (pre == -1)] = Status.INADMISSIBLE
+    return pre.ravel()
+
+
+def _pack_grid(p: _Problem, g: _Grid) -> GridParams:
+    """The kernel's parameters of a grid: rows per group, per step or per point, as they vary."""
+    model = p.model
+    sc = model.scene
+    rest = model.rest_at(g.rest, g.T)
+    ctx = TermContext(rig=model.rigidities(g.T), rest=rest, coupling=sc.coupling, force=g.force,
+                      torque=g.torque, scene=sc, temperature=g.T)
+    core = {"A0": g.rest.alpha_0, "L0": g.rest.l_0, "T00": g.rest.tau_00, "LINK0": g.rest.link_0, "R": g.force,
+            "K": g.torque, "LINK": g.link, "AFIX": g.alpha_fix, "LS": g.Ls, "ES": g.Es}
+    read = p.kernel.rows_read(p.mask)
+    names = p.kernel.layout.names
+    values = {n: core[n] if n in core else (row_value(n, ctx) if n in read else np.nan) for n in names}
+    return pack_grid(names, values, g.G, g.S)
 
 
 def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, torque=None,
@@ -386,104 +498,63 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
         path_axis = int(path_axis) % len(shape)
     if 0 in shape:
         return _empty_result(shape, sc, tol, p.free)
-    shape, batch, load, ga = _prepare(model, temperature, force, strain, torque, end_rotation,
-                                      gauge_alpha, rest_helix)
-    n = batch.T.shape[0]
-    inputs_ok = np.isfinite(batch.T) & np.isfinite(load) & np.isfinite(batch.torque) & np.isfinite(batch.link)
-    out_y = np.full((3, n), np.nan)
-    inspected = None
-    res = np.full(n, np.inf)
-    its = np.zeros(n, dtype=np.int64)
-    status = np.full(n, Status.NONFINITE_INPUT, dtype=np.int8)
-
-    # Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin alpha),
-    # so K and R of one sign (both zero: the degenerate rest state). Say so instead of iterating.
-    impossible = np.zeros(n, dtype=bool)
-    if not model.twist_coupled() and p.force_control and not p.clamped and not p.material_frame:
-        with np.errstate(invalid="ignore"):  # inf * 0 at non-finite inputs (already status 4)
-            same_sign = batch.torque * batch.force > 0
-        impossible = inputs_ok & ~(same_sign | ((batch.torque == 0) & (batch.force == 0)))
-        status[impossible] = Status.NO_HELICAL_EQUILIBRIUM
-    bad_strain = inputs_ok & ~p.force_control & ~np.isfinite(batch.alpha_fix)
-    if not p.force_control:
-        with np.errstate(invalid="ignore"):
-            s = np.sin(ga) * (1.0 + np.where(np.isfinite(load), load, 0.0))
-        bad_strain = inputs_ok & ((s <= 0) | (s >= 1))
-        status[bad_strain] = Status.INADMISSIBLE
-    todo = np.flatnonzero(inputs_ok & ~impossible & ~bad_strain)
-
-    if todo.size:
-        b = batch if todo.size == n else batch.take(todo)
-        if path_axis is None:
-            y, r_, it, conv, finite = _newton(p, b, p.start(b), tol, max_iter)
-            st = _classify(p, y, b, conv)
-            if fallback:
-                retry = np.flatnonzero(st != Status.CONVERGED)
-                if retry.size:
-                    y2, r2, it2, c2, fold2 = _continuation(p, b.take(retry), tol, max_iter)
-                    st2 = _classify(p, y2, b.take(retry), c2)
-                    better = st2 == Status.CONVERGED
-                    idx = retry[better]
-                    y[:, idx], r_[idx] = y2[:, better], r2[better]
-                    st[idx] = np.where(fold2[better], Status.FOLD, Status.CONVERGED)
-                    it[retry] += it2
-            out_y[:, todo], res[todo], its[todo], status[todo] = y, r_, it, st
-        else:
-            inspected = _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status)
-
-    conv = (status == Status.CONVERGED) | (status == Status.FOLD)
-    if conv.all() and inspected is not None and inspected[3] is not None:
-        alpha, l, ti = inspected[0]  # the path kernel's helix variables at each solution
-    elif conv.all():
-        alpha, l, ti = p.helix(out_y, batch)
-    else:
-        x = p.helix(np.where(np.isfinite(out_y), out_y, 1.0), batch)
-        alpha, l, ti = (np.where(conv, x[i], np.nan) for i in range(3))
-    torque_out = np.full(n, np.nan)
-    force_out = np.where(p.force_control, batch.force, np.nan)
-    min_eig = np.full(n, np.nan)
-    stable = np.zeros(n, dtype=bool)
-    ci = np.flatnonzero(conv)
-    if ci.size:
-        bc = batch if ci.size == n else batch.take(ci)
-        if inspected is not None and inspected[3] is not None:
-            # The path solve inspected every point already (in this order): reuse it.
-            if ci.size == n:
-                xc, ge, mins = inspected[0], inspected[1], inspected[2]
-            else:
-                xc, ge, mins = inspected[0][:, ci], inspected[1][:, ci], inspected[2][ci]
-        else:
-            xc, ge, mins, _ = _inspect(p, out_y[:, ci], bc)
-        # End torque: the axial moment -l^2 dU/dl (equal to dU/dtau_i on a clamped normal end).
-        if ci.size == n:
-            torque_out = -xc[1] ** 2 * ge[1] if p.clamped else bc.torque.copy()
-            if not p.force_control:
-                force_out = ge[0] / np.cos(xc[0])
-            min_eig = mins
-            stable = mins > _STABLE_EPS
-        else:
-            torque_out[ci] = -xc[1] ** 2 * ge[1] if p.clamped else bc.torque
-            if not p.force_control:
-                force_out[ci] = ge[0] / np.cos(xc[0])
-            min_eig[ci] = mins
-            stable[ci] = mins > _STABLE_EPS
-    if not p.force_control:
-        strain_out = np.where(conv, load, np.nan)
-    else:
-        strain_out = np.sin(alpha) / np.sin(ga) - 1.0  # NaN where alpha is
-    if not p.clamped:
-        torque_out = np.where(conv, batch.torque, np.nan)
-
-    def sh(a):
-        return np.asarray(a).reshape(shape)
-
+    g = _prepare_grid(model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix,
+                      shape, path_axis)
+    pre = _pre_status(model, p, g, gauge_alpha)
+    warm = path_axis is not None
+    ga = math.nan if gauge_alpha is None else float(gauge_alpha)
+    o = _run(p, _pack_grid(p, g), g.n, g.S, warm, tol, max_iter, pre=pre, gauge_alpha=ga)
+    if fallback:
+        _fall_back(p, g, o, pre, warm, tol, max_iter, ga)
+    conv = (o.status == Status.CONVERGED) | (o.status == Status.FOLD)
+    every = bool(conv.all())
+    if not p.force_control:  # the imposed strain, where there is an equilibrium
+        o.strain = g.full(g.load).copy() if every else np.where(conv, g.full(g.load), np.nan)
+    residual = o.residual if every else np.where(conv, o.residual, np.inf)
+    out = g.to_output
     return EquilibriumResult(
-        alpha=sh(alpha), l=sh(l), tau_i=sh(ti), torque=sh(torque_out), force=sh(force_out),
-        strain=sh(strain_out), temperature=sh(batch.T), converged=sh(conv),
-        residual=sh(np.where(conv, res, np.inf)), iterations=sh(its), stable=sh(stable),
-        min_eigenvalue=sh(np.where(conv, min_eig, np.nan)), status=sh(status),
+        alpha=out(o.alpha), l=out(o.l), tau_i=out(o.tau_i), torque=out(o.torque), force=out(o.force),
+        strain=out(o.strain), temperature=out(g.full(g.T).copy()), converged=out(conv),
+        residual=out(residual), iterations=out(o.iterations), stable=out(o.stable),
+        min_eigenvalue=out(o.min_eig), status=out(o.status),
         fiber_diameter=sc.material.fiber_diameter, tol=tol, free=p.free,
     )
+
+
+def _fall_back(p: _Problem, g: _Grid, o: _Out, pre, warm: bool, tol: float, max_iter: int, ga: float) -> None:
+    """Continue the points that failed (not converged, not past a limit point, not decided
+    before the solve) from the unloaded rest state, in place on ``o``; on paths, mark the folds
+    the new solutions reveal."""
+    st = o.status
+    retry = np.flatnonzero((st == Status.NO_CONVERGENCE) | (st == Status.INADMISSIBLE) | (st == Status.STRAIGHTENED))
+    if pre is not None and retry.size:
+        retry = retry[pre[retry] < 0]
+    if not retry.size:
+        return
+    b = g.batch(retry)
+    y, its, conv, fold = _continuation(p, b, tol, max_iter)
+    o.iterations[retry] += its
+    idx = np.flatnonzero(conv)
+    if not idx.size:
+        return
+    # Finish at the points themselves (the homotopy ends at t = 1 up to rounding).
+    f = _solve_flat(p, b.take(idx), y[:, idx], tol, max_iter, gauge_alpha=ga)
+    good = f.status == Status.CONVERGED
+    if not good.any():
+        return
+    ii = retry[idx[good]]
+    o.put(ii, f, good)
+    o.status[ii[fold[idx[good]]]] = Status.FOLD
+    o.iterations[ii] += f.iterations[good]
+    if warm:  # a change in the number of negative eigenvalues between neighbours: a fold
+        paths = np.unique(ii // g.S)
+        st2 = o.status.reshape(g.G, g.S)[paths]
+        neg2 = o.neg.reshape(g.G, g.S)[paths]
+        okc = (st2 == Status.CONVERGED) | (st2 == Status.FOLD)
+        changed = np.zeros_like(okc)
+        changed[:, 1:] = okc[:, 1:] & okc[:, :-1] & (neg2[:, 1:] != neg2[:, :-1])
+        st2[changed] = Status.FOLD
+        o.status.reshape(g.G, g.S)[paths] = st2
 
 
 def _input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix) -> tuple:
@@ -508,63 +579,3 @@ def _empty_result(shape, sc, tol, free) -> EquilibriumResult:
                              tol=tol, free=free)
 
 
-def _solve_path(p, batch, shape, path_axis, todo, tol, max_iter, fallback, out_y, res, its, status):
-    """Solve along ``path_axis`` in order, each point warm-started from its predecessor
-    (compiled, parallel over paths), then name what happened where the path broke."""
-    n = batch.T.shape[0]
-    n_steps = shape[path_axis]
-    order = np.moveaxis(np.arange(n).reshape(shape), path_axis, -1).reshape(-1, n_steps)
-    flat = order.ravel()
-    valid = np.zeros(n, dtype=bool)
-    valid[todo] = True
-    valid = valid[flat]
-    identity = bool(np.all(flat == np.arange(n)))
-    b = batch if identity else batch.take(flat)
-    Y = np.ascontiguousarray(p.start(b))
-    r = np.empty(n)
-    it = np.empty(n, dtype=np.int64)
-    conv = np.empty(n, dtype=np.bool_)
-    fin = np.empty(n, dtype=np.bool_)
-    X, GE = np.empty((3, n)), np.empty((2, n))
-    eig, neg = np.empty(n), np.empty(n, dtype=np.int64)
-    p.kernel.newton_paths(Y, *p.matrix(b).args, n_steps, *p.flags, float(tol), int(max_iter), r, it, conv, fin,
-                      X, GE, eig, neg)
-    conv &= valid
-    st = _classify(p, Y, b, conv, X)
-    ok = (st == Status.CONVERGED).reshape(-1, n_steps)
-    prev_ok = np.zeros_like(ok)
-    prev_ok[:, 1:] = ok[:, :-1]
-    # A warm start that fails where its predecessor converged: the path reached a limit load
-    # (a fold). Walking again from rest would meet the same fold, so say so instead.
-    limit = ~ok & prev_ok & valid.reshape(-1, n_steps)
-    seen = np.logical_or.accumulate(limit, axis=1)
-    st2 = st.reshape(-1, n_steps)
-    st2[~ok & seen] = Status.LIMIT_POINT
-    # Beyond a limit point a converged point was found from rest: it may be another branch.
-    beyond = ok & seen & ~limit
-    retry = np.flatnonzero((st != Status.CONVERGED) & (st != Status.LIMIT_POINT) & valid)
-    if fallback and retry.size:
-        y2, r2, it2, c2, fold2 = _continuation(p, b.take(retry), tol, max_iter)
-        st_r = _classify(p, y2, b.take(retry), c2)
-        good = st_r == Status.CONVERGED
-        ii = retry[good]
-        Y[:, ii], r[ii], st[ii] = y2[:, good], r2[good], Status.CONVERGED
-        st[ii[fold2[good]]] = Status.FOLD
-        it[retry] += it2
-        if ii.size:  # the kernel inspected the failed attempt: inspect the new solutions
-            X[:, ii], GE[:, ii], eig[ii], neg[ii] = _inspect(p, Y[:, ii], b.take(ii))
-    # A change in the number of negative eigenvalues between neighbours: a fold or branch point.
-    okc = (st == Status.CONVERGED) | (st == Status.FOLD)
-    okc2, neg2 = okc.reshape(-1, n_steps), neg.reshape(-1, n_steps)
-    changed = np.zeros_like(okc2)
-    changed[:, 1:] = okc2[:, 1:] & okc2[:, :-1] & (neg2[:, 1:] != neg2[:, :-1])
-    st2 = st.reshape(-1, n_steps)
-    st2[changed | (beyond & okc2)] = Status.FOLD
-    if identity and valid.all():
-        out_y[:], res[:], its[:], status[:] = Y, r, it, st
-        return X, GE, eig, batch
-    keep = flat[valid]
-    out_y[:, keep], res[keep], its[keep], status[keep] = Y[:, valid], r[valid], it[valid], st[valid]
-    inv = np.empty(n, dtype=np.int64)
-    inv[flat] = np.arange(n)
-    return X[:, inv], GE[:, inv], eig[inv], batch if identity else None

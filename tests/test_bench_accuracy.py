@@ -17,8 +17,10 @@ def test_benchmark_quick_runs(tmp_path):
     assert r.exit_code == 0, r.output
     res = json.loads((tmp_path / "benchmark.json").read_text())
     for row in res["throughput"]:
-        assert row["converged"] > 0.8 * row["points"]
+        assert row["converged_warm"] > 0.8 * row["points"] and row["converged_cold"] > 0.8 * row["points"]
         assert row["max_strain_diff_warm_cold"] < 1e-8  # warm starts land on the same equilibria
+        # The scipy loops solve the same points to the same helix (an independent computation).
+        assert row["max_alpha_diff_scipy_warm"] < 1e-8 and row["max_alpha_diff_scipy_cold"] < 1e-8
     with h5py.File(tmp_path / "benchmark.h5") as f:
         assert f.attrs["kind"] == "benchmark" and "throughput" in f
 

@@ -134,33 +134,31 @@ def test_assembly_names_exactly_the_chosen_terms():
 def test_an_effect_that_is_off_is_not_evaluated():
     # Case B1 with NaN in the cubic and second-order coupling rows: if the kernel multiplied an
     # off term by zero, NaN would reach the result. It must not even read them.
-    from tcpa.params import pack
-    from tcpa.solver import _newton, _prepare, _Problem
+    from tcpa.params import GridParams, pack
+    from tcpa.solver import _prepare, _Problem, _run, _solve_flat
 
     sc = tcpa.load_scene(CONFIGS / "dma.toml")
     m = build_model(sc)
     p = _Problem(m)
     assert m.term_names == ["bending", "torsion_two_phase", "coupling_linear"]
     _, b, _, _ = _prepare(m, np.array([62.0, 62.0]), np.array([0.0, 1.0]), None, None, None, None)
-    ref = _newton(p, b, p.start(b), 1e-12, 50)
+    ref = _solve_flat(p, b, p.start(b), 1e-12, 50)
+    assert (ref.status == 0).all()
     P = p.matrix(b)
     names = m.kernel.layout.names
     full = P.full()
     off = ("C3", "BC2", "TI2", "TC", "CTOT")
     for nan in (np.nan, np.array([np.nan, 1.0])):  # NaN as a constant row and as a per-point row
         vals = {n: (nan if n in off else full[j]) for j, n in enumerate(names)}
-        Q = pack(names, vals)
-        Y = p.start(b)
-        res, its = np.empty(2), np.empty(2, dtype=np.int64)
-        conv, fin = np.empty(2, dtype=bool), np.empty(2, dtype=bool)
-        m.kernel.newton(Y, *Q.args, *p.flags, 1e-12, 50, res, its, conv, fin)
-        assert conv.all() and fin.all()
-        np.testing.assert_array_equal(Y, ref[0])
+        o = _run(p, GridParams.flat(pack(names, vals)), 2, 1, False, 1e-12, 50, y=p.start(b))
+        assert (o.status == 0).all() and np.isfinite(o.residual).all()
+        np.testing.assert_array_equal(o.Y, ref.Y)
     # Turned on (the bits of C2), the same NaN does reach the result (the check above can fail).
     c2 = build_model(sc.with_values({"model.torsion": "C", "model.coupling": 2}))
-    Q = pack(names, {n: (np.nan if n in off else full[j]) for j, n in enumerate(names)})
-    m.kernel.newton(p.start(b), *Q.args, p.force_control, p.clamped, c2.kernel_mask, 1e-12, 50, res, its, conv, fin)
-    assert not fin.any()
+    p.flags = (p.force_control, p.clamped, c2.kernel_mask)
+    o = _run(p, GridParams.flat(pack(names, {n: (np.nan if n in off else full[j]) for j, n in enumerate(names)})),
+             2, 1, False, 1e-12, 50, y=p.start(b))
+    assert not np.isfinite(o.residual).any() and not (o.status == 0).any()
 
 
 def test_rest_constants_follow_model_md_section_4():

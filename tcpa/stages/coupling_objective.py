@@ -42,6 +42,22 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     return free
 
 
+def path_equilibrium(scene, temperature: float, **load):
+    """Equilibria at one temperature along increasing loads (``force=`` or ``strain=``, sorted),
+    warm-started as one path; every point the path does not give as plainly converged (a fold,
+    a limit point, a failure) is solved again on its own from rest, so the result is that of
+    independent solves wherever those are unique."""
+    (kind, v), = load.items()
+    r = equilibrium(scene, temperature, path_axis=0, **{kind: v})
+    again = np.flatnonzero(r.status != Status.CONVERGED)
+    if again.size:
+        r2 = equilibrium(scene, temperature, **{kind: v[again]})
+        for f in ("alpha", "l", "tau_i", "torque", "force", "strain", "converged", "residual", "iterations",
+                  "stable", "min_eigenvalue", "status"):
+            getattr(r, f)[again] = getattr(r2, f)
+    return r
+
+
 class Objective:
     """The fit objective for one case, with its per-state parts and residual vector."""
 
@@ -57,6 +73,11 @@ class Objective:
         self.hi = np.array([b[1] for b in self.free.values()])
         self.states = data.states()
         self.rows = [np.flatnonzero(data.temperature == t) for t in self.states]
+        # Rows of one temperature at the same load are one equilibrium; the distinct loads of a
+        # temperature, in increasing order, are one warm-started path (every row still counts:
+        # ``inverse`` maps each row to its equilibrium).
+        key = data.force if data.measured == "strain" else data.strain
+        self.paths = [np.unique(key[rows], return_inverse=True) for rows in self.rows]
         v = data.values
         self.penalty = float(np.max(np.abs(v)) + np.ptp(v) + 1e-12)
         self.evaluations = 0
@@ -107,19 +128,19 @@ class Objective:
         s = sc.protocol.slack if sc.model.slack else 0.0
         for i in (range(len(self.states)) if states is None else states):
             rows = self.rows[i]
-            T = d.temperature[rows]
+            loads, inverse = self.paths[i]
+            T = self.states[i]
             if d.measured == "strain":
-                r = equilibrium(sc, T, force=d.force[rows])
+                r = path_equilibrium(sc, T, force=loads)
                 out = recorded_strain(r.strain, s) if s else r.strain
-                conv, st = r.converged, r.status
             else:
-                e_m = muscle_strain(d.strain[rows], s) if s else d.strain[rows]
-                r = equilibrium(sc, T, strain=e_m)
+                e_m = muscle_strain(loads, s) if s else loads
+                r = path_equilibrium(sc, T, strain=e_m)
                 # A slack muscle (one that would be in compression) buckles: no force.
                 out = np.maximum(r.force, 0.0) if sc.model.slack else r.force
-                conv, st = r.converged, r.status
-            pred[rows] = np.where(conv, out, np.nan)
-            status[rows] = st
+            pred[rows] = np.where(r.converged, out, np.nan)[inverse]
+            status[rows] = r.status[inverse]
+        return pred, status
         return pred, status
 
     def state_errors(self, params, states=None) -> list[float]:
