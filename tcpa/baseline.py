@@ -29,7 +29,7 @@ from .model import Model
 class ScipyLoop:
     """The equations of one model, ready for a per-point ``scipy.optimize.root`` loop."""
 
-    def __init__(self, model: Model, tol: float = 1e-12):
+    def __init__(self, model: Model, tol: float = 1e-10):
         from .solver import _Problem
 
         self.model = model
@@ -52,62 +52,71 @@ class ScipyLoop:
                               None, None, None, None)
         return self.problem.matrix(b).full()
 
-    def _grad_hess(self, z, p):
-        """Scaled gradient and Hessian of the energy in the free coordinates z."""
-        pr = self.problem
-        ix = self.ix
+    def _fixed(self, p):
+        """(y with the fixed coordinates set, l_0, 1/E_s, R, K, tau_00) of one point."""
+        pr, ix = self.problem, self.ix
         Ls = p[ix["LS"]]
-        y = [p[ix["A0"]], 1.0, p[ix["LINK0"]] * Ls]
-        if not pr.force_control:
-            y[0] = p[ix["AFIX"]]
+        y = [p[ix["A0"]] if pr.force_control else p[ix["AFIX"]], 1.0, p[ix["LINK0"]] * Ls]
         if pr.clamped:
             y[2] = p[ix["LINK"]] * Ls
             if pr.material_frame:
                 y[1] = 1.0 / ((p[ix["LINK"]] - p[ix["T00"]]) * Ls)
+        rows = [[p[i] for i in r] for _, r, _ in self.terms]
+        return y, Ls, 1.0 / p[ix["ES"]], p[ix["R"]], p[ix["K"]], p[ix["T00"]], rows
+
+    def _grad_hess(self, z, fx):
+        """Scaled gradient and Hessian of the energy in the free coordinates z (the balance
+        equations of MODEL.md section 3 and their Jacobian)."""
+        pr = self.problem
+        y, Ls, iE, R, K, t00, rows = fx
+        y = list(y)
         for j, f in enumerate(pr.free):
             y[f] = z[j]
         a, l = y[0], Ls * y[1]
         il = 1.0 / l
-        ti = p[ix["T00"]] if pr.material_frame else y[2] / Ls - il
+        ti = t00 if pr.material_frame else y[2] / Ls - il
         c, s = math.cos(a), math.sin(a)
         k, t = c * il, ti + s * il
-        q = [0.0] * 10
-        for formula, rows, outs in self.terms:
-            r = formula(k, t, ti, *[p[i] for i in rows])
-            for o in outs:
-                q[o] += r[o]
-        _, gk, gt, gi, hkk, htt, hii, hkt, hki, hti = q
+        gk = gt = gi = hkk = htt = hii = hkt = hki = hti = 0.0
+        for (formula, _, _), rv in zip(self.terms, rows):
+            _, a1, a2, a3, b1, b2, b3, b4, b5, b6 = formula(k, t, ti, *rv)
+            gk += a1
+            gt += a2
+            gi += a3
+            hkk += b1
+            htt += b2
+            hii += b3
+            hkt += b4
+            hki += b5
+            hti += b6
         # d(kappa, tau)/d(alpha, l) and second derivatives; d tau / d tau_i = 1.
-        ka, ta, kl, tl = -s * il, c * il, -c * il * il, -s * il * il
-        kaa, taa = -c * il, -s * il
-        kal, tal = s * il * il, -c * il * il
-        kll, tll = 2 * c * il**3, 2 * s * il**3
+        il2 = il * il
+        ka, ta, kl, tl = -s * il, c * il, -c * il2, -s * il2
         ga = gk * ka + gt * ta
         gl = gk * kl + gt * tl
         gti = gt + gi
-        haa = hkk * ka * ka + 2 * hkt * ka * ta + htt * ta * ta + gk * kaa + gt * taa
-        hll = hkk * kl * kl + 2 * hkt * kl * tl + htt * tl * tl + gk * kll + gt * tll
-        hal = hkk * ka * kl + hkt * (ka * tl + ta * kl) + htt * ta * tl + gk * kal + gt * tal
-        hai = hkt * ka + htt * ta + hki * ka + hti * ta
-        hli = hkt * kl + htt * tl + hki * kl + hti * tl
+        haa = hkk * ka * ka + 2 * hkt * ka * ta + htt * ta * ta - gk * c * il - gt * s * il
+        hll = hkk * kl * kl + 2 * hkt * kl * tl + htt * tl * tl + 2 * il2 * il * (gk * c + gt * s)
+        hal = hkk * ka * kl + hkt * (ka * tl + ta * kl) + htt * ta * tl + il2 * (gk * s - gt * c)
+        hai = (hkt + hki) * ka + (htt + hti) * ta
+        hli = (hkt + hki) * kl + (htt + hti) * tl
         hii_x = htt + 2 * hti + hii
         if pr.force_control:
-            wa, waa = self.work_force(c, s, p[ix["R"]])
+            wa, waa = self.work_force(c, s, R)
             ga, haa = ga + wa, haa + waa
         if not pr.clamped:
-            wl, wi, wll = self.work_torque(il, p[ix["K"]])
+            wl, wi, wll = self.work_torque(il, K)
             gl, gti, hll = gl + wl, gti + wi, hll + wll
         # To y = (alpha, l/l_0, lambda l_0): l = l_0 y1, tau_i = y2/l_0 - 1/l (normal frame).
         if pr.material_frame:
             m1 = m2 = 0.0
         else:
             m1, m2 = 1.0 / (Ls * y[1] ** 2), 1.0 / Ls
-        g = [ga, Ls * gl + m1 * gti, m2 * gti]
+        g = (ga, Ls * gl + m1 * gti, m2 * gti)
+        h01 = Ls * hal + m1 * hai
+        h12 = Ls * m2 * hli + m1 * m2 * hii_x
         h11 = Ls * Ls * hll + 2 * Ls * m1 * hli + m1 * m1 * hii_x - (2 * gti * m1 / y[1] if m1 else 0.0)
-        H = [[haa, Ls * hal + m1 * hai, m2 * hai],
-             [Ls * hal + m1 * hai, h11, Ls * m2 * hli + m1 * m2 * hii_x],
-             [m2 * hai, Ls * m2 * hli + m1 * m2 * hii_x, m2 * m2 * hii_x]]
-        iE = 1.0 / p[ix["ES"]]
+        H = ((haa, h01, m2 * hai), (h01, h11, h12), (m2 * hai, h12, m2 * m2 * hii_x))
         fr = pr.free
         return (np.array([g[i] * iE for i in fr]), np.array([[H[i][j] * iE for j in fr] for i in fr]))
 
@@ -119,7 +128,7 @@ class ScipyLoop:
 
     def solve_point(self, p, z0):
         """(free coordinates, success) of one point from z0."""
-        sol = root(self._grad_hess, z0, args=(p,), jac=True, method="hybr", tol=self.tol)
+        sol = root(self._grad_hess, z0, args=(self._fixed(p),), jac=True, method="hybr", tol=self.tol)
         return sol.x, bool(sol.success)
 
     def helix(self, z, p):

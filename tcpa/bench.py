@@ -138,6 +138,44 @@ def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
             for r in res.summary["table"]]
 
 
+def large_csv(path: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4, seed: int = 0) -> Path:
+    """A SYNTHETIC tensile CSV of ``rows`` rows: the DMA scene's case B1 (the scene's own
+    coupling) at its two temperatures, the force ramped 0 to ``protocol.max_force`` over
+    ``rows / 2`` samples per temperature, each force read to ``resolution_N`` (a load cell's
+    resolution; None: every force distinct), strain with 2 % noise (:func:`tcpa.synthetic.tensile_csv`)."""
+    from .synthetic import tensile_csv
+
+    sc = load_scene(configs_dir() / "dma.toml")
+    F = np.linspace(0.0, sc.protocol.max_force, rows // 2)
+    if resolution_N:
+        F = np.round(F / resolution_N) * resolution_N
+    return tensile_csv(sc, path, loads=F, noise=0.02, seed=seed)
+
+
+def fit_large_cost(out_dir: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4) -> dict:
+    """Wall time of ``fit_coupling`` (fast route, case B1) on a :func:`large_csv` file, end to
+    end (reading the CSV included), and how many equilibria each objective evaluation solves."""
+    import tempfile
+
+    from .data import read_tensile_csv
+    from .stages.coupling_objective import Objective
+    from .stages.fit_coupling import fit_coupling
+
+    dma = load_scene(configs_dir() / "dma.toml")
+    with tempfile.TemporaryDirectory(dir=out_dir) as tmp:
+        csv_path = large_csv(Path(tmp) / "synthetic-large.csv", rows, resolution_N)
+        obj = Objective(dma, read_tensile_csv(csv_path, dma), "B1")
+        t = time.perf_counter()
+        res = fit_coupling(dma, csv_path, Path(tmp) / "fit.h5", case="B1", method="fast", overwrite=True)
+        dt = time.perf_counter() - t
+        row = res.summary["table"][0]
+        # Every row is in the objective: one prediction per row, each from a converged equilibrium.
+        counted = int(np.isfinite(np.asarray(res.prediction)).sum())
+    return {"rows": rows, "distinct_equilibria": int(sum(u.size for u, _ in obj.paths)),
+            "resolution_N": resolution_N or 0.0, "wall_time_s": dt, "evaluations": row["evaluations"],
+            "objective": row["objective"], "rows_counted": counted}
+
+
 def _warm(ex, n_tasks: int) -> None:
     """Start the executor's workers and load the compiled kernel in each (outside the timing)."""
     from .stages.sweep import sweep_chunk

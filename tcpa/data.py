@@ -164,17 +164,16 @@ def _fast_columns(path: Path, names: list[str]) -> dict[str, np.ndarray] | None:
         import pandas as pd
 
         df = pd.read_csv(path, comment="#", skip_blank_lines=True, skipinitialspace=True,
-                         encoding="utf-8-sig", dtype=str, keep_default_na=False)
-    except Exception:
+                         encoding="utf-8-sig", dtype={n: float for n in names}, engine="c")
+    except Exception:  # a cell that is not a number, a ragged row, ...
         return None
     df.columns = [c.strip() for c in df.columns]
     if any(n not in df.columns for n in names) or len(df) == 0:
         return None
     out = {}
     for n in names:
-        col = df[n].str.strip()
-        v = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
-        if not np.isfinite(v).all():
+        v = df[n].to_numpy(dtype=float)
+        if not np.isfinite(v).all():  # an empty cell, NaN or inf: the row reader names it
             return None
         out[n] = v
     return out

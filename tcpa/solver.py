@@ -448,8 +448,9 @@ def _pack_grid(p: _Problem, g: _Grid) -> GridParams:
     """The kernel's parameters of a grid: rows per group, per step or per point, as they vary."""
     model = p.model
     sc = model.scene
-    rest = model.rest_at(g.rest, g.T)
-    ctx = TermContext(rig=model.rigidities(g.T), rest=rest, coupling=sc.coupling, force=g.force,
+    with np.errstate(invalid="ignore", over="ignore"):  # non-finite inputs: their points are flagged
+        rest, rig = model.rest_at(g.rest, g.T), model.rigidities(g.T)
+    ctx = TermContext(rig=rig, rest=rest, coupling=sc.coupling, force=g.force,
                       torque=g.torque, scene=sc, temperature=g.T)
     core = {"A0": g.rest.alpha_0, "L0": g.rest.l_0, "T00": g.rest.tau_00, "LINK0": g.rest.link_0, "R": g.force,
             "K": g.torque, "LINK": g.link, "AFIX": g.alpha_fix, "LS": g.Ls, "ES": g.Es}

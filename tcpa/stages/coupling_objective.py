@@ -42,16 +42,17 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     return free
 
 
-def path_equilibrium(scene, temperature: float, **load):
-    """Equilibria at one temperature along increasing loads (``force=`` or ``strain=``, sorted),
-    warm-started as one path; every point the path does not give as plainly converged (a fold,
-    a limit point, a failure) is solved again on its own from rest, so the result is that of
-    independent solves wherever those are unique."""
+def path_equilibrium(scene, temperature, **load):
+    """Equilibria along increasing loads (``force=`` or ``strain=``, each row of a 2-D array a
+    path at the temperature of that row of ``temperature`` (n, 1)), warm-started; every point a
+    path does not give as plainly converged (a fold, a limit point, a failure) is solved again
+    on its own from rest, so the result is that of independent solves wherever those are unique."""
     (kind, v), = load.items()
-    r = equilibrium(scene, temperature, path_axis=0, **{kind: v})
-    again = np.flatnonzero(r.status != Status.CONVERGED)
-    if again.size:
-        r2 = equilibrium(scene, temperature, **{kind: v[again]})
+    r = equilibrium(scene, temperature, path_axis=-1, **{kind: v})
+    again = np.nonzero(r.status != Status.CONVERGED)
+    if again[0].size:
+        Tb = np.broadcast_to(temperature, r.status.shape)
+        r2 = equilibrium(scene, Tb[again], **{kind: np.broadcast_to(v, r.status.shape)[again]})
         for f in ("alpha", "l", "tau_i", "torque", "force", "strain", "converged", "residual", "iterations",
                   "stable", "min_eigenvalue", "status"):
             getattr(r, f)[again] = getattr(r2, f)
@@ -78,6 +79,13 @@ class Objective:
         # ``inverse`` maps each row to its equilibrium).
         key = data.force if data.measured == "strain" else data.strain
         self.paths = [np.unique(key[rows], return_inverse=True) for rows in self.rows]
+        # All temperatures in one call, a path each (padded with its last load), so that the
+        # paths run in parallel.
+        width = max(u.size for u, _ in self.paths)
+        self.loads = np.array([np.pad(u, (0, width - u.size), mode="edge") for u, _ in self.paths])
+        self.weights = np.empty(data.temperature.size)
+        for rows in self.rows:
+            self.weights[rows] = 1.0 / math.sqrt(rows.size)
         v = data.values
         self.penalty = float(np.max(np.abs(v)) + np.ptp(v) + 1e-12)
         self.evaluations = 0
@@ -126,20 +134,21 @@ class Objective:
         pred = np.full(d.temperature.size, np.nan)
         status = np.full(d.temperature.size, Status.NO_CONVERGENCE, dtype=np.int8)
         s = sc.protocol.slack if sc.model.slack else 0.0
-        for i in (range(len(self.states)) if states is None else states):
-            rows = self.rows[i]
-            loads, inverse = self.paths[i]
-            T = self.states[i]
-            if d.measured == "strain":
-                r = path_equilibrium(sc, T, force=loads)
-                out = recorded_strain(r.strain, s) if s else r.strain
-            else:
-                e_m = muscle_strain(loads, s) if s else loads
-                r = path_equilibrium(sc, T, strain=e_m)
-                # A slack muscle (one that would be in compression) buckles: no force.
-                out = np.maximum(r.force, 0.0) if sc.model.slack else r.force
-            pred[rows] = np.where(r.converged, out, np.nan)[inverse]
-            status[rows] = r.status[inverse]
+        which = list(range(len(self.states)) if states is None else states)
+        T = np.array([self.states[i] for i in which])[:, None]
+        loads = self.loads[which]
+        if d.measured == "strain":
+            r = path_equilibrium(sc, T, force=loads)
+            out = recorded_strain(r.strain, s) if s else r.strain
+        else:
+            r = path_equilibrium(sc, T, strain=muscle_strain(loads, s) if s else loads)
+            # A slack muscle (one that would be in compression) buckles: no force.
+            out = np.maximum(r.force, 0.0) if sc.model.slack else r.force
+        out = np.where(r.converged, out, np.nan)
+        for j, i in enumerate(which):
+            inverse = self.paths[i][1]
+            pred[self.rows[i]] = out[j][inverse]
+            status[self.rows[i]] = r.status[j][inverse]
         return pred, status
         return pred, status
 
@@ -159,12 +168,9 @@ class Objective:
     def residuals(self, u: np.ndarray) -> np.ndarray:
         """Residuals whose squared sum is the objective: (pred - data)/sqrt(n_state)."""
         pred, _ = self.predict(self.params(u))
-        v = self.data.values
-        miss = np.where(np.isfinite(pred), pred - v, self.penalty)
-        w = np.empty_like(v)
-        for rows in self.rows:
-            w[rows] = 1.0 / math.sqrt(rows.size)
-        return miss * w
+        miss = pred - self.data.values
+        miss[~np.isfinite(pred)] = self.penalty
+        return miss * self.weights
 
 
 @dataclass
