@@ -401,13 +401,17 @@ def benchmark_cmd(quick: bool = typer.Option(False, "--quick", help="small sizes
                                                 overwrite=force, command=_command_plain()))
     _print_table("equilibrium throughput (converged solves per second, one run)",
                  [{"scene": r["scene"], "points": r["points"], "warm/s": f"{r['warm_per_s']:.3g}",
-                   "cold/s": f"{r['cold_per_s']:.3g}", "scipy/s": f"{r['scipy_per_s']:.3g}",
-                   "warm/scipy": f"{r['warm_over_scipy']:.0f}", "iter warm": f"{r['mean_iterations_warm']:.2f}",
+                   "cold/s": f"{r['cold_per_s']:.3g}", "scipy warm/s": f"{r['scipy_warm_per_s']:.3g}",
+                   "scipy cold/s": f"{r['scipy_cold_per_s']:.3g}", "weak loop/s": f"{r['scipy_weak_per_s']:.3g}",
+                   "warm/scipy warm": f"{r['warm_over_scipy_warm']:.0f}",
+                   "cold/scipy cold": f"{r['cold_over_scipy_cold']:.0f}", "iter warm": f"{r['mean_iterations_warm']:.2f}",
                    "iter cold": f"{r['mean_iterations_cold']:.2f}"} for r in res["throughput"]])
     _print_table("design sweep", [{"quantity": k, "value": v} for k, v in res["sweep"].items()])
     _print_table("actuation in time (10 s Joule step, one equilibrium per step)",
                  [{"quantity": k, "value": v} for k, v in res["actuation"].items()])
     _print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
+    _print_table("fit-coupling on a large SYNTHETIC tensile CSV (fast route, case B1, end to end)",
+                 [{"quantity": k, "value": v} for k, v in res["fit_large"].items()])
     if res["scaling"]:
         _print_table("workers: wall time (s) and speed-up over one local process",
                      [r for r in res["scaling"] if "sweep_s" in r])

@@ -128,24 +128,24 @@ def _derivs(y0, y1, y2, p, force_control, clamped, mask, out):
     out[11] = ti
 
 
-@njit(inline="always", **_opts)
-def _h(w, i, j):
-    """Entry (i, j) of the symmetric Hessian stored in w[3:9]."""
-    if i == j:
-        return w[3 + i]
-    if i + j == 1:
-        return w[6]
-    if i + j == 2:
-        return w[7]
-    return w[8]
+#: Where entry (i, j) of the symmetric Hessian is stored in w (w[3:9] = 00, 11, 22, 01, 02, 12).
+_SLOT = np.array([[3, 6, 7], [6, 4, 8], [7, 8, 5]], dtype=np.int64)
 
 
 @njit(inline="always", **_opts)
 def _free_system(w, free, nf, A, g):
+    """The gradient g and Hessian A in the free directions."""
+    if nf == 3:  # every direction free: no index lookups
+        g[0], g[1], g[2] = w[0], w[1], w[2]
+        A[0, 0], A[1, 1], A[2, 2] = w[3], w[4], w[5]
+        A[0, 1] = A[1, 0] = w[6]
+        A[0, 2] = A[2, 0] = w[7]
+        A[1, 2] = A[2, 1] = w[8]
+        return
     for a in range(nf):
         g[a] = w[free[a]]
         for b in range(nf):
-            A[a, b] = _h(w, free[a], free[b])
+            A[a, b] = w[_SLOT[free[a], free[b]]]
 
 
 @njit(inline="always", **_opts)
@@ -218,8 +218,9 @@ def _solve_pivoted(A, g, nf, d, M):
 
 
 @njit(inline="always", **_opts)
-def _eig_min(A, nf):
-    """(smallest eigenvalue, number of negative eigenvalues) of a symmetric nf x nf matrix."""
+def _eig_min(A, nf, hint):
+    """(smallest eigenvalue, number of negative eigenvalues) of a symmetric nf x nf matrix;
+    ``hint``: a nearby smallest eigenvalue (a path's previous point), or NaN."""
     if nf == 1:
         return A[0, 0], 1 if A[0, 0] < 0 else 0
     if nf == 2:
@@ -238,6 +239,19 @@ def _eig_min(A, nf):
     c0 = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (a01 * a12 - a11 * a02)
     x = min(a00 - abs(a01) - abs(a02), min(a11 - abs(a01) - abs(a12), a22 - abs(a02) - abs(a12)))
     sc = abs(a00) + abs(a11) + abs(a22) + abs(a01) + abs(a02) + abs(a12)
+    if math.isfinite(hint):
+        # Start just below the hint when it is below the smallest root, that is when A - x0 I
+        # is positive definite (every pivot of its LDL^T positive): then two or three steps.
+        x0 = hint - 1e-2 * abs(hint) - 1e-6 * sc
+        if x0 > x:
+            d1 = a00 - x0
+            if d1 > 0.0:
+                l10, l20 = a01 / d1, a02 / d1
+                d2 = (a11 - x0) - l10 * a01
+                if d2 > 0.0:
+                    r12 = a12 - l20 * a01
+                    if (a22 - x0) - l20 * a02 - r12 * r12 / d2 > 0.0:
+                        x = x0
     done = False
     for _ in range(8):
         f = ((x - c2) * x + c1) * x - c0
@@ -421,8 +435,10 @@ def _solve_point(y, p, force_control, clamped, mask, tol, max_iter,
     return (r if ok else np.inf), k, ok
 
 
-# Status codes (tcpa.status.Status; tests check they agree) and classification margins
-# (tcpa.solver: _STRAIGHT, _RUNAWAY, _STABLE_EPS).
+# Status codes (tcpa.status.Status; tests check they agree) and classification margins: within
+# STRAIGHT [rad] of pi/2 a helix counts as straightened (every equation carries cos(alpha), so a
+# small residual there certifies no helix); an unconverged iterate past RUNAWAY l_0 is running
+# off to the straight rod; scaled eigenvalues are O(1), a zero mode shows as ~1e-16.
 S_CONVERGED, S_NO_CONVERGENCE, S_INADMISSIBLE, S_FOLD, S_LIMIT_POINT, S_STRAIGHTENED = 0, 1, 2, 5, 6, 7
 STRAIGHT = 1e-4
 RUNAWAY = 100.0
@@ -448,7 +464,8 @@ def _classify(conv, a, l, ti, y1):
 
 
 @njit(inline="always", **_opts)
-def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, clamped, mask, tol, max_iter, outs):
+def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, clamped, mask, tol, max_iter, outs,
+               counts):
     """Points lo .. hi - 1 of :func:`solve`, serially (everything here is inlined: a call per
     point with array arguments costs more than the Newton step itself). ``params`` and ``outs``
     are tuples of :func:`solve`'s arrays (a call of more than 30 arguments is not inlined)."""
@@ -469,6 +486,7 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
     prev_neg = 0
     g_last = np.nan
     isg = np.nan
+    eig_prev = np.nan
     for i in range(lo, hi):
         q = i // n_steps
         j = i - q * n_steps
@@ -483,6 +501,7 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
             p[VI[k]] = PV[k, i]
         if has_pre and pre[i] >= 0:  # decided before the solve (non-finite input, ...)
             ST[i] = pre[i]
+            counts[pre[i]] += 1
             ALPHA[i] = L[i] = TI[i] = TQ[i] = FO[i] = SN[i] = EIG[i] = np.nan
             RES[i] = np.inf
             ITS[i] = 0
@@ -512,7 +531,8 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
         conv = ok and r < tol
         a_, l_, ti_ = w[9], w[10], w[11]
         st = _classify(conv, a_, l_, ti_, y[1])
-        eig, neg = _inspect_w(w, free, nf, A, g)
+        eig, neg = _inspect_w(w, free, nf, A, g, eig_prev if (warm and prev_conv) else np.nan)
+        eig_prev = eig
         if warm:
             prev2 = prev_conv and conv
             prev_conv = conv
@@ -536,6 +556,7 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
         if given:
             Y[0, i], Y[1, i], Y[2, i] = y[0], y[1], y[2]
         ST[i] = st
+        counts[st] += 1
         ITS[i] = k
         NEG[i] = neg
         if st == S_CONVERGED or st == S_FOLD:
@@ -563,7 +584,7 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
 
 @njit(parallel=True, **_opts)
 def solve(n_steps, warm, given, PC, PG, GR, PS, SR, PV, VI, pre, ga, force_control, clamped, mask,
-          tol, max_iter, Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE):
+          tol, max_iter, Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE, COUNTS):
     """Equilibria of n points in groups of ``n_steps`` (point i is step ``i % n_steps`` of group
     ``i // n_steps``), in parallel over chunks of points (of whole groups when ``warm``).
 
@@ -581,13 +602,14 @@ def solve(n_steps, warm, given, PC, PG, GR, PS, SR, PV, VI, pre, ga, force_contr
     (also where the status is not converged),
     ITS iterations, status ST, smallest scaled Hessian eigenvalue EIG and negative count NEG in
     the free directions, STABLE. Points that did not converge hold NaN. Y is written only when
-    ``given`` (it is then the start and the final iterate).
+    ``given`` (it is then the start and the final iterate). COUNTS (chunks, 8), zeros: the number
+    of points of each status per chunk (its first dimension bounds the number of chunks).
     """
     n = ST.shape[0]
     if n == 0:
         return
     units = (n + n_steps - 1) // n_steps if warm else n  # what a chunk holds whole
-    nchunk = min(units, 256)
+    nchunk = min(units, COUNTS.shape[0])
     per = (units + nchunk - 1) // nchunk
     step = per * n_steps if warm else per
     for c in prange(nchunk):
@@ -595,20 +617,20 @@ def solve(n_steps, warm, given, PC, PG, GR, PS, SR, PV, VI, pre, ga, force_contr
         hi = min(n, lo + step)
         if lo < hi:
             _run_range(lo, hi, n_steps, warm, given, (PC, PG, GR, PS, SR, PV, VI), pre, ga, force_control,
-                       clamped, mask, tol, max_iter, (Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE))
+                       clamped, mask, tol, max_iter, (Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE),
+                       COUNTS[c])
 
 
 @njit(inline="always", **_opts)
-def _inspect_w(w, free, nf, A, g):
-    """(smallest eigenvalue, negative count) of the scaled Hessian in w, free directions."""
+def _inspect_w(w, free, nf, A, g, hint):
+    """(smallest eigenvalue, negative count) of the scaled Hessian in w, free directions
+    (``hint``: see :func:`_eig_min`)."""
     if nf == 0:
         return np.inf, 0
+    if not math.isfinite(w[3] + w[4] + w[5] + w[6] + w[7] + w[8]):
+        return -np.inf, 3
     _free_system(w, free, nf, A, g)
-    for a in range(nf):
-        for b in range(nf):
-            if not math.isfinite(A[a, b]):
-                return -np.inf, 3
-    return _eig_min(A, nf)
+    return _eig_min(A, nf, hint)
 
 
 @njit(**_opts)

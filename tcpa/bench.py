@@ -2,11 +2,14 @@
 
 ``run_benchmark`` times, in one process and on the same points:
 
-- equilibrium solves along load paths of the DMA scene (case C2 clamped; case B2 free):
-  batched and warm-started (``path_axis``), batched from rest, and a per-point
-  ``scipy.optimize.root`` loop (:mod:`tcpa.reference`) on a subset;
+- equilibrium solves on 1000 load paths x 1000 loads of the DMA scene (case C2 clamped; case
+  B2 free), end to end: warm-started along the paths, and every point independent (from rest);
+  against the per-point ``scipy.optimize.root`` loop of :mod:`tcpa.baseline` (analytic
+  Jacobian, model built once), warm and cold, like for like, and the weak loop of
+  :mod:`tcpa.reference` as a labelled row;
 - the paper's design sweep (50 x 50 geometries, 100 loads, two temperatures) with peak memory;
 - the six-case fit on the synthetic DMA data, fast route and (``paper_trials``) the paper's;
+- fit-coupling (fast route, case B1) on a 1,000,000-row SYNTHETIC tensile CSV, end to end;
 - (``with_scaling``) the same sweep, bootstrap and paper fit on one and two local worker
   processes, in this process and on a Dask LocalCluster: the speed-up of two workers over one.
 
@@ -277,9 +280,11 @@ def run_benchmark(quick: bool = False, paper_trials: int | None = None, out_dir:
         thr = solver_throughput(paths=1000, steps=1000, ref_points=2000)
         sw = sweep_cost(50, 100)
         fits = fit_cost(paper_trials if paper_trials is not None else 0, out_dir)
+    large = fit_large_cost(out_dir, rows=20_000 if quick else 1_000_000)
     sc_rows = scaling(quick, out_dir) if with_scaling else []
     act = actuation_cost(1000 if quick else 10000)
     return {"throughput": thr, "sweep": sw, "fits": fits, "quick": quick, "scaling": sc_rows, "actuation": act,
+            "fit_large": large,
             "fit_fast_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "fast"),
             "fit_paper_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "paper"),
             "synthetic_generator": SYNTHETIC_DMA_B2}

@@ -50,7 +50,7 @@ def benchmark_report(out: Path, *, quick: bool = False, paper_trials=None, scali
         return {"throughput": rows_to_group(res["throughput"]), "fits": rows_to_group(res["fits"]),
                 **({"scaling": {r["executor"]: {k: v for k, v in r.items() if k != "executor"}
                                 for r in res["scaling"]}} if res["scaling"] else {}),
-                "sweep": dict(res["sweep"]), "actuation": dict(res["actuation"]), "fit_fast_total_s": res["fit_fast_total_s"],
+                "sweep": dict(res["sweep"]), "actuation": dict(res["actuation"]), "fit_large": dict(res["fit_large"]), "fit_fast_total_s": res["fit_fast_total_s"],
                 "fit_paper_total_s": res["fit_paper_total_s"], "quick": int(quick)}
 
     res, target = timed_report(out, "benchmark", overwrite,

@@ -212,6 +212,7 @@ class _Out:
     min_eig: np.ndarray
     neg: np.ndarray
     stable: np.ndarray
+    counts: np.ndarray = field(default_factory=lambda: np.zeros((256, 8), dtype=np.int64))
 
     @classmethod
     def empty(cls, n: int, with_y: bool) -> "_Out":
@@ -223,12 +224,23 @@ class _Out:
     @property
     def arrays(self) -> tuple:
         return (self.Y, self.alpha, self.l, self.tau_i, self.torque, self.force, self.strain, self.residual,
-                self.iterations, self.status, self.min_eig, self.neg, self.stable)
+                self.iterations, self.status, self.min_eig, self.neg, self.stable, self.counts)
+
+    def status_counts(self) -> np.ndarray:
+        """Points per status code (0-7), as the kernel counted them (kept up to date by put)."""
+        return self.counts.sum(axis=0)
 
     def put(self, idx: np.ndarray, other: "_Out", sel=slice(None)) -> None:
         """Copy ``other``'s points ``sel`` into this one's points ``idx``."""
+        old = np.bincount(self.status[idx], minlength=8)
         for f in ("alpha", "l", "tau_i", "torque", "force", "strain", "residual", "status", "min_eig", "neg", "stable"):
             getattr(self, f)[idx] = getattr(other, f)[sel]
+        self.recount(old, idx)
+
+    def recount(self, old: np.ndarray, idx: np.ndarray) -> None:
+        """Update the counts after the statuses of points ``idx`` (``old``: their former counts)
+        changed."""
+        self.counts[0] += np.bincount(self.status[idx], minlength=8) - old
 
 
 _NO_ROWS = np.empty(0, dtype=np.int64)
@@ -507,8 +519,9 @@ def equilibrium(scene: Scene | Model, temperature, force=None, strain=None, *, t
     o = _run(p, _pack_grid(p, g), g.n, g.S, warm, tol, max_iter, pre=pre, gauge_alpha=ga)
     if fallback:
         _fall_back(p, g, o, pre, warm, tol, max_iter, ga)
-    conv = (o.status == Status.CONVERGED) | (o.status == Status.FOLD)
-    every = bool(conv.all())
+    c = o.status_counts()
+    every = bool(c[Status.CONVERGED] + c[Status.FOLD] == g.n)
+    conv = np.ones(g.n, dtype=bool) if every else (o.status == Status.CONVERGED) | (o.status == Status.FOLD)
     if not p.force_control:  # the imposed strain, where there is an equilibrium
         o.strain = g.full(g.load).copy() if every else np.where(conv, g.full(g.load), np.nan)
     residual = o.residual if every else np.where(conv, o.residual, np.inf)
@@ -527,6 +540,9 @@ def _fall_back(p: _Problem, g: _Grid, o: _Out, pre, warm: bool, tol: float, max_
     before the solve) from the unloaded rest state, in place on ``o``; on paths, mark the folds
     the new solutions reveal."""
     st = o.status
+    c = o.status_counts()
+    if c[Status.NO_CONVERGENCE] + c[Status.INADMISSIBLE] + c[Status.STRAIGHTENED] == 0:
+        return
     retry = np.flatnonzero((st == Status.NO_CONVERGENCE) | (st == Status.INADMISSIBLE) | (st == Status.STRAIGHTENED))
     if pre is not None and retry.size:
         retry = retry[pre[retry] < 0]
@@ -545,7 +561,9 @@ def _fall_back(p: _Problem, g: _Grid, o: _Out, pre, warm: bool, tol: float, max_
         return
     ii = retry[idx[good]]
     o.put(ii, f, good)
+    old = np.bincount(o.status[ii], minlength=8)
     o.status[ii[fold[idx[good]]]] = Status.FOLD
+    o.recount(old, ii)
     o.iterations[ii] += f.iterations[good]
     if warm:  # a change in the number of negative eigenvalues between neighbours: a fold
         paths = np.unique(ii // g.S)
@@ -555,7 +573,10 @@ def _fall_back(p: _Problem, g: _Grid, o: _Out, pre, warm: bool, tol: float, max_
         changed = np.zeros_like(okc)
         changed[:, 1:] = okc[:, 1:] & okc[:, :-1] & (neg2[:, 1:] != neg2[:, :-1])
         st2[changed] = Status.FOLD
+        flat = (paths[:, None] * g.S + np.arange(g.S)[None, :]).ravel()
+        old = np.bincount(o.status[flat], minlength=8)
         o.status.reshape(g.G, g.S)[paths] = st2
+        o.recount(old, flat)
 
 
 def _input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix) -> tuple:

@@ -42,17 +42,18 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     return free
 
 
-def path_equilibrium(scene, temperature, **load):
+def path_equilibrium(scene, temperature, tol: float | None = None, **load):
     """Equilibria along increasing loads (``force=`` or ``strain=``, each row of a 2-D array a
     path at the temperature of that row of ``temperature`` (n, 1)), warm-started; every point a
     path does not give as plainly converged (a fold, a limit point, a failure) is solved again
     on its own from rest, so the result is that of independent solves wherever those are unique."""
     (kind, v), = load.items()
-    r = equilibrium(scene, temperature, path_axis=-1, **{kind: v})
+    kw = {} if tol is None else {"tol": tol}
+    r = equilibrium(scene, temperature, path_axis=-1, **kw, **{kind: v})
     again = np.nonzero(r.status != Status.CONVERGED)
     if again[0].size:
         Tb = np.broadcast_to(temperature, r.status.shape)
-        r2 = equilibrium(scene, Tb[again], **{kind: np.broadcast_to(v, r.status.shape)[again]})
+        r2 = equilibrium(scene, Tb[again], **kw, **{kind: np.broadcast_to(v, r.status.shape)[again]})
         for f in ("alpha", "l", "tau_i", "torque", "force", "strain", "converged", "residual", "iterations",
                   "stable", "min_eigenvalue", "status"):
             getattr(r, f)[again] = getattr(r2, f)

@@ -96,8 +96,11 @@ def isobaric_work(scene, loads, tau_00=None, alpha_0=None, l_0=None):
     rh = {k: v for k, v in (("tau_00", tau_00), ("alpha_0", alpha_0), ("l_0", l_0)) if v is not None}
     extra = {k: np.asarray(v)[None, ..., None] for k, v in rh.items()}
     R = np.asarray(loads, dtype=float)
+    # Increasing loads are a load ramp: solved as one warm-started path per geometry and
+    # temperature (a failure past a limit load is then named as such).
+    ramp = R.ndim == 1 and R.size > 1 and bool(np.all(np.diff(R) > 0))
     r = equilibrium(sc, T.reshape((2,) + (1,) * (max((np.ndim(v) for v in rh.values()), default=0) + 1)),
-                    force=R, rest_helix=extra or None)
+                    force=R, rest_helix=extra or None, path_axis=-1 if ramp else None)
     ok = r.converged[0] & r.converged[1]
     sa = np.sin(r.alpha)
     a0 = sc.rest_helix()[0] if alpha_0 is None else np.asarray(alpha_0)[..., None]

@@ -1,0 +1,66 @@
+"""pytest-benchmark cases for the figures of ``tcpa benchmark`` (disabled in the default run:
+``pytest --benchmark-enable tests/test_benchmarks.py`` runs them). They time; they assert only
+that what was timed converged, never a speed."""
+
+import numpy as np
+import pytest
+
+from tcpa.bench import SCENES
+from tcpa.model import build_model
+from tcpa.solver import equilibrium
+
+from conftest import CONFIGS
+
+
+@pytest.fixture(autouse=True)
+def _only_when_enabled(request):
+    if request.config.getoption("benchmark_disable", default=True):
+        pytest.skip("benchmarks are disabled (run with --benchmark-enable)")
+
+
+@pytest.fixture(params=list(SCENES))
+def scene(request, dma):
+    return dma.with_values(SCENES[request.param])
+
+
+GRID = (np.linspace(25.0, 62.0, 1000)[:, None], np.linspace(0.0, 2.0, 1000)[None, :])
+
+
+def test_warm_path_1m_points(benchmark, scene):
+    T, F = GRID
+    equilibrium(scene, T[:2], force=F, path_axis=1)
+    r = benchmark.pedantic(lambda: equilibrium(scene, T, force=F, path_axis=1), rounds=5, iterations=1)
+    assert r.converged.all()
+
+
+def test_independent_1m_points(benchmark, scene):
+    T, F = GRID
+    equilibrium(scene, T[:2], force=F)
+    r = benchmark.pedantic(lambda: equilibrium(scene, T, force=F), rounds=5, iterations=1)
+    assert r.converged.all()
+
+
+def test_scipy_loop_warm_2000_points(benchmark, scene):
+    from tcpa.baseline import ScipyLoop
+
+    loop = ScipyLoop(build_model(scene))
+    T, F = np.full(2000, 40.0), np.tile(np.linspace(0.0, 2.0, 1000), 2)
+    P = loop.params(T, F)
+    _, ok = benchmark.pedantic(lambda: loop.run(P, 1000, True), rounds=3, iterations=1)
+    assert ok.all()
+
+
+def test_paper_sweep_500k_equilibria(benchmark, dma):
+    from tcpa.stages.sweep import max_work_map
+
+    SI, TW, R = np.linspace(1.5, 8.0, 50), np.linspace(0.0, 200.0, 50), np.geomspace(2e-3, 2.0, 100)
+    max_work_map(dma, SI[:2, None], 1.1, TW[None, :2], R)
+    m = benchmark.pedantic(lambda: max_work_map(dma, SI[:, None], 1.1, TW[None, :], R), rounds=5, iterations=1)
+    assert m["equilibria"] == 500_000
+
+
+def test_fit_coupling_b1_on_1m_row_csv(benchmark, tmp_path):
+    from tcpa.bench import fit_large_cost
+
+    r = benchmark.pedantic(lambda: fit_large_cost(tmp_path), rounds=1, iterations=1)
+    assert r["rows_counted"] == r["rows"] == 1_000_000
