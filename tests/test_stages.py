@@ -138,7 +138,13 @@ def test_isobaric_work_matches_two_independent_solves():
     w = tcpa.load_scene(CONFIGS / "water.toml")
     R = np.array([0.2, 0.5])
     res = isobaric_work(w, R)
+    # Increasing loads are solved as a load ramp (warm-started): the same as two plain ramps,
+    cold = tcpa.equilibrium(w, 25.0, force=R, path_axis=0)
+    hot = tcpa.equilibrium(w, 77.0, force=R, path_axis=0)
+    np.testing.assert_allclose(res["work_per_length"], R * (np.sin(cold.alpha) - np.sin(hot.alpha)), rtol=1e-12)
+    # and, within what the solver tolerance allows (the work is a difference of two sines), two
+    # plain solves of independent points.
     cold = tcpa.equilibrium(w, 25.0, force=R)
     hot = tcpa.equilibrium(w, 77.0, force=R)
-    np.testing.assert_allclose(res["work_per_length"], R * (np.sin(cold.alpha) - np.sin(hot.alpha)), rtol=1e-12)
+    np.testing.assert_allclose(res["work_per_length"], R * (np.sin(cold.alpha) - np.sin(hot.alpha)), rtol=1e-8)
     assert math.isfinite(res["actuation_strain"][0])
