@@ -8,9 +8,12 @@ below only gives those names placeholder values so that the file reads as Python
 
 The Newton iteration runs in scaled coordinates ``y = (alpha, l/l_0, lambda l_0)``, ``lambda`` the
 linking rate; convergence is judged on the balance equations in physical units (``_norms``).
-Performance notes (measured with ``tcpa benchmark``): the per-point loop bodies are inlined
-(``inline="always"``) into the ``prange`` loops; called as separate functions with a dozen array
-arguments they ran two to three times slower, more than the Newton step itself costs.
+Performance notes (measured with ``tcpa benchmark``): the per-point loop body is inlined
+(``inline="always"``) into the ``prange`` loop of ``solve``; called as a separate function with a
+dozen array arguments it ran two to three times slower, more than the Newton step itself
+costs. Numba inlines a call of at most 30 arguments only (more become a ``*args`` call), hence
+the tuples of arrays. The inlined derivatives have one call site in the Newton loop, so they are
+compiled once.
 """
 
 import math
