@@ -23,6 +23,7 @@ from numba import njit, prange
 
 _opts = dict(cache=True, fastmath={"contract", "arcp", "reassoc"}, nogil=True, error_model="numpy")
 A0, L0, T00, LINK0, R, K, LINK, AFIX, LS, ES = range(10)
+NP = 10
 MATERIAL_BIT = 0
 
 
@@ -80,23 +81,23 @@ def _elastic_cs(c, s, il, ti, p, mask):
 
 
 @njit(inline="always", **_opts)
-def _derivs(y0, y1, y2, p, force_control, clamped, mask, out):
-    """Scaled gradient out[0:3] and Hessian out[3:9] (00,11,22,01,02,12) in y; out[9:12] = x;
-    out[12:14] = elastic (dU/dalpha, dU/dl) for the reactions; out[14:16] = cos, sin of alpha."""
+def _derivs(y0, y1, y2, p, force_control, clamped, mask):
+    """The NW quantities w of a point (a tuple, held in registers): the scaled gradient w[0:3] and
+    Hessian w[3:9] (00,11,22,01,02,12) in y; w[9:12] = x; w[12:14] = elastic (dU/dalpha, dU/dl)
+    for the reactions; w[14:16] = cos, sin of alpha."""
     Ls = p[LS]
+    iLs = p[ILS]
     a = y0
     l = Ls * y1
-    il = 1.0 / l
+    iy1 = 1.0 / y1
+    il = iLs * iy1
     if ((mask & MATERIAL_BIT) != 0):
         ti = p[T00]
     else:
-        ti = y2 / Ls - il
+        ti = y2 * iLs - il
     c, s = math.cos(a), math.sin(a)
     e, ga, gl, gti, haa, hll, hii, hal, hai, hli = _elastic_cs(c, s, il, ti, p, mask)
-    out[12] = ga
-    out[13] = gl
-    out[14] = c
-    out[15] = s
+    ge_a, ge_l = ga, gl
     if force_control:
         wa, waa = _work_force(c, s, p[R])
         ga += wa
@@ -106,71 +107,54 @@ def _derivs(y0, y1, y2, p, force_control, clamped, mask, out):
         gl += wl
         gti += wi
         hll += wll
-    iLs = 1.0 / Ls
     if ((mask & MATERIAL_BIT) != 0):
         m1 = 0.0
         m2 = 0.0
     else:
-        m1 = iLs / (y1 * y1)
+        m1 = iLs * iy1 * iy1
         m2 = iLs
-    iE = 1.0 / p[ES]
-    out[0] = ga * iE
-    out[1] = (Ls * gl + m1 * gti) * iE
-    out[2] = m2 * gti * iE
+    iE = p[IES]
     h11 = Ls * Ls * hll + 2.0 * Ls * m1 * hli + m1 * m1 * hii
     if not ((mask & MATERIAL_BIT) != 0):
-        h11 -= 2.0 * gti * m1 / y1
-    out[3] = haa * iE
-    out[4] = h11 * iE
-    out[5] = m2 * m2 * hii * iE
-    out[6] = (Ls * hal + m1 * hai) * iE
-    out[7] = m2 * hai * iE
-    out[8] = (Ls * m2 * hli + m1 * m2 * hii) * iE
-    out[9] = a
-    out[10] = l
-    out[11] = ti
-
-
-#: Where entry (i, j) of the symmetric Hessian is stored in w (w[3:9] = 00, 11, 22, 01, 02, 12).
-_SLOT = np.array([[3, 6, 7], [6, 4, 8], [7, 8, 5]], dtype=np.int64)
+        h11 -= 2.0 * gti * m1 * iy1
+    return (ga * iE, (Ls * gl + m1 * gti) * iE, m2 * gti * iE, haa * iE, h11 * iE, m2 * m2 * hii * iE,
+            (Ls * hal + m1 * hai) * iE, m2 * hai * iE, (Ls * m2 * hli + m1 * m2 * hii) * iE,
+            a, l, ti, ge_a, ge_l, c, s)
 
 
 @njit(inline="always", **_opts)
 def _free_system(w, free, nf, A, g):
-    """The gradient g and Hessian A in the free directions."""
-    if nf == 3:  # every direction free: no index lookups
+    """The gradient g and Hessian A in the free directions (the free sets are (0, 1, 2),
+    (0, 1), (1, 2), (0), (1) or none)."""
+    if nf == 3:
         g[0], g[1], g[2] = w[0], w[1], w[2]
         A[0, 0], A[1, 1], A[2, 2] = w[3], w[4], w[5]
         A[0, 1] = A[1, 0] = w[6]
         A[0, 2] = A[2, 0] = w[7]
         A[1, 2] = A[2, 1] = w[8]
-        return
-    for a in range(nf):
-        g[a] = w[free[a]]
-        for b in range(nf):
-            A[a, b] = w[_SLOT[free[a], free[b]]]
+    elif nf == 2:
+        if free[0] == 0:
+            g[0], g[1] = w[0], w[1]
+            A[0, 0], A[1, 1] = w[3], w[4]
+            A[0, 1] = A[1, 0] = w[6]
+        else:
+            g[0], g[1] = w[1], w[2]
+            A[0, 0], A[1, 1] = w[4], w[5]
+            A[0, 1] = A[1, 0] = w[8]
+    elif nf == 1:
+        if free[0] == 0:
+            g[0], A[0, 0] = w[0], w[3]
+        else:
+            g[0], A[0, 0] = w[1], w[4]
 
 
 @njit(inline="always", **_opts)
-def _solve_small(A, g, nf, d, M):
-    """Solve A d = -g for nf <= 3: by cofactors (A symmetric) when A is well away from
-    singular, else by :func:`_solve_pivoted`."""
-    if nf == 1:
-        a = A[0, 0]
-        if a != 0.0:
-            d[0] = -g[0] / a
-            return
-    elif nf == 2:
-        a, b, c = A[0, 0], A[0, 1], A[1, 1]
-        det = a * c - b * b
-        sc = max(abs(a), max(abs(b), abs(c)))
-        if abs(det) > 1e-10 * sc * sc:
-            idet = 1.0 / det
-            d[0] = -(c * g[0] - b * g[1]) * idet
-            d[1] = -(a * g[1] - b * g[0]) * idet
-            return
-    else:
-        a00, a01, a02, a11, a12, a22 = A[0, 0], A[0, 1], A[0, 2], A[1, 1], A[1, 2], A[2, 2]
+def _newton_step(w, free, nf, A, g, d, full, M):
+    """The Newton step (d alpha, d y1, d y2) from the derivatives w, zero in fixed directions:
+    by cofactors from w directly when the free Hessian is well away from singular, else by
+    :func:`_solve_pivoted` (A, g, d, full, M are its workspace)."""
+    if nf == 3:
+        a00, a01, a02, a11, a12, a22 = w[3], w[6], w[7], w[4], w[8], w[5]
         c00 = a11 * a22 - a12 * a12
         c01 = a02 * a12 - a01 * a22
         c02 = a01 * a12 - a02 * a11
@@ -181,17 +165,37 @@ def _solve_small(A, g, nf, d, M):
         sc = max(max(abs(a00), abs(a11)), max(abs(a22), max(abs(a01), max(abs(a02), abs(a12)))))
         if abs(det) > 1e-10 * sc * sc * sc:
             idet = -1.0 / det
-            d[0] = (c00 * g[0] + c01 * g[1] + c02 * g[2]) * idet
-            d[1] = (c01 * g[0] + c11 * g[1] + c12 * g[2]) * idet
-            d[2] = (c02 * g[0] + c12 * g[1] + c22 * g[2]) * idet
-            return
+            g0, g1, g2 = w[0], w[1], w[2]
+            return ((c00 * g0 + c01 * g1 + c02 * g2) * idet, (c01 * g0 + c11 * g1 + c12 * g2) * idet,
+                    (c02 * g0 + c12 * g1 + c22 * g2) * idet)
+    elif nf == 2:
+        first = free[0] == 0  # (alpha, l) free, else (l, twist)
+        a, b, c = (w[3], w[6], w[4]) if first else (w[4], w[8], w[5])
+        g0, g1 = (w[0], w[1]) if first else (w[1], w[2])
+        det = a * c - b * b
+        sc = max(abs(a), max(abs(b), abs(c)))
+        if abs(det) > 1e-10 * sc * sc:
+            idet = 1.0 / det
+            e0 = -(c * g0 - b * g1) * idet
+            e1 = -(a * g1 - b * g0) * idet
+            return (e0, e1, 0.0) if first else (0.0, e0, e1)
+    elif nf == 1:
+        if free[0] == 0 and w[3] != 0.0:
+            return -w[0] / w[3], 0.0, 0.0
+        if free[0] == 1 and w[4] != 0.0:
+            return 0.0, -w[1] / w[4], 0.0
+    _free_system(w, free, nf, A, g)
     _solve_pivoted(A, g, nf, d, M)
+    full[0] = full[1] = full[2] = 0.0
+    for a in range(nf):
+        full[free[a]] = d[a]
+    return full[0], full[1], full[2]
 
 
 @njit(**_opts)
 def _solve_pivoted(A, g, nf, d, M):
     """Solve A d = -g for nf <= 3 by Gaussian elimination with partial pivoting (A, g kept;
-    M is a 3 x 4 workspace)."""
+    M is a 3 x 4 workspace): the step where the free Hessian is nearly singular."""
     scale = 0.0
     for i in range(nf):
         for j in range(nf):
@@ -293,7 +297,26 @@ def _eig_min(A, nf, hint):
 
 
 _HALF_PI = 0.5 * math.pi
-NW = 16  # quantities _derivs writes per point
+NW = 16  # quantities _derivs gives per point
+_NO_W = (np.nan,) * NW  # (a tuple of that type before the first evaluation)
+# Two slots after the NP parameter rows: 1/l_0 and 1/E_s of the point (set by _derived).
+ILS = NP
+IES = NP + 1
+
+
+@njit(inline="always", **_opts)
+def _params(PC):
+    """A point's parameter vector: the constant rows, then room for the derived slots."""
+    p = np.empty(NP + 2)
+    p[:NP] = PC
+    return p
+
+
+@njit(inline="always", **_opts)
+def _derived(p):
+    """Set the derived slots once per point (divisions taken out of every evaluation)."""
+    p[ILS] = 1.0 / p[LS]
+    p[IES] = 1.0 / p[ES]
 
 
 @njit(inline="always", **_opts)
@@ -317,27 +340,32 @@ def _norms(w, p, free, nf):
     scale); with both l and tau_i free the second is replaced by ``-l^2 dPi/dl = g2 - g1 (l/l_0)^2``,
     so the residual is exactly the largest of the printed equations. So a coil that runs off to ``l >> l_0`` no longer looks converged because its
     gradient falls like ``1/l^2``."""
-    y1 = w[10] / p[LS]
+    y1 = w[10] * p[ILS]
     if not (math.isfinite(y1) and y1 > 0.0):
         return np.inf, np.inf
-    scale = 1.0 + (abs(p[R]) * w[10] + abs(p[K])) / (p[ES] * p[LS])
-    twist_free = nf > 0 and free[nf - 1] == 2
+    iscale = 1.0 / (1.0 + (abs(p[R]) * w[10] + abs(p[K])) * p[IES] * p[ILS])
+    f0 = nf > 0 and free[0] == 0
+    f2 = nf > 0 and free[nf - 1] == 2
+    f1 = nf - (1 if f0 else 0) - (1 if f2 else 0) > 0
     mx = 0.0
     s2 = 0.0
-    for a in range(nf):
-        j = free[a]
-        v = w[j]
-        if j == 0:
-            v *= y1
-        elif j == 1:
-            v *= y1 * y1
-            if twist_free:  # both free: check -l^2 dPi/dl itself, as the printed equation
-                v = w[2] - v
-        v /= scale
-        if not math.isfinite(v):  # max() would silently drop a NaN
-            return np.inf, np.inf
+    if f0:
+        v = w[0] * y1 * iscale
+        mx = abs(v)
+        s2 = v * v
+    if f1:
+        v = w[1] * y1 * y1
+        if f2:  # both free: check -l^2 dPi/dl itself, as the printed equation
+            v = w[2] - v
+        v *= iscale
         mx = max(mx, abs(v))
         s2 += v * v
+    if f2:
+        v = w[2] * iscale
+        mx = max(mx, abs(v))
+        s2 += v * v
+    if not math.isfinite(s2):  # max() would silently drop a NaN
+        return np.inf, np.inf
     return mx, math.sqrt(s2)
 
 
@@ -366,15 +394,17 @@ def _load(p, PV, VI, i):
 
 @njit(inline="always", **_opts)
 def _solve_point(y, p, force_control, clamped, mask, tol, max_iter,
-                 free, nf, w, w2, yt, A, g, d, full, M):
-    """Damped Newton for one point, in place on y; returns (residual, iterations, finite).
-    On return w holds the derivatives at y.
+                 free, nf, yt, A, g, d, full, M, wout):
+    """Damped Newton for one point, in place on y; returns (residual, iterations, finite) and
+    writes the derivatives at y to wout.
 
     One loop with one evaluation site (the start, then every trial step of the backtracking
-    line search), so the inlined derivatives are compiled once per solver."""
+    line search), so the inlined derivatives are compiled once per solver. The iterate, the
+    step and the derivatives are scalars and tuples (registers), not arrays."""
     _fix(y, p, force_control, clamped, mask)
-    for a in range(3):
-        yt[a] = y[a]
+    y0, y1, y2 = y[0], y[1], y[2]
+    t0, t1, t2 = y0, y1, y2
+    da = du = dw = 0.0
     ok = True
     trial = False  # evaluating a trial step (else the start)
     r = np.inf
@@ -383,8 +413,9 @@ def _solve_point(y, p, force_control, clamped, mask, tol, max_iter,
     stall = 0
     t = 1.0
     ls = 0
+    w = _NO_W
     while True:
-        _derivs(yt[0], yt[1], yt[2], p, force_control, clamped, mask, w2)
+        w2 = _derivs(t0, t1, t2, p, force_control, clamped, mask)
         rt, rt2 = _norms(w2, p, free, nf)
         if trial:
             # Backtracking on the residual norm (saddles are equilibria too: no energy descent),
@@ -392,39 +423,30 @@ def _solve_point(y, p, force_control, clamped, mask, tol, max_iter,
             if not (rt2 <= (1.0 - 1e-4 * t) * r0) and ls < 6:
                 t *= 0.5
                 ls += 1
-                for a in range(3):
-                    yt[a] = y[a] + t * full[a]
+                t0, t1, t2 = y0 + t * da, y1 + t * du, y2 + t * dw
                 continue
             # No decrease three times running: the point has stalled (no solution near).
             stall = 0 if rt2 < r0 else stall + 1
             k += 1
-        for a in range(3):
-            y[a] = yt[a]
-        for a in range(NW):
-            w[a] = w2[a]
+        y0, y1, y2 = t0, t1, t2
+        w = w2
         r, r0 = rt, rt2
         if not math.isfinite(r):
             ok = False
             break
         if not (r >= tol and k < max_iter and stall < 3 and nf > 0):
             break
-        _free_system(w, free, nf, A, g)
-        _solve_small(A, g, nf, d, M)
-        for a in range(3):
-            full[a] = 0.0
-        for a in range(nf):
-            full[free[a]] = d[a]
+        da, du, dw = _newton_step(w, free, nf, A, g, d, full, M)
         # Keep the step in the domain: |d alpha| <= 0.3, l > 0, |alpha| < pi/2.
         s = 1.0
-        da, du, dw = full[0], full[1], full[2]
         if abs(da) > 0.3:
             s = min(s, 0.3 / abs(da))
-        if du < -0.5 * y[1]:
-            s = min(s, -0.5 * y[1] / du)
-        lim = 0.5 * (abs(y[2]) + 0.1)
+        if du < -0.5 * y1:
+            s = min(s, -0.5 * y1 / du)
+        lim = 0.5 * (abs(y2) + 0.1)
         if abs(dw) > lim:
             s = min(s, lim / abs(dw))
-        room = (_HALF_PI - y[0]) if da > 0 else (y[0] + _HALF_PI)
+        room = (_HALF_PI - y0) if da > 0 else (y0 + _HALF_PI)
         if abs(da) * s > 0.9 * room:
             s = 0.9 * room / abs(da)
         if not math.isfinite(s):
@@ -433,8 +455,10 @@ def _solve_point(y, p, force_control, clamped, mask, tol, max_iter,
         t = s
         ls = 0
         trial = True
-        for a in range(3):
-            yt[a] = y[a] + t * full[a]
+        t0, t1, t2 = y0 + t * da, y1 + t * du, y2 + t * dw
+    y[0], y[1], y[2] = y0, y1, y2
+    for a in range(NW):
+        wout[a] = w[a]
     return (r if ok else np.inf), k, ok
 
 
@@ -475,10 +499,10 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
     PC, PG, GR, PS, SR, PV, VI = params
     Y, ALPHA, L, TI, TQ, FO, SN, RES, ITS, ST, EIG, NEG, STABLE = outs
     free, nf = _free_set(force_control, clamped, mask)
-    y, yt, w, w2 = np.empty(3), np.empty(3), np.empty(NW), np.empty(NW)
+    y, yt, w = np.empty(3), np.empty(3), np.empty(NW)
     A, g, d, full, M = np.empty((3, 3)), np.empty(3), np.zeros(3), np.zeros(3), np.empty((3, 4))
     y1 = np.empty(3)
-    p = PC.copy()  # one point's parameters: constant rows once, group rows per group, ...
+    p = _params(PC)  # one point's parameters: constant rows once, group rows per group, ...
     has_pre = pre.shape[0] > 0
     q_cur = -1
     prev_conv = False  # the previous point of the path converged (warm start from it)
@@ -502,6 +526,7 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
             p[SR[k]] = PS[k, j]
         for k in range(VI.shape[0]):
             p[VI[k]] = PV[k, i]
+        _derived(p)
         if has_pre and pre[i] >= 0:  # decided before the solve (non-finite input, ...)
             ST[i] = pre[i]
             counts[pre[i]] += 1
@@ -530,7 +555,7 @@ def _run_range(lo, hi, n_steps, warm, given, params, pre, ga, force_control, cla
             y[1] = p[L0] / p[LS]
             y[2] = p[LINK0] * p[LS]
         r, k, ok = _solve_point(y, p, force_control, clamped, mask, tol,
-                                max_iter, free, nf, w, w2, yt, A, g, d, full, M)
+                                max_iter, free, nf, yt, A, g, d, full, M, w)
         conv = ok and r < tol
         a_, l_, ti_ = w[9], w[10], w[11]
         st = _classify(conv, a_, l_, ti_, y[1])
@@ -641,10 +666,11 @@ def derivatives(Y, PC, PV, VI, force_control, clamped, mask):
     """The NW per-point quantities of ``_derivs`` for every column of Y (for tests and tools)."""
     n = Y.shape[1]
     W = np.empty((NW, n))
-    w = np.empty(NW)
-    p = PC.copy()
+    p = _params(PC)
     for i in range(n):
         _load(p, PV, VI, i)
-        _derivs(Y[0, i], Y[1, i], Y[2, i], p, force_control, clamped, mask, w)
-        W[:, i] = w
+        _derived(p)
+        w = _derivs(Y[0, i], Y[1, i], Y[2, i], p, force_control, clamped, mask)
+        for k in range(NW):
+            W[k, i] = w[k]
     return W
