@@ -292,8 +292,8 @@ def _continuation(p: _Problem, b: _Batch, tol: float, max_iter: int, max_steps: 
         if act.size == 0:
             break
         tt = np.minimum(t[act] + dt[act], 1.0)
-        bt = b.take(act).toward(tt, p.model)
-        o = _solve_flat(p, bt, y[:, act], tol, min(max_iter, 15))
+        bt = (b if act.size == n else b.take(act)).toward(tt, p.model)
+        o = _solve_flat(p, bt, y if act.size == n else y[:, act], tol, min(max_iter, 15))
         its[act] += o.iterations
         c = o.residual < tol  # Newton met the tolerance (the helix is judged at the end)
         if c.any():
@@ -346,21 +346,21 @@ class _Grid:
         """A field at every point (flat, in group-major order)."""
         return np.broadcast_to(np.asarray(a, dtype=float), (self.G, self.S)).ravel()
 
-    def at(self, a, idx: np.ndarray) -> np.ndarray:
+    def at(self, a, idx: np.ndarray, gs=None) -> np.ndarray:
+        """A field at the points ``idx`` (``gs``: their (group, step), if known)."""
         a = np.asarray(a, dtype=float)
-        if a.ndim == 0:
-            return np.full(idx.size, float(a))
-        if a.shape[0] == 1 and a.shape[1] == 1:
-            return np.full(idx.size, float(a[0, 0]))
-        g, s = np.divmod(idx, self.S)
+        if a.ndim == 0 or a.size == 1:  # one value: a read-only view, no copy
+            return np.broadcast_to(a.reshape(-1)[0], (idx.size,))
+        g, s = np.divmod(idx, self.S) if gs is None else gs
         return a[g if a.shape[0] > 1 else 0, s if a.shape[1] > 1 else 0]
 
     def batch(self, idx: np.ndarray | None = None) -> _Batch:
         """The flat batch of the points ``idx`` (all when None)."""
         idx = np.arange(self.n) if idx is None else np.asarray(idx)
-        r = RestConstants(*(self.at(getattr(self.rest, f), idx) for f in RestConstants.__dataclass_fields__))
-        return _Batch(*(self.at(getattr(self, f), idx) for f in ("T", "force", "torque", "link", "alpha_fix")), r,
-                      self.at(self.Ls, idx), self.at(self.Es, idx))
+        gs = np.divmod(idx, self.S)
+        r = RestConstants(*(self.at(getattr(self.rest, f), idx, gs) for f in RestConstants.__dataclass_fields__))
+        return _Batch(*(self.at(getattr(self, f), idx, gs) for f in ("T", "force", "torque", "link", "alpha_fix")),
+                      r, self.at(self.Ls, idx, gs), self.at(self.Es, idx, gs))
 
     def to_output(self, a: np.ndarray) -> np.ndarray:
         """A flat per-point array in group-major order, back in the inputs' shape."""
