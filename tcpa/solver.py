@@ -243,7 +243,6 @@ class _Out:
         self.counts[0] += np.bincount(self.status[idx], minlength=8) - old
 
 
-_NO_ROWS = np.empty(0, dtype=np.int64)
 _NO_PRE = np.empty(0, dtype=np.int8)
 
 
@@ -429,7 +428,6 @@ def _prepare(model: Model, temperature, force, strain, torque, end_rotation, gau
 def _pre_status(model: Model, p: _Problem, g: _Grid, gauge_alpha) -> np.ndarray | None:
     """Statuses decided before the solve (int8 per point, -1 where the point is to be solved),
     or None when every point is to be solved (checked on the grid's own, smaller arrays)."""
-    sc = model.scene
     fin = [np.isfinite(a) for a in (g.T, g.load, g.torque, g.link)]
     # Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin alpha),
     # so K and R of one sign (both zero: the degenerate rest state). Say so instead of iterating.
