@@ -14,7 +14,8 @@ from conftest import CONFIGS
 
 @pytest.fixture(autouse=True)
 def _only_when_enabled(request):
-    if request.config.getoption("benchmark_disable", default=True):
+    cfg = request.config
+    if cfg.getoption("benchmark_disable", default=True) and not cfg.getoption("benchmark_enable", default=False):
         pytest.skip("benchmarks are disabled (run with --benchmark-enable)")
 
 
