@@ -61,8 +61,13 @@ def test_batched_agrees_with_reference(case):
         # The batched solution satisfies the independently coded equations of section 3 ...
         again = reference_point(sc, T, load, guess=(float(r.alpha), float(r.l), float(r.tau_i)))
         assert again["residual"] < 1e-9
-        assert again["alpha"] == pytest.approx(float(r.alpha), abs=1e-9)
-        assert again["l"] == pytest.approx(float(r.l), rel=1e-8)
+        # To within what its tolerance allows: a residual g leaves the helix |g| / lambda_min
+        # from the root (lambda_min the smallest scaled Hessian eigenvalue; a factor 10 for the
+        # norms' scaling). Found by this test: residual 5.0e-11 at lambda_min 0.024 (62 C,
+        # clamped, 0.21 N) left alpha 1.06e-9 from the root.
+        near = max(1e-9, 10 * float(r.residual) / max(float(r.min_eigenvalue), 1e-12))
+        assert again["alpha"] == pytest.approx(float(r.alpha), abs=near)
+        assert again["l"] == pytest.approx(float(r.l), rel=max(1e-8, near))
         # Absolute floors: the tolerance 1e-10 on the scaled gradient, in newtons and N m.
         m = sc.material
         _, l0 = sc.rest_helix()
