@@ -11,9 +11,9 @@ the *universe*) this module fills the template ``tcpa/templates/kernel.py.tmpl``
   registered effect, and an effect whose bit is off is never evaluated (its rows never read);
 - ``LOCK_BIT``, the bit of the frame effect that locks the internal twist;
 - the adds of the end loads' generated derivatives, found by their declared roles;
-- the solver of the template: ``solve``, damped Newton per point in parallel over chunks of points
+- the solver of the template: ``_run_range``, damped Newton per point over a range of points
   (or of load paths, warm-started), with each point's status, stability and reactions computed
-  where its solve ends.
+  where its solve ends; :meth:`Kernel.solve` runs it on chunks over threads (:mod:`tcpa.chunks`).
 
 The module is written once per distinct text to a cache folder (``$TCPA_KERNEL_CACHE``, else
 ``~/.cache/tcpa/kernels``), named by the hash of its text, compared with the text before it is
@@ -27,18 +27,24 @@ from __future__ import annotations
 import hashlib
 import importlib.resources
 import importlib.util
+import math
 import re
 import sys
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
-from typing import Sequence
+from typing import Iterator, Sequence
+
+import numpy as np
 
 from .cache import cache_dir, check_numba_cache, write_atomic
+from .chunks import run_chunked
 from .effects.base import STRAIN_OUTPUTS, X_OUTPUTS, EndLoad, Frame, StrainEffect
 from .effects.symbolic import load_derivatives, strain_derivatives
 from .errors import RegistryError
 from .registry import EFFECTS, version
+from .status import N_STATUS
 
 #: The rows the solver body reads, always present, first and in this order.
 CORE = ("A0", "L0", "T00", "LINK0", "R", "K", "LINK", "AFIX", "LS", "ES")
@@ -90,8 +96,85 @@ class Kernel:
     ):
         self.effects, self.layout, self.bits, self.module, self.path = effects, layout, bits, module, path
         self.rows_of = rows_of
-        self.solve = module.solve
         self.derivatives = module.derivatives
+
+    def solve(
+        self,
+        n_steps,
+        warm,
+        given,
+        PC,
+        PG,
+        GR,
+        PS,
+        SR,
+        PV,
+        VI,
+        pre,
+        ga,
+        force_control,
+        clamped,
+        mask,
+        tol,
+        max_iter,
+        *outs,
+    ) -> None:
+        """Equilibria of n points in groups of ``n_steps``, in place on the outputs ``outs`` (Y,
+        ALPHA, ..., STABLE, COUNTS): the template's ``_run_range`` on chunks of the points (of
+        whole groups when ``warm``) over the kernel's threads (:func:`tcpa.chunks.run_chunked`);
+        chunk c counts its statuses in ``COUNTS[c]``. See ``_run_range`` for the arguments."""
+        *arrays, COUNTS = outs
+        params, arrays = (PC, PG, GR, PS, SR, PV, VI), tuple(arrays)
+        f = self.module._run_range
+
+        def run(c: int, lo: int, hi: int) -> None:
+            f(
+                lo,
+                hi,
+                n_steps,
+                warm,
+                given,
+                params,
+                pre,
+                ga,
+                force_control,
+                clamped,
+                mask,
+                tol,
+                max_iter,
+                arrays,
+                COUNTS[c],
+            )
+
+        run_chunked(arrays[9].shape[0], n_steps, warm, COUNTS.shape[0], run)
+
+    def compile(self) -> None:
+        """Compile ``_run_range`` and ``_free_set`` for the argument types :meth:`solve` and the
+        solver pass (or load them from numba's cache), on no points: the one signature of each."""
+        e = np.empty
+        i8, i1 = np.int64, np.int8
+        params = (e(0), e((0, 1)), e(0, i8), e((0, 1)), e(0, i8), e((0, 0)), e(0, i8))
+        outs = (e((3, 0)), *(e(0) for _ in range(7)), e(0, i8), e(0, i1), e(0), e(0, i1), e(0, np.bool_))
+        for fc in (False, True):
+            self.module._free_set(fc, False, 0)
+        self.module._run_range(
+            0, 0, 1, False, False, params, e(0, i1), math.nan, False, False, 0, 1e-10, 1, outs, np.zeros(N_STATUS, i8)
+        )
+
+    def floor(self, n_steps, PC, PG, GR, PS, SR, PV, VI, force_control, clamped, mask, *outs) -> None:
+        """The per-point floor of :meth:`solve` (``tcpa benchmark``): the template's
+        ``_floor_range`` on chunks of independent points over the same threads. Compiled only
+        when called."""
+        *arrays, COUNTS = outs
+        params, arrays = (PC, PG, GR, PS, SR, PV, VI), tuple(arrays)
+        f = self.module._floor_range
+        run_chunked(
+            arrays[8].shape[0],
+            n_steps,
+            False,
+            COUNTS.shape[0],
+            lambda c, lo, hi: f(lo, hi, n_steps, params, force_control, clamped, mask, arrays),
+        )
 
     def mask(self, effects: Sequence) -> int:
         """The bit mask of ``effects`` (those of them the kernel evaluates)."""
@@ -219,11 +302,11 @@ def generate(universe: Sequence) -> tuple[str, Layout, dict[str, int]]:
 
 
 def compiled(path: Path) -> bool:
-    """Whether numba's cache holds the compiled ``solve`` of the kernel module at ``path``."""
+    """Whether numba's cache holds the compiled ``_run_range`` of the kernel module at ``path``."""
     import numba
 
     where = [path.parent / "__pycache__"] + ([Path(numba.config.CACHE_DIR)] if numba.config.CACHE_DIR else [])
-    return any(any(w.rglob(f"{path.stem}.solve-*.nbi")) for w in where if w.exists())
+    return any(any(w.rglob(f"{path.stem}._run_range-*.nbi")) for w in where if w.exists())
 
 
 def universe() -> list:
@@ -250,18 +333,40 @@ def kernel_for(effects: Sequence | None = None) -> Kernel:
     if not path.exists() or path.read_text() != src:
         write_atomic(path, src)
     check_numba_cache(path.parent)
-    if not compiled(path):
-        print(
-            f"tcpa: compiling the solver kernel ({len(bits)} effects) for this machine: about 40 s, once per "
-            f"machine and effect set (cached in {path.parent})",
-            file=sys.stderr,
-            flush=True,
-        )
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
-    spec.loader.exec_module(module)
+    spec.loader.exec_module(module)  # (numba compiles on the first call, not here)
     rows_of = {e.name: tuple(e.rows) for e in effects if isinstance(e, StrainEffect)}
     k = Kernel(tuple(bits), layout, bits, rows_of, module, path)
+    if not compiled(path):
+        with compile_lock(path):  # one process of a machine compiles, the others wait and load
+            if not compiled(path):
+                print(
+                    f"tcpa: compiling the solver kernel ({len(bits)} effects) for this machine: about 10 s, once "
+                    f"per machine and effect set (cached in {path.parent})",
+                    file=sys.stderr,
+                    flush=True,
+                )
+            k.compile()
     _KERNELS[key] = k
     return k
+
+
+@contextmanager
+def compile_lock(path: Path) -> Iterator[None]:
+    """An exclusive lock on ``path``'s ``.lock`` file for as long as the context lasts: processes
+    of one machine that start together with an empty cache (Dask workers on a fresh node) compile
+    the kernel once, the others wait for it and load numba's cache. Without ``fcntl`` (Windows) no
+    lock is taken: processes may then compile side by side (each result is the same)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - platform
+        yield
+        return
+    with open(path.with_suffix(".lock"), "a") as f:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f.fileno(), fcntl.LOCK_UN)

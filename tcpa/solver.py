@@ -662,7 +662,7 @@ def floor_evaluations(scene: Scene | Model, temperature, force=None, strain=None
     P = _pack_grid(p, g)
     out = _Out.empty(g.n, False)
     t0 = time.perf_counter()
-    p.kernel.module.floor(int(g.S), *P.args, *p.flags, *out.arrays[1:])
+    p.kernel.floor(int(g.S), *P.args, *p.flags, *out.arrays[1:])
     return time.perf_counter() - t0, out
 
 

@@ -61,6 +61,10 @@ def benchmark_cmd(
         "closed loop in time (PID on strain; batched against one equilibrium per step)",
         [{"quantity": k, "value": v} for k, v in res["closed_loop"].items()],
     )
+    print_table(
+        "first command on a machine (simulate-dma, empty kernel and numba caches; then cached)",
+        [{"quantity": k, "value": v} for k, v in res["cold_start"].items()],
+    )
     print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
     print_table(
         "fit-coupling on a large SYNTHETIC tensile CSV (fast route, case B1, end to end)",

@@ -18,7 +18,11 @@ Numbers are wall-clock on this machine: compare the ratios, not the absolute rat
 
 from __future__ import annotations
 
+import os
 import resource
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -393,6 +397,31 @@ def closed_loop_cost(steps: int = 10000) -> dict:
     }
 
 
+def cold_start_cost() -> dict:
+    """The first command on a machine: ``tcpa simulate-dma`` on the bundled DMA scene in a fresh
+    interpreter with empty kernel and numba caches, then the same command again with them filled
+    (wall times, the difference the compile and its cache write), and whether each run compiled
+    (it says so on stderr)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "TCPA_KERNEL_CACHE": f"{tmp}/kernels", "NUMBA_CACHE_DIR": f"{tmp}/numba"}
+        cmd = [sys.executable, "-m", "tcpa_cli.main", "simulate-dma", str(configs_dir() / "dma.toml")]
+        times, compiled = [], []
+        for k in range(2):
+            t0 = time.perf_counter()
+            r = subprocess.run([*cmd, "--out", f"{tmp}/dma{k}.h5"], env=env, capture_output=True, text=True)
+            times.append(time.perf_counter() - t0)
+            if r.returncode != 0:
+                raise RuntimeError(f"simulate-dma failed in the cold-start benchmark: {r.stderr.strip()[-500:]}")
+            compiled.append("compiling the solver kernel" in r.stderr)
+    return {
+        "first_command_s": times[0],
+        "cached_command_s": times[1],
+        "compile_s": times[0] - times[1],
+        "first_compiled": compiled[0],
+        "second_compiled": compiled[1],
+    }
+
+
 def run_benchmark(
     quick: bool = False, paper_trials: int | None = None, out_dir: str | Path = "runs", with_scaling: bool = False
 ) -> dict:
@@ -410,7 +439,9 @@ def run_benchmark(
     sc_rows = scaling(quick, out_dir) if with_scaling else []
     act = actuation_cost(1000 if quick else 10000)
     loop = closed_loop_cost(1000 if quick else 10000)
+    cold = cold_start_cost()
     return {
+        "cold_start": cold,
         "throughput": thr,
         "sweep": sw,
         "fits": fits,
