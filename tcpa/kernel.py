@@ -98,55 +98,21 @@ class Kernel:
         self.rows_of = rows_of
         self.derivatives = module.derivatives
 
-    def solve(
-        self,
-        n_steps,
-        warm,
-        given,
-        PC,
-        PG,
-        GR,
-        PS,
-        SR,
-        PV,
-        VI,
-        pre,
-        ga,
-        force_control,
-        clamped,
-        mask,
-        tol,
-        max_iter,
-        *outs,
-    ) -> None:
-        """Equilibria of n points in groups of ``n_steps``, in place on the outputs ``outs`` (Y,
-        ALPHA, ..., STABLE, COUNTS): the template's ``_run_range`` on chunks of the points (of
-        whole groups when ``warm``) over the kernel's threads (:func:`tcpa.chunks.run_chunked`);
-        chunk c counts its statuses in ``COUNTS[c]``. See ``_run_range`` for the arguments."""
-        *arrays, COUNTS = outs
-        params, arrays = (PC, PG, GR, PS, SR, PV, VI), tuple(arrays)
+    def solve(self, n_steps: int, warm: bool, given: bool, *args) -> None:
+        """Equilibria of n points in groups of ``n_steps``, in place on the outputs: the template's
+        ``_run_range`` on chunks of the points (of whole groups when ``warm``) over the kernel's
+        threads (:func:`tcpa.chunks.run_chunked`). ``args``: the parameters PC, PG, GR, PS, SR, PV,
+        VI; pre, ga, force_control, clamped, mask, tol, max_iter; the outputs Y, ALPHA, ..., STABLE;
+        COUNTS, whose row c chunk c counts its statuses in. See ``_run_range`` for each."""
+        params, scalars, arrays, COUNTS = args[:7], args[7:14], args[14:-1], args[-1]
         f = self.module._run_range
-
-        def run(c: int, lo: int, hi: int) -> None:
-            f(
-                lo,
-                hi,
-                n_steps,
-                warm,
-                given,
-                params,
-                pre,
-                ga,
-                force_control,
-                clamped,
-                mask,
-                tol,
-                max_iter,
-                arrays,
-                COUNTS[c],
-            )
-
-        run_chunked(arrays[9].shape[0], n_steps, warm, COUNTS.shape[0], run)
+        run_chunked(
+            arrays[9].shape[0],
+            n_steps,
+            warm,
+            COUNTS.shape[0],
+            lambda c, lo, hi: f(lo, hi, n_steps, warm, given, params, *scalars, arrays, COUNTS[c]),
+        )
 
     def compile(self) -> None:
         """Compile ``_run_range`` and ``_free_set`` for the argument types :meth:`solve` and the
@@ -155,25 +121,24 @@ class Kernel:
         i8, i1 = np.int64, np.int8
         params = (e(0), e((0, 1)), e(0, i8), e((0, 1)), e(0, i8), e((0, 0)), e(0, i8))
         outs = (e((3, 0)), *(e(0) for _ in range(7)), e(0, i8), e(0, i1), e(0), e(0, i1), e(0, np.bool_))
-        for fc in (False, True):
-            self.module._free_set(fc, False, 0)
+        self.module._free_set(False, False, 0)
         self.module._run_range(
             0, 0, 1, False, False, params, e(0, i1), math.nan, False, False, 0, 1e-10, 1, outs, np.zeros(N_STATUS, i8)
         )
 
-    def floor(self, n_steps, PC, PG, GR, PS, SR, PV, VI, force_control, clamped, mask, *outs) -> None:
+    def floor(self, n_steps: int, *args) -> None:
         """The per-point floor of :meth:`solve` (``tcpa benchmark``): the template's
-        ``_floor_range`` on chunks of independent points over the same threads. Compiled only
-        when called."""
-        *arrays, COUNTS = outs
-        params, arrays = (PC, PG, GR, PS, SR, PV, VI), tuple(arrays)
+        ``_floor_range`` on chunks of independent points over the same threads. ``args``: the
+        parameters PC, ..., VI; force_control, clamped, mask; the outputs ALPHA, ..., STABLE;
+        COUNTS (its rows bound the chunks). Compiled only when called."""
+        params, flags, arrays, COUNTS = args[:7], args[7:10], args[10:-1], args[-1]
         f = self.module._floor_range
         run_chunked(
             arrays[8].shape[0],
             n_steps,
             False,
             COUNTS.shape[0],
-            lambda c, lo, hi: f(lo, hi, n_steps, params, force_control, clamped, mask, arrays),
+            lambda c, lo, hi: f(lo, hi, n_steps, params, *flags, arrays),
         )
 
     def mask(self, effects: Sequence) -> int:
