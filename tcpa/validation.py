@@ -246,9 +246,6 @@ class _Objective(Objective):
             p["material.amorphous_rigidity_slope"] = -p.pop(LOSS_C) * (1.0 - m.crystallinity) * C / self.span
         return p
 
-    def predict(self, params, states=None):
-        return super().predict(self.scene_values(params), states)
-
 
 def fit_one(
     ds: RealDataset, scene, data: TensileData, mechanism: str, reading: str, *, starts: int = 32, seed: int = 0

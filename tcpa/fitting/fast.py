@@ -28,9 +28,8 @@ def fit_fast(
     U = qmc.Sobol(d=k, scramble=True, seed=seed).random(m)
     for ps in extra_starts or []:
         U = np.vstack([obj.unit(ps), U])
-    vals = np.array([obj.value(obj.params(u)) for u in U])
     best = None
-    for i in np.argsort(vals, kind="stable")[:polish]:
+    for i in _best_starts(obj, U, polish):
         sol = least_squares(
             obj.residuals,
             U[i],
@@ -47,3 +46,19 @@ def fit_fast(
         if best is None or f < best[0]:
             best = (f, sol.x)
     return _finish(obj, "fast", obj.params(best[1]), t0)
+
+
+def _best_starts(obj: Objective, U: np.ndarray, polish: int) -> np.ndarray:
+    """The ``polish`` starts of lowest objective, in order (ties by position), as from the value
+    of every start, but computing the exact value only where it can matter: every start gets a
+    lower bound (:meth:`Objective.lower_bound`, one path solve), and exact values are computed in
+    increasing order of bound until ``polish`` of them are at most the next bound (the starts left
+    cannot be among the best: their values are at least their bounds)."""
+    bounds = np.array([obj.lower_bound(obj.params(u)) for u in U])
+    vals = np.full(len(U), np.inf)
+    for i in np.argsort(bounds, kind="stable"):
+        done = np.sort(vals[np.isfinite(vals)])
+        if done.size >= polish and bounds[i] > done[polish - 1]:
+            break
+        vals[i] = obj.value(obj.params(U[i]))
+    return np.argsort(vals, kind="stable")[:polish]

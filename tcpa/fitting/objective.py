@@ -16,6 +16,11 @@ from ..data import TensileData
 from ..model import build_model
 from ..solver import Status, equilibrium
 
+#: Newton iterations per point in :meth:`Objective.lower_bound`: a point that converges within
+#: them takes the same iterates as with more (the same start, the same steps). A warm-started
+#: point takes 1-3, the first of a path (from rest) up to about 10.
+BOUND_MAX_ITER = 12
+
 DEFAULT_BOUNDS = {
     "geometry.initial_internal_twist": (0.0, 500.0),
     "coupling.B_C1": (-1e-3, 1e-3),
@@ -136,11 +141,23 @@ class Objective:
                 u[j] = (x - self.lo[j]) / (self.hi[j] - self.lo[j])
         return np.clip(u, 0.0, 1.0)
 
-    def predict(self, params: dict[str, float], states=None):
-        """Predicted measured quantity and status per row (NaN where the point failed)."""
+    def scene_values(self, params: dict[str, float]) -> dict[str, float]:
+        """The scene values a parameter vector sets (here the parameters themselves; a subclass
+        may map them, e.g. fractions to slopes)."""
+        return params
+
+    def predict(self, params: dict[str, float], states=None, exact: bool = True):
+        """Predicted measured quantity and status per row (NaN where the point failed).
+
+        ``exact=False``: from the warm-started paths alone, at most ``BOUND_MAX_ITER`` Newton
+        iterations a point, no re-solve and no fallback; NaN except on the plainly converged start
+        of each path (every point up to its first that is not). Those points have the exact run's
+        history (the same starts, the same iterates), so their prediction is exact: the fallback
+        and the re-solves touch only the points from the first failure on (and the point after a
+        rescued one, which it can mark a fold). See :meth:`lower_bound`."""
         self.evaluations += 1
         try:
-            model = build_model(self.base.with_fitted(params))
+            model = build_model(self.base.with_fitted(self.scene_values(params)))
         except ValueError:  # a parameter vector that makes no valid scene (say, a rigidity <= 0)
             n = self.data.temperature.size
             return np.full(n, np.nan), np.full(n, Status.NO_CONVERGENCE, dtype=np.int8)
@@ -152,31 +169,42 @@ class Objective:
         loads = self.loads[which]
         # The test's protocol (e.g. slack in the clamps) maps recorded loads to the muscle's and
         # its equilibria to what the test records.
-        if d.measured == "strain":
-            r = path_equilibrium(model, T, force=loads)
-            out = model.recorded_strain(r.strain)
+        load = {"force": loads} if d.measured == "strain" else {"strain": model.muscle_strain(loads)}
+        if exact:
+            r = path_equilibrium(model, T, **load)
+            ok = r.converged
         else:
-            r = path_equilibrium(model, T, strain=model.muscle_strain(loads))
-            out = model.recorded_force(r.force)
-        out = np.where(r.converged, out, np.nan)
+            r = equilibrium(model, T, path_axis=-1, fallback=False, max_iter=BOUND_MAX_ITER, **load)
+            ok = np.logical_and.accumulate(r.status == Status.CONVERGED, axis=1)
+        out = model.recorded_strain(r.strain) if d.measured == "strain" else model.recorded_force(r.force)
+        out = np.where(ok, out, np.nan)
         for j, i in enumerate(which):
             inverse = self.paths[i][1]
             pred[self.rows[i]] = out[j][inverse]
             status[self.rows[i]] = r.status[j][inverse]
         return pred, status
 
-    def state_errors(self, params, states=None) -> list[float]:
-        pred, _ = self.predict(params, states)
+    def state_errors(self, params, states=None, exact: bool = True) -> list[float]:
+        """Mean squared miss per state; ``exact=False``: of :meth:`lower_bound` (a missing point
+        counts 0, not the penalty)."""
+        pred, _ = self.predict(params, states, exact)
         v = self.data.values
         out = []
         for i in range(len(self.states)) if states is None else states:
             rows = self.rows[i]
-            miss = np.where(np.isfinite(pred[rows]), pred[rows] - v[rows], self.penalty)
+            miss = np.where(np.isfinite(pred[rows]), pred[rows] - v[rows], self.penalty if exact else 0.0)
             out.append(float(np.mean(miss**2)))
         return out
 
     def value(self, params) -> float:
         return float(sum(self.state_errors(params)))
+
+    def lower_bound(self, params) -> float:
+        """A lower bound of :meth:`value` from the warm-started paths alone: the points that are
+        exact there count their miss, every other point 0 (its exact miss or penalty is >= 0).
+        It costs one path solve, without the re-solves and the fallback that dominate the value
+        of parameters far from the data (tests/test_fit_bound.py)."""
+        return float(sum(self.state_errors(params, exact=False)))
 
     def residuals(self, u: np.ndarray) -> np.ndarray:
         """Residuals whose squared sum is the objective: (pred - data)/sqrt(n_state)."""
