@@ -102,9 +102,9 @@ class Kernel:
         """Equilibria of n points in groups of ``n_steps``, in place on the outputs: the template's
         ``_run_range`` on chunks of the points (of whole groups when ``warm``) over the kernel's
         threads (:func:`tcpa.chunks.run_chunked`). ``args``: the parameters PC, PG, GR, PS, SR, PV,
-        VI; pre, ga, force_control, clamped, mask, tol, max_iter; the outputs Y, ALPHA, ..., STABLE;
-        COUNTS, whose row c chunk c counts its statuses in. See ``_run_range`` for each."""
-        params, scalars, arrays, COUNTS = args[:7], args[7:14], args[14:-1], args[-1]
+        VI; pre, ga, force_control, clamped, mask, tol, max_iter, stop; the outputs Y, ALPHA, ...,
+        STABLE; COUNTS, whose row c chunk c counts its statuses in. See ``_run_range`` for each."""
+        params, scalars, arrays, COUNTS = args[:7], args[7:15], args[15:-1], args[-1]
         f = self.module._run_range
         run_chunked(
             arrays[9].shape[0],
@@ -123,7 +123,22 @@ class Kernel:
         outs = (e((3, 0)), *(e(0) for _ in range(7)), e(0, i8), e(0, i1), e(0), e(0, i1), e(0, np.bool_))
         self.module._free_set(False, False, 0)
         self.module._run_range(
-            0, 0, 1, False, False, params, e(0, i1), math.nan, False, False, 0, 1e-10, 1, outs, np.zeros(N_STATUS, i8)
+            0,
+            0,
+            1,
+            False,
+            False,
+            params,
+            e(0, i1),
+            math.nan,
+            False,
+            False,
+            0,
+            1e-10,
+            1,
+            0,
+            outs,
+            np.zeros(N_STATUS, i8),
         )
 
     def floor(self, n_steps: int, *args) -> None:

@@ -329,6 +329,7 @@ def _run(
     y: np.ndarray | None = None,
     pre: np.ndarray | None = None,
     gauge_alpha: float = math.nan,
+    stop: int = 0,
 ) -> _Out:
     """Call the compiled ``solve`` on n points in groups of ``n_steps`` (see its docstring)."""
     out = _Out.empty(n, y is not None)
@@ -345,6 +346,7 @@ def _run(
             *p.flags,
             float(tol),
             int(max_iter),
+            int(stop),
             *out.arrays,
         )
     return out
@@ -579,6 +581,10 @@ def _pack_grid(p: _Problem, g: _Grid) -> GridParams:
     return pack_grid(p.kernel.layout.names, values, g.G, g.S)
 
 
+#: The kernel's ``stop`` codes of :func:`equilibrium`'s ``path_stop``.
+_PATH_STOP = {None: 0, "limit": 1, "failure": 2}
+
+
 def equilibrium(
     scene: Scene | Model,
     temperature,
@@ -593,6 +599,7 @@ def equilibrium(
     gauge_alpha: float | None = None,
     fallback: bool = True,
     rest_helix: dict | None = None,
+    path_stop: str | None = None,
 ) -> EquilibriumResult:
     """Equilibria of the scene's helix at every point of the broadcast inputs.
 
@@ -614,7 +621,16 @@ def equilibrium(
     rest_helix : optional ``{"alpha_0": [rad], "l_0": [m], "tau_00": [rad/m]}`` arrays that
         replace the scene's as-made helix per point (a design sweep); they broadcast with the
         other inputs
+    path_stop : on paths, leave points unsolved past each path's first limit point
+        (``"limit"``: they are marked ``LIMIT_POINT``, for a caller that solves them again on
+        their own) or past its first point not plainly converged (``"failure"``: marked
+        ``NO_CONVERGENCE``, for a bound from the converged start of each path)
     """
+    stop = _PATH_STOP.get(path_stop)
+    if stop is None or (stop and path_axis is None):
+        raise ValueError(
+            f"path_stop = {path_stop!r}: expected None, 'limit' or 'failure', the last two with a path_axis"
+        )
     model = _controlled(scene if isinstance(scene, Model) else build_model(scene), force, strain)
     p = _Problem(model)
     sc = model.scene
@@ -639,7 +655,7 @@ def equilibrium(
     pre = _pre_status(model, p, g, gauge_alpha)
     warm = path_axis is not None
     ga = math.nan if gauge_alpha is None else float(gauge_alpha)
-    o = _run(p, _pack_grid(p, g), g.n, g.S, warm, tol, max_iter, pre=pre, gauge_alpha=ga)
+    o = _run(p, _pack_grid(p, g), g.n, g.S, warm, tol, max_iter, pre=pre, gauge_alpha=ga, stop=stop)
     if fallback:
         _fall_back(p, g, o, pre, warm, tol, max_iter, ga)
     res = _result(p, g, o, tol)

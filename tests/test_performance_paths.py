@@ -177,6 +177,28 @@ def test_path_equilibrium_equals_independent_solves(dma):
     np.testing.assert_allclose(r.strain[ok], ref.strain[ok], rtol=0, atol=1e-11)
 
 
+def test_path_stop_leaves_only_points_past_the_stop_unsolved(dma):
+    # Parameters far from the data: the 25 C path reaches a limit load at its 26th point.
+    sc = dma.with_fitted({"geometry.initial_internal_twist": 450.0, "coupling.B_C1": -8e-4})
+    T = np.array([25.0, 62.0])[:, None]
+    F = np.linspace(0.0, 2.0, 400)[None, :].repeat(2, axis=0)
+    full = equilibrium(sc, T, force=F, path_axis=-1, fallback=False)
+    first = np.argmax(full.status[0] != Status.CONVERGED)
+    assert full.status[0, first] == Status.LIMIT_POINT and np.all(full.status[1] == Status.CONVERGED)
+    for stop, after in (("limit", Status.LIMIT_POINT), ("failure", Status.NO_CONVERGENCE)):
+        r = equilibrium(sc, T, force=F, path_axis=-1, fallback=False, path_stop=stop)
+        # Up to and at the stop, the same solves; past it, nothing solved.
+        np.testing.assert_array_equal(r.status[:, : first + 1], full.status[:, : first + 1])
+        np.testing.assert_array_equal(r.alpha[:, : first + 1], full.alpha[:, : first + 1])
+        np.testing.assert_array_equal(r.alpha[1], full.alpha[1])
+        assert np.all(r.status[0, first + 1 :] == after) and np.all(r.iterations[0, first + 1 :] == 0)
+        assert np.all(np.isnan(r.alpha[0, first + 1 :]))
+    with pytest.raises(ValueError, match="path_stop = 'limits'"):
+        equilibrium(sc, T, force=F, path_axis=-1, path_stop="limits")
+    with pytest.raises(ValueError, match="with a path_axis"):
+        equilibrium(sc, T, force=F, path_stop="limit")
+
+
 def test_fit_objective_counts_every_row_and_duplicates_change_nothing(dma, tmp_path):
     # Every row duplicated three times and shuffled: the same mean squared errors, and the
     # per-row predictions are those of the original rows.

@@ -50,15 +50,24 @@ def fit_fast(
 
 def _best_starts(obj: Objective, U: np.ndarray, polish: int) -> np.ndarray:
     """The ``polish`` starts of lowest objective, in order (ties by position), as from the value
-    of every start, but computing the exact value only where it can matter: every start gets a
-    lower bound (:meth:`Objective.lower_bound`, one path solve), and exact values are computed in
-    increasing order of bound until ``polish`` of them are at most the next bound (the starts left
-    cannot be among the best: their values are at least their bounds)."""
-    bounds = np.array([obj.lower_bound(obj.params(u)) for u in U])
-    vals = np.full(len(U), np.inf)
+    of every start, but computing exact values only where they can matter (branch and bound):
+
+    - every start gets a lower bound (:meth:`Objective.bound`, one path solve), which is its
+      value where every point converged on the paths;
+    - the others, in increasing order of bound, are computed only as far as needed to show
+      that they exceed the ``polish``-th best value known (:meth:`Objective.value_above`),
+      until the next bound exceeds it: the starts left cannot be among the best, their values
+      being at least their bounds."""
+    bounds, exact = map(np.array, zip(*(obj.bound(obj.params(u)) for u in U)))
+    vals = np.where(exact, bounds, np.inf)
     for i in np.argsort(bounds, kind="stable"):
+        if exact[i]:
+            continue
         done = np.sort(vals[np.isfinite(vals)])
-        if done.size >= polish and bounds[i] > done[polish - 1]:
+        cap = done[polish - 1] if done.size >= polish else np.inf
+        if bounds[i] > cap:
             break
-        vals[i] = obj.value(obj.params(U[i]))
+        v, is_value = obj.value_above(obj.params(U[i]), cap)
+        if is_value:
+            vals[i] = v
     return np.argsort(vals, kind="stable")[:polish]

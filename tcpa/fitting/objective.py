@@ -48,33 +48,68 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     return free
 
 
+#: The fields of an :class:`~tcpa.solver.EquilibriumResult` a re-solve replaces per point.
+_FIELDS = (
+    "alpha",
+    "l",
+    "tau_i",
+    "torque",
+    "force",
+    "strain",
+    "converged",
+    "residual",
+    "iterations",
+    "stable",
+    "min_eigenvalue",
+    "status",
+)
+#: Points in the first call of the re-solves in :func:`path_stages` (doubling: 4096, 8192, ...).
+FALLBACK_CHUNK = 4096
+
+
+def path_stages(scene, temperature, tol: float | None = None, **load):
+    """:func:`path_equilibrium` in stages: yields (result, pending), ``pending`` the flat indices
+    of the points whose outcome is not yet known (their entries in the result are not final).
+
+    1. the warm-started paths, without the fallback, each up to its first limit point (past it
+       no point is plainly converged: the path marks it a limit point or a fold); the points
+       they give plainly converged are final;
+    2. every other point solved on its own from rest, with the continuation fallback where
+       Newton fails (:func:`~tcpa.solver.equilibrium`; a point's outcome does not depend on the
+       others in its call), in chunks of doubling size.
+
+    A caller that needs only a bound (a fit ranking its starts) stops early: far from the data
+    most points fail from rest too, each after many iterations."""
+    ((kind, v),) = load.items()
+    kw = {} if tol is None else {"tol": tol}
+    r = equilibrium(scene, temperature, path_axis=-1, fallback=False, path_stop="limit", **kw, **{kind: v})
+    Tb = np.broadcast_to(temperature, r.status.shape).ravel()
+    vb = np.broadcast_to(v, r.status.shape).ravel()
+    again = np.flatnonzero(r.status.ravel() != Status.CONVERGED)
+    size = FALLBACK_CHUNK
+    while again.size:
+        yield r, again
+        now, again = again[:size], again[size:]
+        _put(r, now, equilibrium(scene, Tb[now], **kw, **{kind: vb[now]}))
+        size *= 2
+    yield r, again
+
+
+def _put(r, idx: np.ndarray, r2) -> None:
+    """Write the flat result ``r2`` into ``r`` at the flat indices ``idx``."""
+    at = np.unravel_index(idx, r.status.shape)
+    for f in _FIELDS:
+        getattr(r, f)[at] = getattr(r2, f)
+
+
 def path_equilibrium(scene, temperature, tol: float | None = None, **load):
     """Equilibria along increasing loads (``force=`` or ``strain=``, each row of a 2-D array a
     path at the temperature of that row of ``temperature`` (n, 1)), warm-started; every point a
     path does not give as plainly converged (a fold, a limit point, a failure) is solved again
-    on its own from rest, so the result is that of independent solves wherever those are unique."""
-    ((kind, v),) = load.items()
-    kw = {} if tol is None else {"tol": tol}
-    r = equilibrium(scene, temperature, path_axis=-1, **kw, **{kind: v})
-    again = np.nonzero(r.status != Status.CONVERGED)
-    if again[0].size:
-        Tb = np.broadcast_to(temperature, r.status.shape)
-        r2 = equilibrium(scene, Tb[again], **kw, **{kind: np.broadcast_to(v, r.status.shape)[again]})
-        for f in (
-            "alpha",
-            "l",
-            "tau_i",
-            "torque",
-            "force",
-            "strain",
-            "converged",
-            "residual",
-            "iterations",
-            "stable",
-            "min_eigenvalue",
-            "status",
-        ):
-            getattr(r, f)[again] = getattr(r2, f)
+    on its own from rest, with the continuation fallback where Newton fails, so the result is
+    that of independent solves wherever those are unique (:func:`path_stages`)."""
+    for r, _ in path_stages(scene, temperature, tol, **load):
+        pass
     return r
 
 
@@ -152,59 +187,112 @@ class Objective:
         ``exact=False``: from the warm-started paths alone, at most ``BOUND_MAX_ITER`` Newton
         iterations a point, no re-solve and no fallback; NaN except on the plainly converged start
         of each path (every point up to its first that is not). Those points have the exact run's
-        history (the same starts, the same iterates), so their prediction is exact: the fallback
-        and the re-solves touch only the points from the first failure on (and the point after a
-        rescued one, which it can mark a fold). See :meth:`lower_bound`."""
+        history (the same starts, the same iterates: its first stage is the same warm-started
+        paths, :func:`path_stages`), so their prediction is exact. See :meth:`lower_bound`."""
         self.evaluations += 1
-        try:
-            model = build_model(self.base.with_fitted(self.scene_values(params)))
-        except ValueError:  # a parameter vector that makes no valid scene (say, a rigidity <= 0)
-            n = self.data.temperature.size
-            return np.full(n, np.nan), np.full(n, Status.NO_CONVERGENCE, dtype=np.int8)
-        d = self.data
-        pred = np.full(d.temperature.size, np.nan)
-        status = np.full(d.temperature.size, Status.NO_CONVERGENCE, dtype=np.int8)
+        model = self._model(params)
+        if model is None:
+            return self._no_scene()
         which = list(range(len(self.states)) if states is None else states)
-        T = np.array([self.states[i] for i in which])[:, None]
-        loads = self.loads[which]
-        # The test's protocol (e.g. slack in the clamps) maps recorded loads to the muscle's and
-        # its equilibria to what the test records.
-        load = {"force": loads} if d.measured == "strain" else {"strain": model.muscle_strain(loads)}
+        T, load = self._load(model, which)
         if exact:
             r = path_equilibrium(model, T, **load)
             ok = r.converged
         else:
-            r = equilibrium(model, T, path_axis=-1, fallback=False, max_iter=BOUND_MAX_ITER, **load)
+            r = equilibrium(
+                model, T, path_axis=-1, fallback=False, max_iter=BOUND_MAX_ITER, path_stop="failure", **load
+            )
             ok = np.logical_and.accumulate(r.status == Status.CONVERGED, axis=1)
-        out = model.recorded_strain(r.strain) if d.measured == "strain" else model.recorded_force(r.force)
-        out = np.where(ok, out, np.nan)
+        return self._rows(model, which, r, ok)
+
+    def _model(self, params):
+        """The model of a parameter vector, or None where it makes no valid scene (say, a
+        rigidity <= 0)."""
+        try:
+            return build_model(self.base.with_fitted(self.scene_values(params)))
+        except ValueError:
+            return None
+
+    def _no_scene(self):
+        n = self.data.temperature.size
+        return np.full(n, np.nan), np.full(n, Status.NO_CONVERGENCE, dtype=np.int8)
+
+    def _load(self, model, which):
+        """Temperatures (n, 1) [C] and the load keyword of the paths of the states ``which``.
+        The test's protocol (e.g. slack in the clamps) maps recorded loads to the muscle's."""
+        T = np.array([self.states[i] for i in which])[:, None]
+        loads = self.loads[which]
+        return T, ({"force": loads} if self.data.measured == "strain" else {"strain": model.muscle_strain(loads)})
+
+    def _rows(self, model, which, r, ok):
+        """Per row: the recorded quantity of the equilibria ``r`` of the paths ``which`` where
+        ``ok`` (NaN elsewhere), and the status."""
+        out = model.recorded_strain(r.strain) if self.data.measured == "strain" else model.recorded_force(r.force)
+        return self._per_row(np.where(ok, out, np.nan), which, np.nan), self._per_row(
+            r.status, which, Status.NO_CONVERGENCE
+        )
+
+    def _per_row(self, a, which, fill):
+        """Per row, the entry of (paths ``which``, load) array ``a`` of its equilibrium; ``fill``
+        on rows of other states."""
+        out = np.full(self.data.temperature.size, fill, dtype=a.dtype)
         for j, i in enumerate(which):
-            inverse = self.paths[i][1]
-            pred[self.rows[i]] = out[j][inverse]
-            status[self.rows[i]] = r.status[j][inverse]
-        return pred, status
+            out[self.rows[i]] = a[j][self.paths[i][1]]
+        return out
+
+    def _errors(self, pred, states=None, missing=None) -> list[float]:
+        """Mean squared miss per state; a row without a prediction counts ``missing`` (per row,
+        default the penalty)."""
+        v = self.data.values
+        out = []
+        for i in range(len(self.states)) if states is None else states:
+            rows = self.rows[i]
+            m = self.penalty if missing is None else missing[rows]
+            miss = np.where(np.isfinite(pred[rows]), pred[rows] - v[rows], m)
+            out.append(float(np.mean(miss**2)))
+        return out
 
     def state_errors(self, params, states=None, exact: bool = True) -> list[float]:
         """Mean squared miss per state; ``exact=False``: of :meth:`lower_bound` (a missing point
         counts 0, not the penalty)."""
         pred, _ = self.predict(params, states, exact)
-        v = self.data.values
-        out = []
-        for i in range(len(self.states)) if states is None else states:
-            rows = self.rows[i]
-            miss = np.where(np.isfinite(pred[rows]), pred[rows] - v[rows], self.penalty if exact else 0.0)
-            out.append(float(np.mean(miss**2)))
-        return out
+        return self._errors(pred, states, None if exact else np.zeros(pred.size))
 
     def value(self, params) -> float:
         return float(sum(self.state_errors(params)))
+
+    def bound(self, params) -> tuple[float, bool]:
+        """:meth:`lower_bound`, and whether it is the value (every point exact on the paths)."""
+        pred, _ = self.predict(params, exact=False)
+        exact = bool(np.isfinite(pred).all())
+        return float(sum(self._errors(pred, None, None if exact else np.zeros(pred.size)))), exact
 
     def lower_bound(self, params) -> float:
         """A lower bound of :meth:`value` from the warm-started paths alone: the points that are
         exact there count their miss, every other point 0 (its exact miss or penalty is >= 0).
         It costs one path solve, without the re-solves and the fallback that dominate the value
         of parameters far from the data (tests/test_fit_bound.py)."""
-        return float(sum(self.state_errors(params, exact=False)))
+        return self.bound(params)[0]
+
+    def value_above(self, params, cap: float) -> tuple[float, bool]:
+        """(:meth:`value`, True), always where it is <= ``cap``; else (a lower bound > ``cap``, False),
+        from only the stages of :func:`path_stages` needed to show it: after each stage the
+        points known count their miss or the penalty, the pending ones 0. Far from the data most
+        points fail, and a few thousand of them certify that, without continuing the rest."""
+        self.evaluations += 1
+        model = self._model(params)
+        if model is None:
+            return float(sum(self._errors(self._no_scene()[0]))), True
+        which = list(range(len(self.states)))
+        T, load = self._load(model, which)
+        for r, pending in path_stages(model, T, **load):
+            known = np.ones(r.status.shape, dtype=bool)
+            known.reshape(-1)[pending] = False
+            pred, _ = self._rows(model, which, r, r.converged & known)
+            missing = np.where(self._per_row(known, which, True), self.penalty, 0.0)
+            b = float(sum(self._errors(pred, None, missing)))
+            if not pending.size or b > cap:
+                return b, not pending.size
 
     def residuals(self, u: np.ndarray) -> np.ndarray:
         """Residuals whose squared sum is the objective: (pred - data)/sqrt(n_state)."""
