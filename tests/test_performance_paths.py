@@ -211,6 +211,9 @@ def test_fit_objective_counts_every_row_and_duplicates_change_nothing(dma, tmp_p
     )
     obj2 = Objective(dma, dup, "B1")
     assert sum(u.size for u, _ in obj2.paths) == sum(u.size for u, _ in obj.paths)
+    # Both ways of mapping equilibria to rows: a block of distinct increasing loads per state
+    # (the file as written), and the general one (duplicates, shuffled).
+    assert all(obj.in_order) and not any(obj2.in_order)
     params = {"geometry.initial_internal_twist": 70.0, "coupling.B_C1": 3e-6}
     p1, _ = obj.predict(params)
     p2, _ = obj2.predict(params)

@@ -83,9 +83,10 @@ def path_stages(scene, temperature, tol: float | None = None, **load):
     ((kind, v),) = load.items()
     kw = {} if tol is None else {"tol": tol}
     r = equilibrium(scene, temperature, path_axis=-1, fallback=False, path_stop="limit", **kw, **{kind: v})
-    Tb = np.broadcast_to(temperature, r.status.shape).ravel()
-    vb = np.broadcast_to(v, r.status.shape).ravel()
     again = np.flatnonzero(r.status.ravel() != Status.CONVERGED)
+    if again.size:
+        Tb = np.broadcast_to(temperature, r.status.shape).ravel()
+        vb = np.broadcast_to(v, r.status.shape).ravel()
     size = FALLBACK_CHUNK
     while again.size:
         yield r, again
@@ -133,6 +134,10 @@ class Objective:
         # ``inverse`` maps each row to its equilibrium).
         key = data.force if data.measured == "strain" else data.strain
         self.paths = [np.unique(key[rows], return_inverse=True) for rows in self.rows]
+        self.in_order = [
+            bool(rows.size and rows[-1] - rows[0] + 1 == rows.size and np.array_equal(inv, np.arange(rows.size)))
+            for rows, (_, inv) in zip(self.rows, self.paths)
+        ]
         # All temperatures in one call, a path each (padded with its last load), so that the
         # paths run in parallel.
         width = max(u.size for u, _ in self.paths)
@@ -221,7 +226,7 @@ class Objective:
         """Temperatures (n, 1) [C] and the load keyword of the paths of the states ``which``.
         The test's protocol (e.g. slack in the clamps) maps recorded loads to the muscle's."""
         T = np.array([self.states[i] for i in which])[:, None]
-        loads = self.loads[which]
+        loads = self.loads if len(which) == len(self.states) else self.loads[which]
         return T, ({"force": loads} if self.data.measured == "strain" else {"strain": model.muscle_strain(loads)})
 
     def _rows(self, model, which, r, ok):
@@ -237,7 +242,10 @@ class Objective:
         on rows of other states."""
         out = np.full(self.data.temperature.size, fill, dtype=a.dtype)
         for j, i in enumerate(which):
-            out[self.rows[i]] = a[j][self.paths[i][1]]
+            if self.in_order[i]:  # the state's rows are one block, its loads distinct and increasing
+                out[self.rows[i][0] : self.rows[i][-1] + 1] = a[j][: self.rows[i].size]
+            else:
+                out[self.rows[i]] = a[j][self.paths[i][1]]
         return out
 
     def _errors(self, pred, states=None, missing=None) -> list[float]:
