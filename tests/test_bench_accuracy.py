@@ -24,6 +24,12 @@ def test_benchmark_quick_runs(tmp_path):
     # The batched closed loop is the step-by-step one (its own passes, not a fallback).
     loop = res["closed_loop"]
     assert loop["method"] == "batched" and loop["max_difference"] < 1e-10
+    # The first command on empty caches compiled the kernel (its stderr notice); the second loaded it.
+    assert res["cold_start"]["first_compiled"] and not res["cold_start"]["second_compiled"]
+    # Large fits: every row counted, once with every force distinct (one equilibrium per row).
+    for key in ("fit_large", "fit_large_distinct", "fit_large_random"):
+        assert res[key]["rows_counted"] == res[key]["rows"]
+    assert res["fit_large_distinct"]["distinct_equilibria"] == res["fit_large_distinct"]["rows"]
     with h5py.File(tmp_path / "benchmark.h5") as f:
         assert f.attrs["kind"] == "benchmark" and "throughput" in f
 
@@ -43,7 +49,7 @@ def test_accuracy_quick_runs(tmp_path):
 def test_benchmark_scaling_quick_runs(tmp_path):
     # One against two local worker processes, in-process and (with tcpa[dask]) a LocalCluster:
     # the same sweep, bootstrap and paper fit on each; checks that it runs, not the speed-up.
-    r = runner.invoke(app, ["benchmark", "--quick", "--scaling", "--out", str(tmp_path)])
+    r = runner.invoke(app, ["benchmark", "--quick", "--scaling", "--no-cold-start", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     res = json.loads((tmp_path / "benchmark.json").read_text())
     names = [row["executor"] for row in res["scaling"]]

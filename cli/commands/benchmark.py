@@ -19,6 +19,9 @@ def benchmark_cmd(
     scaling: bool = typer.Option(
         False, "--scaling", help="also time one against two local worker processes (and a Dask LocalCluster)"
     ),
+    cold_start: bool = typer.Option(
+        True, "--cold-start/--no-cold-start", help="time the first command on a machine (compiles the kernel, ~10 s)"
+    ),
     out: Path = typer.Option(Path("runs/benchmark"), "--out", help="folder for the result"),
     force: bool = ForceOpt,
 ):
@@ -27,7 +30,13 @@ def benchmark_cmd(
 
     res, target = guarded(
         lambda: benchmark_report(
-            out, quick=quick, paper_trials=paper_trials, scaling=scaling, overwrite=force, command=plain_command()
+            out,
+            quick=quick,
+            paper_trials=paper_trials,
+            scaling=scaling,
+            overwrite=force,
+            command=plain_command(),
+            cold_start=cold_start,
         )
     )
     print_table(
@@ -61,15 +70,21 @@ def benchmark_cmd(
         "closed loop in time (PID on strain; batched against one equilibrium per step)",
         [{"quantity": k, "value": v} for k, v in res["closed_loop"].items()],
     )
-    print_table(
-        "first command on a machine (simulate-dma, empty kernel and numba caches; then cached)",
-        [{"quantity": k, "value": v} for k, v in res["cold_start"].items()],
-    )
+    if res["cold_start"]:
+        print_table(
+            "first command on a machine (simulate-dma, empty kernel and numba caches; then cached)",
+            [{"quantity": k, "value": v} for k, v in res["cold_start"].items()],
+        )
     print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
-    print_table(
-        "fit-coupling on a large SYNTHETIC tensile CSV (fast route, case B1, end to end)",
-        [{"quantity": k, "value": v} for k, v in res["fit_large"].items()],
-    )
+    for key, what in (
+        ("fit_large", "forces read to 1e-4 N"),
+        ("fit_large_distinct", "every force distinct"),
+        ("fit_large_random", "random distinct forces"),
+    ):
+        print_table(
+            f"fit-coupling on a large SYNTHETIC tensile CSV, {what} (fast route, case B1, end to end)",
+            [{"quantity": k, "value": v} for k, v in res[key].items()],
+        )
     if res["scaling"]:
         print_table(
             "workers: wall time (s) and speed-up over one local process", [r for r in res["scaling"] if "sweep_s" in r]

@@ -189,21 +189,30 @@ def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
     ]
 
 
-def large_csv(path: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4, seed: int = 0) -> Path:
+def large_csv(
+    path: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4, seed: int = 0, random_loads: bool = False
+) -> Path:
     """A SYNTHETIC tensile CSV of ``rows`` rows: the DMA scene's case B1 (the scene's own
-    coupling) at its two temperatures, the force ramped 0 to ``protocol.max_force`` over
-    ``rows / 2`` samples per temperature, each force read to ``resolution_N`` (a load cell's
-    resolution; None: every force distinct), strain with 2 % noise (:func:`tcpa.synthetic.tensile_csv`)."""
+    coupling) at its two temperatures, ``rows / 2`` forces per temperature from 0 to
+    ``protocol.max_force``: a ramp, each force read to ``resolution_N`` (a load cell's resolution;
+    None: every force distinct), strain with 2 % relative noise; or (``random_loads``) uniformly
+    random, distinct forces in file order unsorted, strain with 2e-3 absolute noise
+    (:func:`tcpa.synthetic.tensile_csv`)."""
     from ..synthetic import tensile_csv
 
     sc = load_scene(configs_dir() / "dma.toml")
+    if random_loads:
+        F = np.random.default_rng(seed).uniform(0.0, sc.protocol.max_force, rows // 2)
+        return tensile_csv(sc, path, loads=F, noise=0.0, floor=2e-3, seed=seed)
     F = np.linspace(0.0, sc.protocol.max_force, rows // 2)
     if resolution_N:
         F = np.round(F / resolution_N) * resolution_N
     return tensile_csv(sc, path, loads=F, noise=0.02, seed=seed)
 
 
-def fit_large_cost(out_dir: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4) -> dict:
+def fit_large_cost(
+    out_dir: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4, random_loads: bool = False
+) -> dict:
     """Wall time of ``fit_coupling`` (fast route, case B1) on a :func:`large_csv` file, end to
     end (reading the CSV included), and how many equilibria each objective evaluation solves."""
     import tempfile
@@ -214,7 +223,7 @@ def fit_large_cost(out_dir: Path, rows: int = 1_000_000, resolution_N: float | N
 
     dma = load_scene(configs_dir() / "dma.toml")
     with tempfile.TemporaryDirectory(dir=out_dir) as tmp:
-        csv_path = large_csv(Path(tmp) / "synthetic-large.csv", rows, resolution_N)
+        csv_path = large_csv(Path(tmp) / "synthetic-large.csv", rows, resolution_N, random_loads=random_loads)
         obj = Objective(dma, read_tensile_csv(csv_path, dma), "B1")
         t = time.perf_counter()
         res = fit_coupling(dma, csv_path, Path(tmp) / "fit.h5", case="B1", method="fast", overwrite=True)
@@ -224,6 +233,7 @@ def fit_large_cost(out_dir: Path, rows: int = 1_000_000, resolution_N: float | N
         counted = int(np.isfinite(np.asarray(res.prediction)).sum())
     return {
         "rows": rows,
+        "random_loads": int(random_loads),
         "distinct_equilibria": int(sum(u.size for u, _ in obj.paths)),
         "resolution_N": resolution_N or 0.0,
         "wall_time_s": dt,
@@ -423,7 +433,11 @@ def cold_start_cost() -> dict:
 
 
 def run_benchmark(
-    quick: bool = False, paper_trials: int | None = None, out_dir: str | Path = "runs", with_scaling: bool = False
+    quick: bool = False,
+    paper_trials: int | None = None,
+    out_dir: str | Path = "runs",
+    with_scaling: bool = False,
+    with_cold_start: bool = True,
 ) -> dict:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -435,11 +449,14 @@ def run_benchmark(
         thr = solver_throughput(paths=1000, steps=1000, ref_points=2000)
         sw = sweep_cost(50, 100)
         fits = fit_cost(paper_trials if paper_trials is not None else 0, out_dir)
-    large = fit_large_cost(out_dir, rows=20_000 if quick else 1_000_000)
+    n_rows = 20_000 if quick else 1_000_000
+    large = fit_large_cost(out_dir, rows=n_rows)
+    distinct = fit_large_cost(out_dir, rows=n_rows, resolution_N=None)
+    random_rows = fit_large_cost(out_dir, rows=n_rows, resolution_N=None, random_loads=True)
     sc_rows = scaling(quick, out_dir) if with_scaling else []
     act = actuation_cost(1000 if quick else 10000)
     loop = closed_loop_cost(1000 if quick else 10000)
-    cold = cold_start_cost()
+    cold = cold_start_cost() if with_cold_start else {}
     return {
         "cold_start": cold,
         "throughput": thr,
@@ -450,6 +467,8 @@ def run_benchmark(
         "actuation": act,
         "closed_loop": loop,
         "fit_large": large,
+        "fit_large_distinct": distinct,
+        "fit_large_random": random_rows,
         "fit_fast_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "fast"),
         "fit_paper_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "paper"),
         "synthetic_generator": SYNTHETIC_DMA_B2,

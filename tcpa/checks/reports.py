@@ -49,7 +49,14 @@ def timed_report(out: Path, name: str, overwrite: bool, compute, content_of, sce
 
 
 def benchmark_report(
-    out: Path, *, quick: bool = False, paper_trials=None, scaling: bool = False, overwrite: bool = False, command=None
+    out: Path,
+    *,
+    quick: bool = False,
+    paper_trials=None,
+    scaling: bool = False,
+    overwrite: bool = False,
+    command=None,
+    cold_start: bool = True,
 ):
     """Throughput, sweep and fit cost (:func:`tcpa.bench.run_benchmark`) to benchmark.{h5,json}."""
     from .bench import run_benchmark
@@ -66,6 +73,8 @@ def benchmark_report(
             "sweep": dict(res["sweep"]),
             "actuation": dict(res["actuation"]),
             "fit_large": dict(res["fit_large"]),
+            "fit_large_distinct": dict(res["fit_large_distinct"]),
+            "fit_large_random": dict(res["fit_large_random"]),
             "fit_fast_total_s": res["fit_fast_total_s"],
             "fit_paper_total_s": res["fit_paper_total_s"],
             "quick": int(quick),
@@ -75,7 +84,9 @@ def benchmark_report(
         out,
         "benchmark",
         overwrite,
-        lambda: run_benchmark(quick=quick, paper_trials=paper_trials, out_dir=out, with_scaling=scaling),
+        lambda: run_benchmark(
+            quick=quick, paper_trials=paper_trials, out_dir=out, with_scaling=scaling, with_cold_start=cold_start
+        ),
         content,
         command=command,
     )
