@@ -177,6 +177,26 @@ def test_path_equilibrium_equals_independent_solves(dma):
     np.testing.assert_allclose(r.strain[ok], ref.strain[ok], rtol=0, atol=1e-11)
 
 
+@pytest.mark.parametrize("spacing", ["even", "random"])
+def test_dense_paths_take_their_predicted_starts_and_land_on_the_independent_equilibria(dma, spacing):
+    # Dense load paths (a tensile test's rows, 1e5 per temperature): the secant predictor, scaled
+    # by the step over the previous one and fed the carried Newton corrections, starts nearly
+    # every point within the tolerance (measured: 1e-5 Newton steps per point, even; 0.06,
+    # random). Before either, every second point (even: 0.50) or every point (random: 1.00)
+    # needed one. The helices are those of independent solves, to the tolerance.
+    T = np.array([25.0, 62.0])[:, None]
+    if spacing == "even":
+        F = np.linspace(0.0, 2.0, 100_000)[None, :].repeat(2, axis=0)
+    else:
+        F = np.sort(np.random.default_rng(1).uniform(0.0, 2.0, (2, 100_000)), axis=1)
+    r = equilibrium(dma, T, force=F, path_axis=-1, fallback=False)
+    assert np.all(r.status == Status.CONVERGED)
+    assert r.iterations.mean() < (0.01 if spacing == "even" else 0.15)
+    ref = equilibrium(dma, T, force=F, tol=1e-13)
+    np.testing.assert_allclose(r.alpha, ref.alpha, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(r.strain, ref.strain, rtol=0, atol=1e-8)
+
+
 def test_path_stop_leaves_only_points_past_the_stop_unsolved(dma):
     # Parameters far from the data: the 25 C path reaches a limit load at its 26th point.
     sc = dma.with_fitted({"geometry.initial_internal_twist": 450.0, "coupling.B_C1": -8e-4})
