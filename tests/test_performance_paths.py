@@ -239,6 +239,10 @@ def test_fit_objective_counts_every_row_and_duplicates_change_nothing(dma, tmp_p
     p2, _ = obj2.predict(params)
     np.testing.assert_array_equal(p2, p1[idx])
     np.testing.assert_allclose(obj2.value(params), obj.value(params), rtol=1e-12)
+    # One state at a time (the paper route's pruning) gives the parts of all states at once.
+    for o in (obj, obj2):
+        both = o.state_errors(params)
+        assert [o.state_errors(params, states=[i])[0] for i in range(2)] == both
 
 
 def test_bulk_csv_reader_equals_the_row_reader(dma, tmp_path):

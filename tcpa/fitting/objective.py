@@ -142,6 +142,10 @@ class Objective:
         # paths run in parallel.
         width = max(u.size for u, _ in self.paths)
         self.loads = np.array([np.pad(u, (0, width - u.size), mode="edge") for u, _ in self.paths])
+        # Each row's equilibrium as a flat index into the (state, load) paths of every state.
+        self.gather = np.empty(data.temperature.size, dtype=np.int64)
+        for i, (rows, (_, inv)) in enumerate(zip(self.rows, self.paths)):
+            self.gather[rows] = i * width + inv
         self.weights = np.empty(data.temperature.size)
         for rows in self.rows:
             self.weights[rows] = 1.0 / math.sqrt(rows.size)
@@ -194,6 +198,10 @@ class Objective:
         of each path (every point up to its first that is not). Those points have the exact run's
         history (the same starts, the same iterates: its first stage is the same warm-started
         paths, :func:`path_stages`), so their prediction is exact. See :meth:`lower_bound`."""
+        return self._predict(params, states, exact)
+
+    def _predict(self, params, states=None, exact: bool = True, status: bool = True):
+        """:meth:`predict`; ``status=False``: without the per-row status (None)."""
         self.evaluations += 1
         model = self._model(params)
         if model is None:
@@ -208,7 +216,7 @@ class Objective:
                 model, T, path_axis=-1, fallback=False, max_iter=BOUND_MAX_ITER, path_stop="failure", **load
             )
             ok = np.logical_and.accumulate(r.status == Status.CONVERGED, axis=1)
-        return self._rows(model, which, r, ok)
+        return self._rows(model, which, r, ok, status)
 
     def _model(self, params):
         """The model of a parameter vector, or None where it makes no valid scene (say, a
@@ -229,17 +237,18 @@ class Objective:
         loads = self.loads if len(which) == len(self.states) else self.loads[which]
         return T, ({"force": loads} if self.data.measured == "strain" else {"strain": model.muscle_strain(loads)})
 
-    def _rows(self, model, which, r, ok):
+    def _rows(self, model, which, r, ok, status: bool = True):
         """Per row: the recorded quantity of the equilibria ``r`` of the paths ``which`` where
-        ``ok`` (NaN elsewhere), and the status."""
+        ``ok`` (NaN elsewhere), and the status (None if not ``status``)."""
         out = model.recorded_strain(r.strain) if self.data.measured == "strain" else model.recorded_force(r.force)
-        return self._per_row(np.where(ok, out, np.nan), which, np.nan), self._per_row(
-            r.status, which, Status.NO_CONVERGENCE
-        )
+        pred = self._per_row(np.where(ok, out, np.nan), which, np.nan)
+        return pred, self._per_row(r.status, which, Status.NO_CONVERGENCE) if status else None
 
     def _per_row(self, a, which, fill):
         """Per row, the entry of (paths ``which``, load) array ``a`` of its equilibrium; ``fill``
         on rows of other states."""
+        if list(which) == list(range(len(self.states))):  # every state, in order: one gather
+            return np.ascontiguousarray(a).reshape(-1)[self.gather]
         out = np.full(self.data.temperature.size, fill, dtype=a.dtype)
         for j, i in enumerate(which):
             if self.in_order[i]:  # the state's rows are one block, its loads distinct and increasing
@@ -304,7 +313,7 @@ class Objective:
 
     def residuals(self, u: np.ndarray) -> np.ndarray:
         """Residuals whose squared sum is the objective: (pred - data)/sqrt(n_state)."""
-        pred, _ = self.predict(self.params(u))
+        pred, _ = self._predict(self.params(u), status=False)
         miss = pred - self.data.values
         miss[~np.isfinite(pred)] = self.penalty
         return miss * self.weights
