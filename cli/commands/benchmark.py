@@ -56,6 +56,9 @@ def benchmark_cmd(
                 "warm/scipy warm": f"{r['warm_over_scipy_warm']:.0f}",
                 "cold/scipy cold": f"{r['cold_over_scipy_cold']:.0f}",
                 "iter warm": f"{r['mean_iterations_warm']:.2f}",
+                "dense warm/s": f"{r['dense_warm_per_s']:.3g}",
+                "dense warm/floor": f"{r['dense_warm_over_floor']:.2f}",
+                "iter dense": f"{r['mean_iterations_dense']:.3f}",
                 "iter cold": f"{r['mean_iterations_cold']:.2f}",
             }
             for r in res["throughput"]
