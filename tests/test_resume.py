@@ -50,7 +50,15 @@ def test_killed_fit_resumes(tmp_path, sig):
         "--out",
         str(out),
     ]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    # SIGINT at its default in the child, whatever the test runner inherited (a job started in
+    # the background by a non-interactive shell ignores SIGINT, and so would the fit).
+    proc = subprocess.Popen(
+        cmd,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 240
     before = []
     while time.time() < deadline:

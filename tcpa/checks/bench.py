@@ -86,10 +86,6 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
         t_warm, warm = _time(lambda: equilibrium(sc, T, force=F, path_axis=1))
         t_cold, cold = _time(lambda: equilibrium(sc, T, force=F))
         t_floor = min(floor_evaluations(sc, T, force=F)[0] for _ in range(3))
-        # The same number of points as two dense paths (a tensile test's rows: 25 and 62 C).
-        Td, Fd = np.array([25.0, 62.0])[:, None], np.linspace(0.0, 2.0, paths * steps // 2)[None, :]
-        t_dense, dense = _time(lambda: equilibrium(sc, Td, force=Fd, path_axis=1))
-        t_dense_floor = min(floor_evaluations(sc, Td, force=Fd)[0] for _ in range(3))
         Tf, Ff = (a.ravel() for a in np.broadcast_arrays(T, F))
         # The strong loop: whole paths warm-started, and random points cold (same points).
         loop = ScipyLoop(build_model(sc))
@@ -137,11 +133,7 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
                 "scipy_points_cold": int(ci.size),
                 "scipy_points_weak": int(weak.size),
                 "mean_iterations_warm": float(warm.iterations.mean()),
-                "dense_points": int(dense.status.size),
-                "dense_warm_per_s": int(dense.converged.sum()) / t_dense,
-                "dense_floor_per_s": dense.status.size / t_dense_floor,
-                "dense_warm_over_floor": (int(dense.converged.sum()) / t_dense) / (dense.status.size / t_dense_floor),
-                "mean_iterations_dense": float(dense.iterations.mean()),
+                **_dense_rates(sc, n),
                 "mean_iterations_cold": float(cold.iterations.mean()),
                 "max_alpha_diff_scipy_warm": float(np.nanmax(np.abs(a_w - warm.alpha.ravel()[wi]))),
                 "max_alpha_diff_scipy_cold": float(np.nanmax(np.abs(a_c - cold.alpha.ravel()[ci]))),
@@ -149,6 +141,22 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
             }
         )
     return rows
+
+
+def _dense_rates(sc, n: int) -> dict:
+    """Warm-path solves per second on two dense paths of ``n`` points in all (a tensile test's
+    rows: 25 and 62 C, forces 0-2 N), against the floor on the same points."""
+    Td, Fd = np.array([25.0, 62.0])[:, None], np.linspace(0.0, 2.0, n // 2)[None, :]
+    t_dense, dense = _time(lambda: equilibrium(sc, Td, force=Fd, path_axis=1))
+    t_floor = min(floor_evaluations(sc, Td, force=Fd)[0] for _ in range(3))
+    rate, floor = int(dense.converged.sum()) / t_dense, dense.status.size / t_floor
+    return {
+        "dense_points": int(dense.status.size),
+        "dense_warm_per_s": rate,
+        "dense_floor_per_s": floor,
+        "dense_warm_over_floor": rate / floor,
+        "mean_iterations_dense": float(dense.iterations.mean()),
+    }
 
 
 def sweep_cost(n_geom: int, n_loads: int) -> dict:
