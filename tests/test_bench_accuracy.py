@@ -13,7 +13,10 @@ runner = CliRunner()
 
 
 def test_benchmark_quick_runs(tmp_path):
-    r = runner.invoke(app, ["benchmark", "--quick", "--out", str(tmp_path)])
+    # One run of every row, the worker scaling included: one against two local worker
+    # processes, in-process and (with tcpa[dask]) a LocalCluster, the same sweep, bootstrap and
+    # paper fit on each; checks that it runs, not the speed-up.
+    r = runner.invoke(app, ["benchmark", "--quick", "--scaling", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     res = json.loads((tmp_path / "benchmark.json").read_text())
     for row in res["throughput"]:
@@ -30,8 +33,16 @@ def test_benchmark_quick_runs(tmp_path):
     for key in ("fit_large", "fit_large_distinct", "fit_large_random"):
         assert res[key]["rows_counted"] == res[key]["rows"]
     assert res["fit_large_distinct"]["distinct_equilibria"] == res["fit_large_distinct"]["rows"]
+    names = [row["executor"] for row in res["scaling"]]
+    assert {"in-process", "1 local process", "2 local processes"} <= set(names)
+    assert sum(1 for n in names if n.startswith("paper fit")) == 2
+    for row in res["scaling"]:
+        for k in ("sweep_s", "bootstrap_s", "fit_s"):
+            if k in row:
+                assert row[k] > 0
     with h5py.File(tmp_path / "benchmark.h5") as f:
         assert f.attrs["kind"] == "benchmark" and "throughput" in f
+        assert "2 local processes" in f["scaling"]
 
 
 def test_accuracy_quick_runs(tmp_path):
@@ -44,20 +55,3 @@ def test_accuracy_quick_runs(tmp_path):
     assert errs[-1] <= errs[0] + 1e-12 and errs[-1] < 1e-9
     with h5py.File(tmp_path / "accuracy.h5") as f:
         assert set(f) >= {"tolerance", "fit_budget", "sweep_resolution"}
-
-
-def test_benchmark_scaling_quick_runs(tmp_path):
-    # One against two local worker processes, in-process and (with tcpa[dask]) a LocalCluster:
-    # the same sweep, bootstrap and paper fit on each; checks that it runs, not the speed-up.
-    r = runner.invoke(app, ["benchmark", "--quick", "--scaling", "--no-cold-start", "--out", str(tmp_path)])
-    assert r.exit_code == 0, r.output
-    res = json.loads((tmp_path / "benchmark.json").read_text())
-    names = [row["executor"] for row in res["scaling"]]
-    assert {"in-process", "1 local process", "2 local processes"} <= set(names)
-    assert sum(1 for n in names if n.startswith("paper fit")) == 2
-    for row in res["scaling"]:
-        for k in ("sweep_s", "bootstrap_s", "fit_s"):
-            if k in row:
-                assert row[k] > 0
-    with h5py.File(tmp_path / "benchmark.h5") as f:
-        assert "2 local processes" in f["scaling"]
