@@ -11,14 +11,15 @@ from .paths import example_path
 from .model import Model, build_model, rest_constants
 from .scene import Scene, load_scene
 from .solver import DEFAULT_TOL, EquilibriumResult, equilibrium
-from .stages.fit_coupling import fit_coupling
-from .stages.fit_fiber import fit_fiber
 from .stages.simulate import simulate_dma, simulate_isobaric
-from .stages.sweep import sweep
 from .status import Status
 
-#: Stages imported when first used (``tcpa.design``), so ``import tcpa`` stays light.
+#: Stages imported when first used (``tcpa.design``), so ``import tcpa`` stays light (the fits
+#: bring scipy.optimize and scipy.stats, about 0.6 s).
 _LAZY = {
+    "fit_coupling": "stages.fit_coupling",
+    "fit_fiber": "stages.fit_fiber",
+    "sweep": "stages.sweep",
     "simulate_isometric": "stages.simulate_isometric",
     "simulate_actuation": "stages.actuation",
     "fit_thermal": "stages.fit_thermal",

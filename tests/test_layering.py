@@ -112,3 +112,16 @@ def test_every_module_imports_alone_in_a_fresh_interpreter():
     with ThreadPoolExecutor(max_workers=2) as ex:
         bad = [(m, err) for m, rc, err in ex.map(run, mods) if rc != 0]
     assert not bad, bad
+
+
+def test_import_tcpa_leaves_the_fits_and_their_scipy_modules_for_first_use():
+    # `tcpa simulate-dma` and the other commands pay no import of what only the fits use
+    # (scipy.optimize and scipy.stats: about 0.6 s); the lazy names still resolve.
+    code = (
+        "import sys, tcpa; heavy = [m for m in ('scipy.optimize', 'scipy.stats', 'tcpa.stages.fit_coupling') "
+        "if m in sys.modules]; print(heavy); "
+        "assert callable(tcpa.fit_coupling) and callable(tcpa.sweep) and callable(tcpa.fit_fiber)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
