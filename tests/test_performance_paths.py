@@ -179,11 +179,11 @@ def test_path_equilibrium_equals_independent_solves(dma):
 
 @pytest.mark.parametrize("spacing", ["even", "random"])
 def test_dense_paths_take_their_predicted_starts_and_land_on_the_independent_equilibria(dma, spacing):
-    # Dense load paths (a tensile test's rows, 1e5 per temperature): the secant predictor, scaled
-    # by the step over the previous one and fed the carried Newton corrections, starts nearly
-    # every point within the tolerance (measured: 1e-5 Newton steps per point, even; 0.06,
-    # random). Before either, every second point (even: 0.50) or every point (random: 1.00)
-    # needed one. The helices are those of independent solves, to the tolerance.
+    # Dense load paths (a tensile test's rows, 1e5 per temperature): the predictor (quadratic
+    # along the path coordinate, the secant where steps are very uneven) fed the carried Newton
+    # corrections starts nearly every point within the tolerance (measured: 1e-5 Newton steps
+    # per point, even; 0.08, random). Before, every second point (even: 0.50) or every point
+    # (random: 1.00) needed one. The helices are those of independent solves, to the tolerance.
     T = np.array([25.0, 62.0])[:, None]
     if spacing == "even":
         F = np.linspace(0.0, 2.0, 100_000)[None, :].repeat(2, axis=0)
