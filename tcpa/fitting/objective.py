@@ -13,6 +13,7 @@ import numpy as np
 
 from ..cases import case_of, case_overrides
 from ..data import TensileData
+from ..labelled import VARIABLES
 from ..model import build_model
 from ..solver import Status, equilibrium
 
@@ -48,21 +49,9 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     return free
 
 
-#: The fields of an :class:`~tcpa.solver.EquilibriumResult` a re-solve replaces per point.
-_FIELDS = (
-    "alpha",
-    "l",
-    "tau_i",
-    "torque",
-    "force",
-    "strain",
-    "converged",
-    "residual",
-    "iterations",
-    "stable",
-    "min_eigenvalue",
-    "status",
-)
+#: The fields of an :class:`~tcpa.solver.EquilibriumResult` a re-solve replaces per point: its
+#: per-point variables (:data:`tcpa.labelled.VARIABLES`) and the converged flags.
+_FIELDS = (*VARIABLES, "converged")
 #: Points in the first call of the re-solves in :func:`path_stages` (doubling: 4096, 8192, ...).
 FALLBACK_CHUNK = 4096
 
