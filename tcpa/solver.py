@@ -450,6 +450,13 @@ class _Grid:
         """A field at every point (flat, in group-major order)."""
         return np.broadcast_to(np.asarray(a, dtype=float), (self.G, self.S)).ravel()
 
+    def owned(self, a) -> np.ndarray:
+        """:meth:`full` as a new array, written in one pass (``full(a).copy()`` takes two where
+        ``a`` is broadcast)."""
+        out = np.empty((self.G, self.S))
+        out[...] = np.asarray(a, dtype=float)
+        return out.reshape(-1)
+
     def at(self, a, idx: np.ndarray, gs=None) -> np.ndarray:
         """A field at the points ``idx`` (``gs``: their (group, step), if known)."""
         a = np.asarray(a, dtype=float)
@@ -706,7 +713,7 @@ def _result(p: _Problem, g: _Grid, o: _Out, tol: float) -> EquilibriumResult:
     every = bool(c[Status.CONVERGED] + c[Status.FOLD] == g.n)
     conv = np.ones(g.n, dtype=bool) if every else (o.status == Status.CONVERGED) | (o.status == Status.FOLD)
     if not p.force_control:  # the imposed strain, where there is an equilibrium
-        o.strain = g.full(g.load).copy() if every else np.where(conv, g.full(g.load), np.nan)
+        o.strain = g.owned(g.load) if every else np.where(conv, g.full(g.load), np.nan)
     residual = o.residual if every else np.where(conv, o.residual, np.inf)
     out = g.to_output
     sc = p.model.scene
@@ -717,7 +724,7 @@ def _result(p: _Problem, g: _Grid, o: _Out, tol: float) -> EquilibriumResult:
         torque=out(o.torque),
         force=out(o.force),
         strain=out(o.strain),
-        temperature=out(g.full(g.T).copy()),
+        temperature=out(g.owned(g.T)),
         converged=out(conv),
         residual=out(residual),
         iterations=out(o.iterations),
