@@ -75,14 +75,14 @@ def test_3x3_eigen_solve_from_any_start_is_numpys(start):
     ref = np.linalg.eigvalsh(A)
     for i in range(A.shape[0]):
         e = ref[i, 0]
-        hint, hint2, step = {
-            "close": (e - 1e-6, e - 2e-6, 1.0),  # as on a path: an extrapolation just below
-            "above": (e + 0.1, e + 0.05, 1.0),  # the path's eigenvalue has jumped down
-            "far below": (e - 50.0, e - 49.0, 2.0),
-            "no path": (np.nan, np.nan, 1.0),
+        hint, pred, margin = {  # the previous point's eigenvalue, an extrapolation, its margin
+            "close": (e + 1e-6, e + 1e-9, 2e-9),  # as on a path: the extrapolation a little off
+            "above": (e + 0.1, e + 0.05, 1e-3),  # the path's eigenvalue has jumped down
+            "far below": (e - 50.0, e - 49.0, 0.5),
+            "no path": (np.nan, np.nan, np.nan),
         }[start]
         a = A[i]
-        x, neg = eig3(a[0, 0], a[0, 1], a[0, 2], a[1, 1], a[1, 2], a[2, 2], hint, hint2, step)
+        x, neg = eig3(a[0, 0], a[0, 1], a[0, 2], a[1, 1], a[1, 2], a[2, 2], hint, pred, margin)
         # A simple root to 1e-12 of the matrix scale; a nearly double one only to about the square
         # root of the rounding of the characteristic cubic (as the closed form), 1e-7.
         tol = 1e-7 if i < A.shape[0] // 10 else 1e-12
