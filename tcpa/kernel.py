@@ -196,7 +196,7 @@ def _strain_source(strain: Sequence[StrainEffect]) -> str:
         outs = tuple(o for o in d.outputs if o != "e")
         body = [b for b in d.body if not b.startswith("e = ")]
         src += (
-            f"# {e.name}: tcpa effect, MODEL.md {e.model_md}\n@njit(forceinline=True, **_opts)\n"
+            f"# {e.name}: tcpa effect, MODEL.md {e.model_md}\n@njit(forceinline=True, **_inner)\n"
             f"def _f{j}({', '.join(d.args)}):\n"
             + "".join(f"    {b}\n" for b in body)
             + f"    return ({', '.join(outs)}{',' if len(outs) == 1 else ''})\n\n\n"
@@ -210,7 +210,7 @@ def _strain_source(strain: Sequence[StrainEffect]) -> str:
             calls.append("        pass")
     grads = STRAIN_OUTPUTS[1:]
     src += (
-        "@njit(forceinline=True, **_opts)\n"
+        "@njit(forceinline=True, **_inner)\n"
         "def _elastic_q(k, t, i, p, mask):\n"
         '    """Sum of the strain effects whose bit is in mask: (gk, gt, gi, hkk, htt, hii, hkt, hki, hti)."""\n'
         + "".join(f"    {o} = 0.0\n" for o in grads)

@@ -67,9 +67,16 @@ def _random_symmetric(rng, n):
 def test_3x3_eigen_solve_from_any_start_is_numpys(start):
     # The start from a path's previous eigenvalues is only taken where it is certified below the
     # smallest eigenvalue; a hint above it, or far off, must not change the answer.
+    from numba import njit
+
     from tcpa.kernel import kernel_for
 
-    eig3 = kernel_for().module._eig3
+    inner = kernel_for().module._eig3  # callable from compiled code only
+
+    @njit
+    def eig3(a00, a01, a02, a11, a12, a22, hint, pred, margin):
+        return inner(a00, a01, a02, a11, a12, a22, hint, pred, margin)
+
     rng = np.random.default_rng(7)
     A, lam = _random_symmetric(rng, 400)
     ref = np.linalg.eigvalsh(A)
