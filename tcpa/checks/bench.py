@@ -55,8 +55,13 @@ SCENES = {
 
 
 def _time(fn, repeat=3):
+    """The best wall time of ``repeat`` calls of ``fn`` and its last output. The previous output
+    is dropped before each call, as :func:`tcpa.solver.floor_evaluations`' is: with it alive,
+    every second call of a million points wrote into freshly mapped memory (50 and 66 ms in
+    turn on the benchmark's grid)."""
     best, out = np.inf, None
     for _ in range(repeat):
+        out = None
         t = time.perf_counter()
         out = fn()
         best = min(best, time.perf_counter() - t)
