@@ -54,18 +54,24 @@ SCENES = {
 }
 
 
-def _time(fn, repeat=3):
-    """The best wall time of ``repeat`` calls of ``fn`` and its last output. The previous output
-    is dropped before each call, as :func:`tcpa.solver.floor_evaluations`' is: with it alive,
-    every second call of a million points wrote into freshly mapped memory (50 and 66 ms in
-    turn on the benchmark's grid)."""
-    best, out = np.inf, None
-    for _ in range(repeat):
-        out = None
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
+def _interleaved(fns: dict, repeat: int = 5) -> tuple[dict, dict]:
+    """The best wall time of each of ``fns`` over ``repeat`` rounds that call them in turn (a
+    drift of this shared machine's speed then touches them alike, so their ratios hold within a
+    run), and the last output of each. A function that returns ``(seconds, output)`` times itself
+    (the floor: its kernel call alone). Every output is dropped before each call but in the last
+    round: with the previous output alive, every second call of a million points wrote into
+    freshly mapped memory (50 and 66 ms in turn on the benchmark's grid)."""
+    best, outs = {k: np.inf for k in fns}, {k: None for k in fns}
+    for r in range(repeat):
+        for k, fn in fns.items():
+            outs = {m: (o if r == repeat - 1 and m != k else None) for m, o in outs.items()}
+            t = time.perf_counter()
+            out = fn()
+            dt = time.perf_counter() - t
+            if isinstance(out, tuple):
+                dt, out = out
+            best[k], outs[k] = min(best[k], dt), out
+    return best, outs
 
 
 def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
@@ -88,9 +94,14 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
         equilibrium(sc, T[:2], force=F, path_axis=1)  # compile outside the timing
         equilibrium(sc, T[:2], force=F)
         floor_evaluations(sc, T[:2], force=F)
-        t_warm, warm = _time(lambda: equilibrium(sc, T, force=F, path_axis=1))
-        t_cold, cold = _time(lambda: equilibrium(sc, T, force=F))
-        t_floor = min(floor_evaluations(sc, T, force=F)[0] for _ in range(3))
+        t, o = _interleaved(
+            {
+                "warm": lambda: equilibrium(sc, T, force=F, path_axis=1),
+                "cold": lambda: equilibrium(sc, T, force=F),
+                "floor": lambda: floor_evaluations(sc, T, force=F),
+            }
+        )
+        (t_warm, t_cold, t_floor), (warm, cold) = (t["warm"], t["cold"], t["floor"]), (o["warm"], o["cold"])
         Tf, Ff = (a.ravel() for a in np.broadcast_arrays(T, F))
         # The strong loop: whole paths warm-started, and random points cold (same points).
         loop = ScipyLoop(build_model(sc))
@@ -152,8 +163,13 @@ def _dense_rates(sc, n: int) -> dict:
     """Warm-path solves per second on two dense paths of ``n`` points in all (a tensile test's
     rows: 25 and 62 C, forces 0-2 N), against the floor on the same points."""
     Td, Fd = np.array([25.0, 62.0])[:, None], np.linspace(0.0, 2.0, n // 2)[None, :]
-    t_dense, dense = _time(lambda: equilibrium(sc, Td, force=Fd, path_axis=1))
-    t_floor = min(floor_evaluations(sc, Td, force=Fd)[0] for _ in range(3))
+    t, o = _interleaved(
+        {
+            "dense": lambda: equilibrium(sc, Td, force=Fd, path_axis=1),
+            "floor": lambda: floor_evaluations(sc, Td, force=Fd),
+        }
+    )
+    t_dense, t_floor, dense = t["dense"], t["floor"], o["dense"]
     rate, floor = int(dense.converged.sum()) / t_dense, dense.status.size / t_floor
     return {
         "dense_points": int(dense.status.size),
