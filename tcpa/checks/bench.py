@@ -74,6 +74,22 @@ def _interleaved(fns: dict, repeat: int = 5) -> tuple[dict, dict]:
     return best, outs
 
 
+def _kernel_times(sc, T, F) -> tuple:
+    """(warm, independent, floor) best wall times [s] on the grid T x F (:func:`_interleaved`,
+    compiled outside the timing) and the warm and independent results."""
+    equilibrium(sc, T[:2], force=F, path_axis=1)
+    equilibrium(sc, T[:2], force=F)
+    floor_evaluations(sc, T[:2], force=F)
+    t, o = _interleaved(
+        {
+            "warm": lambda: equilibrium(sc, T, force=F, path_axis=1),
+            "cold": lambda: equilibrium(sc, T, force=F),
+            "floor": lambda: floor_evaluations(sc, T, force=F),
+        }
+    )
+    return t["warm"], t["cold"], t["floor"], o["warm"], o["cold"]
+
+
 def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
     """Converged solves per second on ``paths`` x ``steps`` points of each scene of SCENES
     (temperatures 25-62 C by path, forces 0-2 N along each path), end to end through
@@ -91,17 +107,7 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
         sc = dma.with_values(over)
         T = np.linspace(25.0, 62.0, paths)[:, None]
         F = np.linspace(0.0, 2.0, steps)[None, :]
-        equilibrium(sc, T[:2], force=F, path_axis=1)  # compile outside the timing
-        equilibrium(sc, T[:2], force=F)
-        floor_evaluations(sc, T[:2], force=F)
-        t, o = _interleaved(
-            {
-                "warm": lambda: equilibrium(sc, T, force=F, path_axis=1),
-                "cold": lambda: equilibrium(sc, T, force=F),
-                "floor": lambda: floor_evaluations(sc, T, force=F),
-            }
-        )
-        (t_warm, t_cold, t_floor), (warm, cold) = (t["warm"], t["cold"], t["floor"]), (o["warm"], o["cold"])
+        t_warm, t_cold, t_floor, warm, cold = _kernel_times(sc, T, F)
         Tf, Ff = (a.ravel() for a in np.broadcast_arrays(T, F))
         # The strong loop: whole paths warm-started, and random points cold (same points).
         loop = ScipyLoop(build_model(sc))
