@@ -122,24 +122,9 @@ class Kernel:
         params = (e(0), e((0, 1)), e(0, i8), e((0, 1)), e(0, i8), e((0, 0)), e(0, i8))
         outs = (e((3, 0)), *(e(0) for _ in range(7)), e(0, i8), e(0, i1), e(0), e(0, i1), e(0, np.bool_))
         self.module._free_set(False, False, 0)
-        self.module._run_range(
-            0,
-            0,
-            1,
-            False,
-            False,
-            params,
-            e(0, i1),
-            math.nan,
-            False,
-            False,
-            0,
-            1e-10,
-            1,
-            0,
-            outs,
-            np.zeros(N_STATUS, i8),
-        )
+        # pre, ga, force_control, clamped, mask, tol, max_iter, stop (see :meth:`solve`)
+        scalars = (e(0, i1), math.nan, False, False, 0, 1e-10, 1, 0)
+        self.module._run_range(0, 0, 1, False, False, params, *scalars, outs, np.zeros(N_STATUS, i8))
 
     def floor(self, n_steps: int, *args) -> None:
         """The per-point floor of :meth:`solve` (``tcpa benchmark``): the template's
