@@ -82,7 +82,7 @@ def _jsonable(v):
 
 
 def executor_for(workers: int, scheduler: Optional[str], dask_workers: Optional[int]):
-    from tcpa.executors import make_executor
+    from tcpa.parallel.executors import make_executor
 
     try:
         return make_executor(workers, scheduler, dask_workers)
@@ -134,8 +134,8 @@ def fail(exc: BaseException) -> None:
 def scene_arg(path: Path, sets: Optional[list[str]]):
     """A scene: a TOML file, or the name of a bundled scene (``dma``), with ``--set`` overrides."""
     import tcpa
-    from tcpa.paths import scene_file
-    from tcpa.scene import parse_override
+    from tcpa.io.paths import scene_file
+    from tcpa.scene.tables import parse_override
 
     overrides = dict(parse_override(s) for s in (sets or []))
     return tcpa.load_scene(scene_file(path), overrides)
@@ -144,7 +144,7 @@ def scene_arg(path: Path, sets: Optional[list[str]]):
 def params_arg(path: Optional[Path]):
     if path is None:
         return None
-    from tcpa.results import fitted_params
+    from tcpa.io.results import fitted_params
 
     return fitted_params(path)
 
@@ -198,7 +198,7 @@ def print_table(title: str, rows: list[dict]) -> None:
 
 def params_rows(params: dict, bounds: dict | None = None, at_bound=()) -> list[dict]:
     """One row per parameter: name, value, unit, whether it sits at a bound of its fit."""
-    from tcpa.scene import field_unit
+    from tcpa.scene.tables import field_unit
 
     rows = []
     for name, v in params.items():
@@ -250,7 +250,7 @@ def summary(res, table: bool = True) -> None:
 
 def result_path(out: Optional[Path], stage: str) -> Path:
     """The file a command writes: ``--out``, else ``runs/<stage>-<date>-<time>.h5``."""
-    from tcpa.outputs import default_output
+    from tcpa.io.outputs import default_output
 
     return out if out is not None else default_output(stage)
 
@@ -296,14 +296,14 @@ def parse_range(text: Optional[str]):
             return np.array([float(x) for x in text.split(",")])
         except ValueError:
             raise ValueError(f"{text!r}: expected {RANGE_HELP}") from None
-    from tcpa.work_maps import grid_points
+    from tcpa.design.work_maps import grid_points
 
     return grid_points(parse_grid(text), text)
 
 
 def maybe_plot(res, plot: bool) -> None:
     if plot and res.path is not None:
-        from tcpa.plots import plot_result
+        from tcpa.plot.figures import plot_result
 
         for p in plot_result(res.path):
             typer.echo(f"figure: {p}")

@@ -5,14 +5,14 @@ MODEL.md for any loads and temperatures; the stages fit, simulate and sweep, wri
 results with provenance.
 """
 
-from ._version import __version__
-from .errors import DataError, ResultExistsError, ResultFileError, SceneError
-from .paths import example_path
-from .model import Model, build_model, rest_constants
-from .scene import Scene, load_scene
-from .solver import DEFAULT_TOL, EquilibriumResult, equilibrium
-from .stages.simulate import simulate_dma, simulate_isobaric
-from .status import Status
+from tcpa._version import __version__
+from tcpa.errors import DataError, ResultExistsError, ResultFileError, SceneError
+from tcpa.io.paths import example_path
+from tcpa.physics.model import Model, build_model, rest_constants
+from tcpa.scene.tables import Scene, load_scene
+from tcpa.solver.api import DEFAULT_TOL, EquilibriumResult, equilibrium
+from tcpa.stages.simulate import simulate_dma, simulate_isobaric
+from tcpa.solver.status import Status
 
 #: Stages imported when first used (``tcpa.design``), so ``import tcpa`` stays light (the fits
 #: bring scipy.optimize and scipy.stats, about 0.6 s).

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.actuation.control import control
-from tcpa.actuation.response import linearise, run, step_metrics
+from tcpa.thermal.control import control
+from tcpa.thermal.response import linearise, run, step_metrics
 from tcpa.stages.fit_thermal import fit_thermal
-from tcpa.protocols import isobaric_work
-from tcpa.actuation.thermal import Lumped, lumped_for, one_relaxation_time, ramp_fraction
+from tcpa.physics.protocols import isobaric_work
+from tcpa.thermal.lumped import Lumped, lumped_for, one_relaxation_time, ramp_fraction
 
 from conftest import CONFIGS
 
@@ -139,7 +139,7 @@ def test_pid_tracks_a_reachable_strain():
 
 
 def test_fit_thermal_recovers_synthetic_parameters(tmp_path):
-    from tcpa.synthetic import thermal_csv
+    from tcpa.testing.synthetic import thermal_csv
 
     sc = scene(
         **{
@@ -176,7 +176,7 @@ def test_step_metrics_of_a_first_order_response():
 def test_bandwidth_of_a_power_sine_is_the_thermal_corner():
     """Small power swings, no lag: the strain follows the first-order thermal model, so its -3 dB
     bandwidth is 1 / (2 pi tau)."""
-    from tcpa.actuation.response import frequency_response
+    from tcpa.thermal.response import frequency_response
 
     sc = scene(
         **{"actuation.input": "power", "actuation.offset": 0.2, "actuation.amplitude": 0.02, "actuation.force": 0.5}
@@ -188,7 +188,7 @@ def test_bandwidth_of_a_power_sine_is_the_thermal_corner():
 
 
 def test_stage_writes_its_result_and_figures(tmp_path):
-    from tcpa.plots import plot_result
+    from tcpa.plot.figures import plot_result
     from tcpa.stages.actuation import simulate_actuation
 
     # The on-phase lasts 7 thermal time constants: the metrics take its end as the steady state.
@@ -234,7 +234,7 @@ def test_spring_load_without_stiffness_is_the_isobaric_load_and_a_stiff_spring_h
 
 
 def test_energy_per_cycle_of_a_square_power_input():
-    from tcpa.actuation.response import cycle_energetics
+    from tcpa.thermal.response import cycle_energetics
 
     P = 0.3
     sc = scene(
@@ -305,7 +305,7 @@ def test_the_batched_closed_loop_is_the_step_by_step_loop(over, target, gains):
 
 
 def test_a_batched_loop_that_does_not_settle_is_run_step_by_step(monkeypatch):
-    from tcpa.actuation import control as C
+    from tcpa.thermal import control as C
 
     sc = scene(**{"actuation.duration": 60.0, "actuation.steps": 121, "actuation.force": 0.5})
     target = float(isobaric_work(sc.with_values({"temperatures.actuation": 50.0}), [0.5])["strain_act"][0])

@@ -5,9 +5,9 @@ that what was timed converged, never a speed."""
 import numpy as np
 import pytest
 
-from tcpa.checks.bench import SCENES
-from tcpa.model import build_model
-from tcpa.solver import equilibrium
+from tcpa.benchmark.bench import SCENES
+from tcpa.physics.model import build_model
+from tcpa.solver.api import equilibrium
 
 
 @pytest.fixture(autouse=True)
@@ -40,7 +40,7 @@ def test_independent_1m_points(benchmark, scene):
 
 
 def test_scipy_loop_warm_2000_points(benchmark, scene):
-    from tcpa.checks.baseline import ScipyLoop
+    from tcpa.benchmark.baseline import ScipyLoop
 
     loop = ScipyLoop(build_model(scene))
     T, F = np.full(2000, 40.0), np.tile(np.linspace(0.0, 2.0, 1000), 2)
@@ -50,7 +50,7 @@ def test_scipy_loop_warm_2000_points(benchmark, scene):
 
 
 def test_paper_sweep_500k_equilibria(benchmark, dma):
-    from tcpa.work_maps import max_work_map
+    from tcpa.design.work_maps import max_work_map
 
     SI, TW, R = np.linspace(1.5, 8.0, 50), np.linspace(0.0, 200.0, 50), np.geomspace(2e-3, 2.0, 100)
     max_work_map(dma, SI[:2, None], 1.1, TW[None, :2], R)
@@ -59,7 +59,7 @@ def test_paper_sweep_500k_equilibria(benchmark, dma):
 
 
 def test_fit_coupling_b1_on_1m_row_csv(benchmark, tmp_path):
-    from tcpa.checks.bench import fit_large_cost
+    from tcpa.benchmark.bench import fit_large_cost
 
     r = benchmark.pedantic(lambda: fit_large_cost(tmp_path), rounds=1, iterations=1)
     assert r["rows_counted"] == r["rows"] == 1_000_000

@@ -7,7 +7,7 @@ import stat
 
 import pytest
 
-from tcpa import cache
+from tcpa.io import cache
 
 
 @pytest.fixture

@@ -1,5 +1,5 @@
-"""The split of the kernel's points over threads (tcpa.chunks) and the compile of the kernel
-once per machine (tcpa.kernel.compile_lock)."""
+"""The split of the kernel's points over threads (tcpa.solver.kernel.chunks) and the compile of the kernel
+once per machine (tcpa.solver.kernel.build.compile_lock)."""
 
 import json
 import os
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa import chunks as ch
+from tcpa.solver.kernel import chunks as ch
 
 from conftest import ROOT
 
@@ -66,7 +66,7 @@ def test_an_error_in_a_helper_thread_is_raised(monkeypatch):
 
 
 _PROBE = """
-import json, tcpa.kernel as k
+import json, tcpa.solver.kernel.build as k
 kk = k.kernel_for()
 st = kk.module._run_range.stats
 print(json.dumps({"misses": sum(st.cache_misses.values()), "hits": sum(st.cache_hits.values())}))

@@ -4,7 +4,7 @@ import h5py
 import pytest
 from typer.testing import CliRunner
 
-from tcpa import synthetic
+from tcpa.testing import synthetic
 import tcpa
 from tcpa_cli.main import app
 

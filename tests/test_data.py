@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.data import DataError, read_tensile_csv, read_torsion_csv
+from tcpa.io.data import DataError, read_tensile_csv, read_torsion_csv
 
 from conftest import CONFIGS
 

@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 import tcpa
-from tcpa.coil_design import evaluate, pareto_mask, recipe
+from tcpa.design.coil import evaluate, pareto_mask, recipe
 from tcpa.stages.design import design
 from tcpa_cli.main import app
 
@@ -103,7 +103,7 @@ def test_design_command_with_check(tmp_path):
 
 
 def test_design_figures(dma, tmp_path):
-    from tcpa.plots import plot_result
+    from tcpa.plot.figures import plot_result
 
     r = design(
         dma,

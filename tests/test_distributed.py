@@ -18,15 +18,15 @@ import optuna
 import pytest
 
 import tcpa
-from tcpa import synthetic
-from tcpa.data import read_tensile_csv
-from tcpa.executors import make_executor
-from tcpa.synthetic import SYNTHETIC_DMA_B2
-from tcpa.results import fitted_params
+from tcpa.testing import synthetic
+from tcpa.io.data import read_tensile_csv
+from tcpa.parallel.executors import make_executor
+from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
+from tcpa.io.results import fitted_params
 from tcpa.fitting.resample import resample_rows
 from tcpa.stages.bootstrap import bootstrap
 from tcpa.stages.sweep import sweep
-from tcpa.work_maps import FIELDS, max_work_map, partial_path
+from tcpa.design.work_maps import FIELDS, max_work_map, partial_path
 
 from conftest import CONFIGS, ROOT
 
@@ -153,7 +153,7 @@ def test_bootstrap_is_the_same_on_any_executor(tmp_path, dma):
     assert abs(st["mean"] - 80.0) < 5 * st["std"] + 1.0
     assert np.unique(P[:, 0]).size == 6  # six different resamples, six different fits
     assert fitted_params(here.path)["model.torsion"] == "B"
-    from tcpa.plots import plot_result
+    from tcpa.plot.figures import plot_result
 
     (png,) = plot_result(here.path)
     assert png.stat().st_size > 10_000

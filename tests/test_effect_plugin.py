@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.checks.reference import balance_residual
-from tcpa.effects import Couples, Rigidity, StrainEffect, registered, scene_field
-from tcpa.model import build_model
+from tcpa.testing.reference import balance_residual
+from tcpa.physics.effects import Couples, Rigidity, StrainEffect, registered, scene_field
+from tcpa.physics.model import build_model
 
 from conftest import CONFIGS
 

@@ -6,10 +6,10 @@ against numpy's ``eigvalsh`` of the kernel's own Hessian at the iterate it retur
 import numpy as np
 import pytest
 
-from tcpa import solver as S
-from tcpa.checks.bench import SCENES as BENCH_SCENES
-from tcpa.model import build_model
-from tcpa.status import Status
+from tcpa.solver import api as S
+from tcpa.benchmark.bench import SCENES as BENCH_SCENES
+from tcpa.physics.model import build_model
+from tcpa.solver.status import Status
 
 SCENES = {
     # free end, the 3x3 system of (alpha, l, twist), one negative eigenvalue (the benchmark's)
@@ -69,7 +69,7 @@ def test_3x3_eigen_solve_from_any_start_is_numpys(start):
     # smallest eigenvalue; a hint above it, or far off, must not change the answer.
     from numba import njit
 
-    from tcpa.kernel import kernel_for
+    from tcpa.solver.kernel.build import kernel_for
 
     inner = kernel_for().module._eig3  # callable from compiled code only
 

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa import effects as T
-from tcpa.effects.base import TermContext
-from tcpa.effects.strains import strain_map
-from tcpa.model import build_model
+from tcpa.physics import effects as T
+from tcpa.physics.effects.base import TermContext
+from tcpa.physics.effects.strains import strain_map
+from tcpa.physics.model import build_model
 
 from conftest import CONFIGS
 
@@ -150,8 +150,8 @@ def test_assembly_names_exactly_the_chosen_terms():
 def test_an_effect_that_is_off_is_not_evaluated():
     # Case B1 with NaN in the cubic and second-order coupling rows: if the kernel multiplied an
     # off term by zero, NaN would reach the result. It must not even read them.
-    from tcpa.params import GridParams, pack
-    from tcpa.solver import _prepare, _Problem, _run, _solve_flat
+    from tcpa.solver.params import GridParams, pack
+    from tcpa.solver.api import _prepare, _Problem, _run, _solve_flat
 
     sc = tcpa.load_scene(CONFIGS / "dma.toml")
     m = build_model(sc)

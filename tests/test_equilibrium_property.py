@@ -11,10 +11,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tcpa
-from tcpa.checks import scenegen
-from tcpa.model import build_model
-from tcpa.checks.reference import balance_residual
-from tcpa.status import Status
+from tcpa.testing import scenegen
+from tcpa.physics.model import build_model
+from tcpa.testing.reference import balance_residual
+from tcpa.solver.status import Status
 
 from conftest import CONFIGS
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from tcpa.stages.sweep import sweep
-from tcpa.work_maps import FIELDS
+from tcpa.design.work_maps import FIELDS
 
 from conftest import CONFIGS
 
@@ -40,7 +40,7 @@ class KillOnFirstChunk:
 
 def test_a_dask_worker_killed_mid_sweep_changes_nothing(tmp_path, dma):
     pytest.importorskip("distributed")
-    from tcpa.executors import make_executor
+    from tcpa.parallel.executors import make_executor
 
     ref = sweep(dma, None, None, **GRID, chunk=3)
     with make_executor(dask_workers=2) as ex:

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from scipy.stats import qmc
 
-from tcpa.data import read_tensile_csv
+from tcpa.io.data import read_tensile_csv
 from tcpa.fitting.fast import _best_starts
 from tcpa.fitting.objective import Objective
-from tcpa.paths import experiments_dir
+from tcpa.io.paths import experiments_dir
 
 
 @pytest.fixture

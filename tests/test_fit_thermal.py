@@ -1,6 +1,6 @@
 """fit-thermal on what a lab records: force (or displacement) under power steps without a
 temperature. SYNTHETIC runs made here by the model with the mechanisms of MODEL.md section 14
-(tcpa.synthetic.SYNTHETIC_JOULE: glass transition at 70 C, natural convection with radiation)
+(tcpa.testing.synthetic.SYNTHETIC_JOULE: glass transition at 70 C, natural convection with radiation)
 are fitted on one power and the others predicted; the first-order linear baseline beside it;
 heating and cooling time constants; bad input."""
 
@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.actuation import identify as I
-from tcpa.actuation.linear_baseline import simulate_linear
-from tcpa.actuation.records import Record, read_record
-from tcpa.actuation.response import run
-from tcpa.actuation.timeconstants import exponential_tau, heating_cooling
+from tcpa.thermal import identify as I
+from tcpa.thermal.baselines import simulate_linear
+from tcpa.thermal.records import Record, read_record
+from tcpa.thermal.response import run
+from tcpa.thermal.timeconstants import exponential_tau, heating_cooling
 from tcpa.errors import DataError
 from tcpa.stages.fit_thermal import fit_thermal
-from tcpa.synthetic import SYNTHETIC_JOULE, joule_csv
+from tcpa.testing.synthetic import SYNTHETIC_JOULE, joule_csv
 
 from conftest import CONFIGS
 
@@ -86,7 +86,7 @@ def test_the_fit_applies_to_simulate_actuation(fitted, joule, runs, tmp_path):
     # --params of a fit-thermal result: the same run simulated by simulate-actuation is the
     # fitted model's prediction (the same equilibria in the same steps).
     path = fitted.save(tmp_path / "fit.h5")
-    params = tcpa.results.fitted_params(path)
+    params = tcpa.io.results.fitted_params(path)
     assert params["model.softening_law"] == "glass_transition"
     sc = joule.with_values({**params, "actuation.amplitude": 0.4})
     rec = read_record(runs[0.4], joule)
@@ -94,7 +94,7 @@ def test_the_fit_applies_to_simulate_actuation(fitted, joule, runs, tmp_path):
     with h5py.File(path) as f:
         g = [f["runs"][n] for n in f["runs"] if n.endswith("0_4W")][0]
         np.testing.assert_allclose(sim["force"] - sim["force"][0], g["model_force_change"][()], rtol=1e-10, atol=1e-12)
-    from tcpa.plots import plot_result
+    from tcpa.plot.figures import plot_result
 
     figures = plot_result(path)  # each run with data band, model and baseline; time constants
     assert [p.name for p in figures] == ["fit-runs.png", "fit-time-constants.png"]
@@ -171,7 +171,7 @@ def test_linear_baseline_and_time_constants_against_closed_forms():
         t_on=10.0,
         t_off=60.0,
     )
-    from tcpa.actuation.linear_baseline import fit_linear
+    from tcpa.thermal.baselines import fit_linear
 
     fit = fit_linear([rec], "force", 1.0)
     assert fit["K"] == pytest.approx(0.1, rel=1e-6) and fit["tau_s"] == pytest.approx(7.0, rel=1e-6)

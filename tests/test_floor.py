@@ -5,8 +5,8 @@ here independently with numpy."""
 import numpy as np
 
 import tcpa
-from tcpa import solver as S
-from tcpa.model import build_model
+from tcpa.solver import api as S
+from tcpa.physics.model import build_model
 
 
 def test_the_floor_is_one_evaluation_and_one_newton_step_at_the_start():

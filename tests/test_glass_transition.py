@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.model import build_model
+from tcpa.physics.model import build_model
 
 from conftest import CONFIGS
 

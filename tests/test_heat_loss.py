@@ -9,10 +9,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import tcpa
-from tcpa.actuation.thermal import lumped_for, outer_diameter, surface_area
-from tcpa.effects.convection_natural import natural_convection_h
-from tcpa.effects.radiation import SIGMA
-from tcpa.model import build_model
+from tcpa.thermal.lumped import lumped_for, outer_diameter, surface_area
+from tcpa.thermal.effects.convection_natural import natural_convection_h
+from tcpa.thermal.effects.radiation import SIGMA
+from tcpa.physics.model import build_model
 
 from conftest import CONFIGS
 

@@ -88,10 +88,10 @@ def test_a_function_import_cycle_is_found(tmp_path):
 
 
 def test_no_function_over_80_lines():
-    from tcpa.kernel import generate, universe
+    from tcpa.solver.kernel.build import generate, universe
 
     texts = {name: path.read_text() for name, path in _modules().items()}
-    texts["generated kernel (tcpa/templates/kernel.py.tmpl)"] = generate(universe())[0]
+    texts["generated kernel (tcpa/solver/kernel/template.py.tmpl)"] = generate(universe())[0]
     long = []
     for name, text in texts.items():
         for node in ast.walk(ast.parse(text)):

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.actuation import loads
-from tcpa.actuation.control import control
-from tcpa.actuation.response import run
-from tcpa.effects import scene_field
+from tcpa.thermal import loads
+from tcpa.thermal.control import control
+from tcpa.thermal.response import run
+from tcpa.physics.effects import scene_field
 from tcpa.stages.actuation import simulate_actuation
 
 from conftest import CONFIGS

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.checks.cosserat import check_scene, uniform_helix_strains
+from tcpa.testing.cosserat import check_scene, uniform_helix_strains
 
 from conftest import CONFIGS
 
@@ -69,7 +69,7 @@ def test_paper_reading_is_about_two_and_a_half_times_softer():
 
 @pytest.mark.skipif(importlib.util.find_spec("elastica") is None, reason="PyElastica (tcpa[cosserat]) not installed")
 def test_cosserat_rod_agrees_with_the_material_reading_quick():
-    from tcpa.checks.cosserat import run_cosserat
+    from tcpa.testing.cosserat import run_cosserat
 
     sc = check_scene(tcpa.load_scene(CONFIGS / "dma.toml"))
     r = run_cosserat(sc, 0.5, coils=5, elements_per_coil=10, shear_factor=10.0, final_time=0.006)
@@ -85,7 +85,7 @@ def test_cosserat_rod_agrees_with_the_material_reading_quick():
 @pytest.mark.skipif(importlib.util.find_spec("elastica") is None, reason="PyElastica (tcpa[cosserat]) not installed")
 def test_cosserat_rod_agrees_with_the_material_reading_within_two_percent():
     # The criterion, at the resolution of the README table (about 5 minutes here).
-    from tcpa.checks.cosserat import run_cosserat
+    from tcpa.testing.cosserat import run_cosserat
 
     sc = check_scene(tcpa.load_scene(CONFIGS / "dma.toml"))
     r = run_cosserat(sc, 0.5, coils=10, elements_per_coil=32, shear_factor=10.0, final_time=0.012)

@@ -7,9 +7,9 @@ import pytest
 
 import tcpa
 from tcpa import Status
-from tcpa import fiber
-from tcpa.model import build_model
-from tcpa.solver import _Problem, _prepare
+from tcpa.physics import fiber
+from tcpa.physics.model import build_model
+from tcpa.solver.api import _Problem, _prepare
 
 from conftest import CONFIGS, isotropic
 
@@ -160,7 +160,7 @@ def test_expansion_comparator_rises_with_temperature():
 def test_free_end_rest_hessian_determinant_is_minus_bc1_squared_c_tot(dma):
     sc = dma.with_values({"boundary.torsion": "free", "coupling.B_C1": 7e-5})
     m = build_model(sc)
-    from tcpa.effects.base import TermContext
+    from tcpa.physics.effects.base import TermContext
 
     ctx = TermContext(rig=m.rigidities(np.array([25.0])), rest=m.rest, scene=sc)
     q = np.array([[m.rest.kappa_p], [m.rest.tau_00 + m.rest.tau_p], [m.rest.tau_00]])
@@ -248,7 +248,7 @@ def test_gradient_is_the_equilibrium_equations_of_section_3(dma):
     _, b, _, _ = _prepare(m, np.array([50.0]), np.array([R]), None, np.array([K]), None, None)
     x = np.array([[0.3], [1.5e-3], [80.0]])
     y = p.coords(*x, b)
-    from tcpa.checks.reference import couples
+    from tcpa.testing.reference import couples
 
     T, M, tc = couples(m, 50.0, 0.3, 1.5e-3, 80.0)
     g, _, xh, _ = p.derivatives(y, b)

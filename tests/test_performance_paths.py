@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from tcpa.checks.baseline import ScipyLoop
-from tcpa.data import read_tensile_csv
-from tcpa.model import build_model
-from tcpa.solver import Status, _prepare, _Problem, equilibrium
-from tcpa.status import N_STATUS
+from tcpa.benchmark.baseline import ScipyLoop
+from tcpa.io.data import read_tensile_csv
+from tcpa.physics.model import build_model
+from tcpa.solver.api import Status, _prepare, _Problem, equilibrium
+from tcpa.solver.status import N_STATUS
 from tcpa.fitting.objective import Objective, path_equilibrium
 
 from conftest import SHARED_DATA
@@ -82,7 +82,7 @@ def test_path_axis_not_last_returns_the_inputs_layout(dma):
 
 
 def test_kernel_status_codes_match_the_status_enum():
-    from tcpa.kernel import kernel_for
+    from tcpa.solver.kernel.build import kernel_for
 
     m = kernel_for().module
     assert (m.S_CONVERGED, m.S_NO_CONVERGENCE, m.S_INADMISSIBLE, m.S_FOLD, m.S_LIMIT_POINT, m.S_STRAIGHTENED) == (
@@ -100,8 +100,8 @@ def test_kernel_status_codes_match_the_status_enum():
 def test_kernel_status_counts_agree_with_the_statuses(dma):
     # Non-finite inputs, a limit point along each path and continuation retries all change the
     # statuses after the kernel: the counts it keeps must follow.
-    from tcpa.model import build_model
-    from tcpa.solver import _fall_back, _pack_grid, _pre_status, _prepare_grid, _run
+    from tcpa.physics.model import build_model
+    from tcpa.solver.api import _fall_back, _pack_grid, _pre_status, _prepare_grid, _run
 
     m = build_model(dma)
     p = _Problem(m)
@@ -246,7 +246,7 @@ def test_fit_objective_counts_every_row_and_duplicates_change_nothing(dma, tmp_p
 
 
 def test_bulk_csv_reader_equals_the_row_reader(dma, tmp_path):
-    from tcpa import data as data_mod
+    from tcpa.io import data as data_mod
 
     src = SHARED_DATA.parent / "synthetic-dma-B2.csv"
     rows = data_mod.read_tensile_csv(src, dma)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.effects.ply import ply_factors, strand_factors
-from tcpa.model import build_model
+from tcpa.physics.effects.ply import ply_factors, strand_factors
+from tcpa.physics.model import build_model
 
 from conftest import CONFIGS
 

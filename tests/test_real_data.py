@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.data import read_tensile_csv
-from tcpa.paths import real_data_dir
-from tcpa import validation as V
+from tcpa.io.data import read_tensile_csv
+from tcpa.io.paths import real_data_dir
+from tcpa.validation import fits as V
 
 from conftest import CONFIGS, ROOT
 
@@ -69,7 +69,7 @@ def test_a_one_phase_fibre_contracts_when_it_untwists():
 
 
 def test_untwist_enters_the_reference_equations():
-    from tcpa.checks.reference import balance_residual
+    from tcpa.testing.reference import balance_residual
 
     sc = tcpa.load_scene(CONFIGS / "dma.toml", {"model.thermal_untwist": True, "material.untwist_rate": -0.8})
     m = tcpa.build_model(sc)
@@ -87,7 +87,7 @@ def test_untwist_enters_the_reference_equations():
 
 
 def test_slack_muscle_carries_no_compression():
-    from tcpa.effects.slack import muscle_strain, recorded_strain
+    from tcpa.physics.effects.slack import muscle_strain, recorded_strain
     from tcpa.fitting.objective import Objective
 
     assert muscle_strain(recorded_strain(0.07, 0.03), 0.03) == pytest.approx(0.07)
@@ -107,7 +107,7 @@ def test_slack_muscle_carries_no_compression():
 def test_validate_recovers_a_known_untwist_from_synthetic_data(tmp_path):
     """SYNTHETIC isometric data made by the untwist mechanism (case A, material reading) with a
     known rate: the validation fit of that mechanism recovers it, and scores it best by AIC."""
-    from tcpa import synthetic
+    from tcpa.testing import synthetic
 
     ds = V.shipped_datasets()[0]
     sc = ds.scene
@@ -137,7 +137,7 @@ def test_validate_recovers_a_known_untwist_from_synthetic_data(tmp_path):
 
 
 def test_fits_at_their_bounds_are_said_on_the_first_line():
-    from tcpa.outputs import StageResult
+    from tcpa.io.outputs import StageResult
     from tcpa.stages.validate import _bound_caveat
 
     rows = [{"at_bound": ["material.bending_rigidity"]}, {"at_bound": []}, {"at_bound": ["protocol.slack"]}]

@@ -10,9 +10,9 @@ import pytest
 from typer.testing import CliRunner
 
 import tcpa
-from tcpa import synthetic
-from tcpa.results import ResultFileError, open_result, write_result, Dataset
-from tcpa.outputs import default_output
+from tcpa.testing import synthetic
+from tcpa.io.results import ResultFileError, open_result, write_result, Dataset
+from tcpa.io.outputs import default_output
 from tcpa_cli.main import app
 
 from conftest import CONFIGS
@@ -174,7 +174,7 @@ def test_csv_with_a_byte_order_mark_is_read(tmp_path):
     bare, bom = tmp_path / "bare.csv", tmp_path / "bom.csv"
     bare.write_text(body)
     bom.write_bytes(b"\xef\xbb\xbf" + body.encode())
-    from tcpa.data import read_tensile_csv
+    from tcpa.io.data import read_tensile_csv
 
     a, b = read_tensile_csv(bare, sc), read_tensile_csv(bom, sc)
     np.testing.assert_array_equal(a.strain, b.strain)
@@ -246,7 +246,7 @@ def test_library_fits_without_an_output_write_nothing_and_save_on_request(tmp_pa
     assert a.path is None and b.path is None and set(tmp_path.rglob("*")) == before
     assert a.params == pytest.approx(tcpa.fit_coupling(sc, data, case="B1").params)
     saved = a.save(tmp_path / "a.h5")
-    assert saved.exists() and tcpa.results.fitted_params(saved)["coupling.B_C1"] == pytest.approx(
+    assert saved.exists() and tcpa.io.results.fitted_params(saved)["coupling.B_C1"] == pytest.approx(
         a.params["coupling.B_C1"]
     )
 
@@ -258,7 +258,7 @@ def test_two_default_result_names_in_one_second_differ():
 
 def test_a_result_that_appears_meanwhile_is_kept(tmp_path):
     """No overwrite asked: a file created at the target during the write is not replaced."""
-    from tcpa.results import ResultExistsError, publish
+    from tcpa.io.results import ResultExistsError, publish
 
     target = tmp_path / "r.h5"
     target.write_text("someone else's")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.results import Dataset, ResultExistsError, read_result, write_result
+from tcpa.io.results import Dataset, ResultExistsError, read_result, write_result
 
 from conftest import CONFIGS
 

@@ -10,8 +10,8 @@ import optuna
 import pytest
 
 import tcpa
-from tcpa import synthetic
-from tcpa.synthetic import SYNTHETIC_DMA_B2
+from tcpa.testing import synthetic
+from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
 from tcpa.fitting.optuna_study import storage_for
 
 from conftest import CONFIGS, ROOT

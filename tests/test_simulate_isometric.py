@@ -1,5 +1,5 @@
 """simulate-isometric: each recorded force is the reference solver's reaction force at the
-muscle strain the protocol gives (tcpa.checks.reference, written from the printed equations),
+muscle strain the protocol gives (tcpa.testing.reference, written from the printed equations),
 with slack mapping strains and clipping compression; the command writes a readable result."""
 
 import numpy as np
@@ -7,8 +7,8 @@ import pytest
 from typer.testing import CliRunner
 
 import tcpa
-from tcpa.checks.reference import reference_point
-from tcpa.results import read_result
+from tcpa.testing.reference import reference_point
+from tcpa.io.results import read_result
 from tcpa.stages.simulate_isometric import simulate_isometric
 from tcpa_cli.main import app
 

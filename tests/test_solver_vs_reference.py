@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import tcpa
 from tcpa import Status
-from tcpa.checks.reference import reference_point
+from tcpa.testing.reference import reference_point
 
 from conftest import CONFIGS
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa import synthetic
-from tcpa.synthetic import SYNTHETIC_DMA_B2
-from tcpa.results import fitted_params
+from tcpa.testing import synthetic
+from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
+from tcpa.io.results import fitted_params
 
 from conftest import CONFIGS, SHARED_DATA
 
@@ -36,7 +36,7 @@ def test_fit_fiber_recovers_the_torsion_table(tmp_path):
     # The fitted table is a scene a later stage can read.
     again = tcpa.load_scene(res.summary["fitted_toml"])
     assert again.material.torsional_rigidity == pytest.approx(res.params["material.torsional_rigidity"])
-    from tcpa.data import read_torsion_csv
+    from tcpa.io.data import read_torsion_csv
 
     d = read_torsion_csv(data, sc)
     assert res.prediction.shape == d.torque.shape  # one prediction per data row, in file order
@@ -68,7 +68,7 @@ def test_fit_coupling_ranks_a_two_phase_case_best_and_recovers_tau00(b2_fit):
     assert res.summary["best_case"][0] in "BC"
     assert res.params["geometry.initial_internal_twist"] == pytest.approx(80.0, rel=0.05)
     # Within the noise: the fit's residual is no larger than the noise that was added.
-    from tcpa.data import read_tensile_csv
+    from tcpa.io.data import read_tensile_csv
 
     dma = tcpa.load_scene(CONFIGS / "dma.toml")
     noisy = read_tensile_csv(data, dma).strain
@@ -152,7 +152,7 @@ def test_sweep_records_every_geometry(tmp_path):
 
 def test_isobaric_work_matches_two_independent_solves():
     # Work per fibre length of one geometry from the stage's helper against two plain solves.
-    from tcpa.protocols import isobaric_work
+    from tcpa.physics.protocols import isobaric_work
 
     w = tcpa.load_scene(CONFIGS / "water.toml")
     R = np.array([0.2, 0.5])
@@ -170,7 +170,7 @@ def test_isobaric_work_matches_two_independent_solves():
 
 
 def test_a_fit_pinned_at_its_bound_says_so_instead_of_ok(tmp_path):
-    # The synthetic B2 data were generated with B_C1 = 5e-6 N m^2 (tcpa.synthetic); bounds that
+    # The synthetic B2 data were generated with B_C1 = 5e-6 N m^2 (tcpa.testing.synthetic); bounds that
     # exclude it leave the fit at the upper bound, a finding the first line must carry.
     dma = tcpa.load_scene(CONFIGS / "dma.toml")
     assert SYNTHETIC_DMA_B2["coupling.B_C1"] == 5e-6

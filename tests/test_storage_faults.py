@@ -18,8 +18,8 @@ import optuna
 import pytest
 
 import tcpa
-from tcpa import synthetic
-from tcpa.synthetic import SYNTHETIC_DMA_B2
+from tcpa.testing import synthetic
+from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
 
 from conftest import CONFIGS, ROOT
 

@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import tcpa
-from tcpa.actuation.response import input_profile, run, thermal_path
-from tcpa.actuation.thermal import lumped_for
-from tcpa.status import CONVERGED_STATUSES
+from tcpa.thermal.response import input_profile, run, thermal_path
+from tcpa.thermal.lumped import lumped_for
+from tcpa.solver.status import CONVERGED_STATUSES
 
 from conftest import CONFIGS
 

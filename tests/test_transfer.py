@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from tcpa import transfer as X
-from tcpa.data import read_tensile_csv
-from tcpa.effects.ply import ply_factors
-from tcpa.model import build_model
-from tcpa.validation import fit_one, mechanism_overrides, shipped_datasets
+from tcpa.validation import transfer as X
+from tcpa.io.data import read_tensile_csv
+from tcpa.physics.effects.ply import ply_factors
+from tcpa.physics.model import build_model
+from tcpa.validation.fits import fit_one, mechanism_overrides, shipped_datasets
 from tcpa_cli.main import app
 
 runner = CliRunner()
@@ -89,7 +89,7 @@ def test_the_ladder_frees_in_its_order_until_it_meets_the_target(shipped):
 
 
 def test_validate_transfer_writes_its_result_and_figure(tmp_path, shipped):
-    from tcpa.plots import plot_result
+    from tcpa.plot.figures import plot_result
     from tcpa.stages.validate_transfer import validate_transfer
 
     src, dst = shipped["mono"][0].name, shipped["sup"][0].name
@@ -142,7 +142,7 @@ def test_a_fibre_of_another_diameter_is_the_same_material_scaled_as_d4():
 
 
 def test_a_transfer_is_not_ok_when_a_slope_was_limited_or_the_source_is_at_a_bound():
-    from tcpa.outputs import StageResult
+    from tcpa.io.outputs import StageResult
     from tcpa.stages.validate_transfer import _caveat
 
     def result(rmse, notes=()):

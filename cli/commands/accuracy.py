@@ -16,7 +16,7 @@ def accuracy_cmd(
     force: bool = ForceOpt,
 ):
     """What accuracy costs in time: solver tolerance, fit budget, sweep resolution."""
-    from tcpa.checks.reports import accuracy_report
+    from tcpa.benchmark.reports import accuracy_report
 
     res, target = guarded(lambda: accuracy_report(out, quick=quick, overwrite=force, command=plain_command()))
     print_table("solver tolerance", res["tolerance"])

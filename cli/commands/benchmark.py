@@ -26,7 +26,7 @@ def benchmark_cmd(
     force: bool = ForceOpt,
 ):
     """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost."""
-    from tcpa.checks.reports import benchmark_report
+    from tcpa.benchmark.reports import benchmark_report
 
     res, target = guarded(
         lambda: benchmark_report(

@@ -45,7 +45,7 @@ def bootstrap_cmd(
     allow_partial: bool = AllowPartialOpt,
 ):
     """Uncertainty of the coupling fit: resample the data per temperature, fit each resample."""
-    from tcpa.progress import Progress
+    from tcpa.parallel.progress import Progress
     from tcpa.stages.bootstrap import bootstrap
 
     sc = guarded(lambda: scene_arg(scene, set_))

@@ -25,7 +25,7 @@ def cosserat_check_cmd(
     force: bool = ForceOpt,
 ):
     """Check both uniform-helix readings against a PyElastica Cosserat rod (needs tcpa[cosserat])."""
-    from tcpa.checks.reports import cosserat_report
+    from tcpa.benchmark.reports import cosserat_report
 
     sc = guarded(lambda: scene_arg(scene, None))
     res, target = guarded(

@@ -58,7 +58,7 @@ def fit_coupling_cmd(
     """Fit tau_00 and the coupling constants to tensile data at both temperatures."""
     from tcpa.stages.fit_coupling import fit_coupling
 
-    from tcpa.progress import Progress
+    from tcpa.parallel.progress import Progress
 
     sc = guarded(lambda: scene_arg(scene, set_))
     n_cases = 6 if (case or sc.fit.case) == "all" else 1

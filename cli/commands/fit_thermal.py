@@ -52,7 +52,7 @@ def fit_thermal_cmd(
 ):
     """Identify a muscle from recorded runs (heat capacity, losses, lag, and what [fit] free names),
     predict held-out runs, and compare with the first-order linear baseline."""
-    from tcpa.scene import field_unit
+    from tcpa.scene.tables import field_unit
     from tcpa.stages.fit_thermal import fit_thermal
 
     res = guarded(

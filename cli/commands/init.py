@@ -15,7 +15,7 @@ def init_cmd(
 ):
     """Copy the bundled scenes (``configs/``) and example data (``experiments/``: SYNTHETIC files and
     the REAL measurements with their provenance) into a new working folder."""
-    from tcpa.paths import init_folder
+    from tcpa.io.paths import init_folder
 
     for p in guarded(lambda: init_folder(folder)):
         typer.echo(f"wrote {p}")

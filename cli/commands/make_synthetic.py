@@ -14,7 +14,7 @@ def make_synthetic_cmd(
     out: Path = typer.Option(Path("experiments"), "--out", help="folder for the files"), force: bool = ForceOpt
 ):
     """Write the SYNTHETIC example data of every stage (documented parameters and noise)."""
-    from tcpa.synthetic import make_synthetic
+    from tcpa.testing.synthetic import make_synthetic
 
     paths = guarded(lambda: make_synthetic(out, overwrite=force))
     for p in paths:

@@ -19,9 +19,9 @@ def reproduce_cmd(
     allow_partial: bool = AllowPartialOpt,
 ):
     """Run the stages end to end on the bundled data and evaluate the paper's claims."""
-    from tcpa.reproduce import reproduce
+    from tcpa.paper.reproduce import reproduce
 
-    from tcpa.progress import Progress
+    from tcpa.parallel.progress import Progress
 
     with Progress(12, "reproduce", enabled=None if not quiet else False) as bar:
 

@@ -10,7 +10,7 @@ from ..common import app
 @app.command("scenes")
 def scenes_cmd():
     """List the bundled scenes (usable by name: ``tcpa simulate-dma dma``), one line each."""
-    from tcpa.paths import bundled_scenes
+    from tcpa.io.paths import bundled_scenes
 
     scenes = bundled_scenes()
     width = max(map(len, scenes), default=0)

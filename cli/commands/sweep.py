@@ -54,7 +54,7 @@ def sweep_cmd(
     """The design study: maximum work over (SI, tau_00) and (P/d, SI), in chunks (local processes or Dask).
 
     Chunks stream into <out>.partial.h5; an interrupted sweep continues with --resume."""
-    from tcpa.progress import Progress
+    from tcpa.parallel.progress import Progress
     from tcpa.stages.sweep import SweepInterrupted, sweep
 
     sc = guarded(lambda: scene_arg(scene, set_))

@@ -10,7 +10,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.stats import qmc
 
-from .objective import CaseFit, Objective, _finish
+from tcpa.fitting.objective import CaseFit, Objective, _finish
 
 
 def fit_fast(

@@ -12,10 +12,10 @@ import time
 from pathlib import Path
 
 
-from ..data import read_tensile_csv
-from ..executors import set_kernel_threads
-from ..scene import scene_from_toml
-from .objective import CaseFit, Objective, _finish
+from tcpa.io.data import read_tensile_csv
+from tcpa.parallel.executors import set_kernel_threads
+from tcpa.scene.tables import scene_from_toml
+from tcpa.fitting.objective import CaseFit, Objective, _finish
 
 
 def _optuna():

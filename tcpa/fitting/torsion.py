@@ -7,7 +7,7 @@ combinations of its parameters,
 
 with ``w = Omega/L`` and ``dT = T - T_ref``, so a linear least-squares solve gives the exact
 optimum there; it starts a nonlinear least-squares polish in the table's own parameters (through
-:class:`tcpa.fiber.StraightFiber`, so any temperature law or torsion effect of the scene is the
+:class:`tcpa.physics.fiber.StraightFiber`, so any temperature law or torsion effect of the scene is the
 one fitted), whose Jacobian gives the uncertainties. Fixed-end rows compare torques; free-end
 rows ask the torque at the measured rotation to vanish (the same equation, so both kinds weigh
 in N m).
@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..data import TorsionData
-from ..fiber import StraightFiber
+from tcpa.io.data import TorsionData
+from tcpa.physics.fiber import StraightFiber
 
 #: The fitted parameters: dotted scene name -> (symbol, unit).
 NAMES = {

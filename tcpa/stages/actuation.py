@@ -1,7 +1,7 @@
 """simulate-actuation: the muscle heated in time, quasi-statically, open or closed loop.
 
 The heat input, the lumped thermal model and the load's equilibrium at every step are those of
-:mod:`tcpa.actuation` (``response`` for the open loop, ``control`` for the PID, ``loads`` for what
+:mod:`tcpa.thermal` (``response`` for the open loop, ``control`` for the PID, ``loads`` for what
 the muscle works against). Reported: the time series with each step's status; for a step input
 the time constant, rise time, steady change and recovery of temperature and of what the load
 records; for a periodic input the work and electrical energy of the last cycle; optionally a
@@ -15,14 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..actuation.control import control
-from ..actuation.loads import Load, resolve
-from ..actuation.response import cycle_energetics, frequency_response, run, step_metrics
-from ..actuation.thermal import lumped_for, surface_area
-from ..outputs import StageResult, output_path
-from ..results import Dataset
-from ..solver import Status
-from ..status import failures
+from tcpa.thermal.control import control
+from tcpa.thermal.loads import Load, resolve
+from tcpa.thermal.response import cycle_energetics, frequency_response, run, step_metrics
+from tcpa.thermal.lumped import lumped_for, surface_area
+from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.results import Dataset
+from tcpa.solver.api import Status
+from tcpa.solver.status import failures
 
 __all__ = ["simulate_actuation"]
 

@@ -2,7 +2,7 @@
 
 Each resample draws rows within each temperature state with replacement and is fitted with the
 fast route (:mod:`tcpa.fitting.resample`). The resamples are independent tasks on an executor
-(:mod:`tcpa.executors`): this process, local processes or a Dask cluster; the result does not
+(:mod:`tcpa.parallel.executors`): this process, local processes or a Dask cluster; the result does not
 depend on where they ran.
 """
 
@@ -13,14 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cases import case_overrides
-from ..executors import in_process
-from ..fitting.fast import fit_fast
-from ..fitting.objective import Objective
-from ..fitting.resample import bootstrap_task, resample_rows
-from ..outputs import StageResult
-from ..results import Dataset
-from .fit_coupling import output_and_data
+from tcpa.scene.cases import case_overrides
+from tcpa.parallel.executors import in_process
+from tcpa.fitting.fast import fit_fast
+from tcpa.fitting.objective import Objective
+from tcpa.fitting.resample import bootstrap_task, resample_rows
+from tcpa.io.outputs import StageResult
+from tcpa.io.results import Dataset
+from tcpa.stages.fit_coupling import output_and_data
 
 
 def _collect(ex, futures, names, n, progress):

@@ -1,6 +1,6 @@
 """design: from a required stroke at a load to a coil and its making recipe.
 
-The search, the objectives and the recipe are those of :mod:`tcpa.coil_design`: for every
+The search, the objectives and the recipe are those of :mod:`tcpa.design.coil`: for every
 (SI, P/d) of a grid the twist that gives exactly the required stroke, feasible designs stable at
 both temperatures with open coils, their Pareto front over work, stiffness, fibre length and
 stored twist, the recommended design (refined locally) and how to make it.
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..coil_design import (
+from tcpa.design.coil import (
     OBJECTIVES,
     closest_design,
     evaluate,
@@ -26,11 +26,11 @@ from ..coil_design import (
     scene_for,
     solve_twist,
 )
-from ..outputs import StageResult, output_path
-from ..results import Dataset
-from ..status import Status, failures
-from ..work_maps import grid_points
-from .simulate import simulate_isobaric
+from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.results import Dataset
+from tcpa.solver.status import Status, failures
+from tcpa.design.work_maps import grid_points
+from tcpa.stages.simulate import simulate_isobaric
 
 __all__ = ["design", "check"]
 

@@ -23,14 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cases import ALL_CASES, case_overrides
-from ..data import read_tensile_csv
-from ..fitting.fast import fit_fast
-from ..fitting.objective import CaseFit, Objective
-from ..fitting.optuna_study import fit_paper, redact, worker_offset
-from ..outputs import StageResult, output_path
-from ..results import Dataset, file_sha256
-from ..status import failures
+from tcpa.scene.cases import ALL_CASES, case_overrides
+from tcpa.io.data import read_tensile_csv
+from tcpa.fitting.fast import fit_fast
+from tcpa.fitting.objective import CaseFit, Objective
+from tcpa.fitting.optuna_study import fit_paper, redact, worker_offset
+from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.results import Dataset, file_sha256
+from tcpa.solver.status import failures
 
 __all__ = ["fit_coupling", "output_and_data"]
 

@@ -2,7 +2,7 @@
 
 An exact linear least-squares start and a nonlinear polish with uncertainties
 (:mod:`tcpa.fitting.torsion`); the prediction per row is the torque (fixed end) or the free-end
-rotation (free end) of the fitted fibre (:class:`tcpa.fiber.StraightFiber`).
+rotation (free end) of the fitted fibre (:class:`tcpa.physics.fiber.StraightFiber`).
 """
 
 from __future__ import annotations
@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..data import read_torsion_csv
-from ..fiber import StraightFiber
-from ..fitting.torsion import NAMES, fitted_names, linear_start, polish
-from ..outputs import StageResult, output_path
-from ..results import Dataset, Timer
+from tcpa.io.data import read_torsion_csv
+from tcpa.physics.fiber import StraightFiber
+from tcpa.fitting.torsion import NAMES, fitted_names, linear_start, polish
+from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.results import Dataset, Timer
 
 __all__ = ["fit_fiber", "NAMES"]
 

@@ -3,15 +3,15 @@ fitted on predicted.
 
 Runs (``--data``, several fitted at once) of a time, an input (power, current, voltage or on/off)
 and any of the fibre temperature, an isometric force (absolute or relative to a pretension) or
-an isotonic strain or displacement (:mod:`tcpa.actuation.records`). The parameters are scene
-values (:mod:`tcpa.actuation.identify`): the heat capacity, the loss (when a temperature is
+an isotonic strain or displacement (:mod:`tcpa.thermal.records`). The parameters are scene
+values (:mod:`tcpa.thermal.identify`): the heat capacity, the loss (when a temperature is
 recorded), the resistance coefficient, the softening lag and what ``[fit] free`` names, so the
 result applies to any stage (``--params``). ``mechanisms = "all"`` fits every temperature law x
 heat loss x lag and ranks them by AIC. Held-out runs (``--predict``) are simulated with the
 fitted parameters; beside every run the first-order linear baseline (time constant and gain,
-:mod:`tcpa.actuation.linear_baseline`) is fitted to the same runs and predicted on the same
+:mod:`tcpa.thermal.baselines`) is fitted to the same runs and predicted on the same
 held-out runs, and the heating and cooling time constants of the data, the model and the
-baseline are measured segment by segment (:mod:`tcpa.actuation.timeconstants`).
+baseline are measured segment by segment (:mod:`tcpa.thermal.timeconstants`).
 """
 
 from __future__ import annotations
@@ -23,14 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..actuation.identify import fit_mechanism, mechanisms, simulate
-from ..actuation.linear_baseline import fit_linear, predict_linear
-from ..actuation.records import RECORDED, read_record
-from ..actuation.thermal import lumped_for, surface_area
-from ..actuation.timeconstants import heating_cooling
-from ..outputs import StageResult, output_path
-from ..results import Dataset
-from ..status import CONVERGED_STATUSES, failures
+from tcpa.thermal.identify import fit_mechanism, mechanisms, simulate
+from tcpa.thermal.baselines import fit_linear, predict_linear
+from tcpa.thermal.records import RECORDED, read_record
+from tcpa.thermal.lumped import lumped_for, surface_area
+from tcpa.thermal.timeconstants import heating_cooling
+from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.results import Dataset
+from tcpa.solver.status import CONVERGED_STATUSES, failures
 
 __all__ = ["fit_thermal"]
 
@@ -189,7 +189,7 @@ def fit_thermal(
 ) -> StageResult:
     """Fit the muscle to the runs ``data`` (a path or several) and predict the runs ``predict``;
     ``mechanisms_spec``: ``"scene"`` (the scene's own law and heat loss), ``"all"``, or a list of
-    :class:`tcpa.actuation.identify.Mechanism`."""
+    :class:`tcpa.thermal.identify.Mechanism`."""
     out = output_path(out, overwrite)
     t0 = time.perf_counter()
     paths = [data] if isinstance(data, (str, Path)) else list(data)

@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..outputs import StageResult, apply_params, output_path
-from ..protocols import isobaric_work, status_counts, stored_energy
-from ..results import Dataset, Timer
-from ..solver import equilibrium
-from ..status import failures
+from tcpa.io.outputs import StageResult, apply_params, output_path
+from tcpa.physics.protocols import isobaric_work, status_counts, stored_energy
+from tcpa.io.results import Dataset, Timer
+from tcpa.solver.api import equilibrium
+from tcpa.solver.status import failures
 
 
 def simulate_dma(

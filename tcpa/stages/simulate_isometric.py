@@ -14,12 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model import build_model
-from ..outputs import StageResult, apply_params, output_path
-from ..protocols import status_counts
-from ..results import Dataset, Timer
-from ..solver import equilibrium
-from ..status import failures
+from tcpa.physics.model import build_model
+from tcpa.io.outputs import StageResult, apply_params, output_path
+from tcpa.physics.protocols import status_counts
+from tcpa.io.results import Dataset, Timer
+from tcpa.solver.api import equilibrium
+from tcpa.solver.status import failures
 
 __all__ = ["simulate_isometric", "isometric_forces"]
 

@@ -1,9 +1,9 @@
 """sweep: the paper's design study (MODEL.md section 10).
 
-Two maps of the maximum work per fibre length (:mod:`tcpa.work_maps`): (SI, tau_00) at a fixed
+Two maps of the maximum work per fibre length (:mod:`tcpa.design.work_maps`): (SI, tau_00) at a fixed
 pitch ratio, and (P/d, SI) at a fixed tau_00. A geometry whose every load fails is recorded
 with its status. The grid runs in chunks through an executor (this process, local worker
-processes or a Dask cluster, :mod:`tcpa.executors`) and streams into a partial file, so an
+processes or a Dask cluster, :mod:`tcpa.parallel.executors`) and streams into a partial file, so an
 interrupted sweep resumes where it stopped.
 """
 
@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..executors import in_process
-from ..outputs import StageResult, apply_params, output_path
-from ..results import Dataset
-from ..status import failures
-from ..work_maps import (
+from tcpa.parallel.executors import in_process
+from tcpa.io.outputs import StageResult, apply_params, output_path
+from tcpa.io.results import Dataset
+from tcpa.solver.status import failures
+from tcpa.design.work_maps import (
     DEFAULT_CHUNK,
     FIELDS,
     MAPS,
@@ -131,7 +131,7 @@ def sweep(
     """Both design maps; grids from ``[sweep]`` unless given as (low, high, count).
 
     The geometry grid runs in chunks of ``chunk`` geometries through ``executor``
-    (:mod:`tcpa.executors`; default: this process). Chunks stream into ``<out>.partial.h5`` as
+    (:mod:`tcpa.parallel.executors`; default: this process). Chunks stream into ``<out>.partial.h5`` as
     they finish, so an interrupted sweep keeps them and ``resume=True`` computes only the rest;
     the result file is written (atomically) once every chunk is in, and the partial file removed.
     The numbers do not depend on the executor or the chunking.

@@ -1,6 +1,6 @@
 """validate: every shipped real dataset, under each reading and each actuation mechanism.
 
-The readings, mechanisms, physical bounds and scores are those of :mod:`tcpa.validation`.
+The readings, mechanisms, physical bounds and scores are those of :mod:`tcpa.validation.fits`.
 """
 
 from __future__ import annotations
@@ -8,10 +8,10 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ..data import read_tensile_csv
-from ..outputs import StageResult, output_path
-from ..results import Dataset
-from ..validation import MECHANISMS, READINGS, RealDataset, fit_one, shipped_datasets, table, verdict
+from tcpa.io.data import read_tensile_csv
+from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.results import Dataset
+from tcpa.validation.fits import MECHANISMS, READINGS, RealDataset, fit_one, shipped_datasets, table, verdict
 
 __all__ = ["validate", "table"]
 

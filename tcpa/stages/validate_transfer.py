@@ -1,7 +1,7 @@
 """validate --fit-on A --predict B: a specimen predicted from another of the same fibre.
 
-Per reading, the source's winning mechanism (by AIC among the three of :mod:`tcpa.validation`)
-is fitted to the source, carried to the target through the fibre (:mod:`tcpa.transfer`) under
+Per reading, the source's winning mechanism (by AIC among the three of :mod:`tcpa.validation.fits`)
+is fitted to the source, carried to the target through the fibre (:mod:`tcpa.validation.transfer`) under
 each slip limit of the ply model, and the target predicted with only the slack (and tau_00
 without a link) free; then the ladder. Beside it: the target's direct fit, the target fitted as
 a ply of fibres (whether its rigidities still sit at a bound), and the isobaric stroke the
@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..data import read_tensile_csv
-from ..outputs import StageResult, output_path
-from ..results import Dataset
-from ..transfer import LADDER_TARGET_N, isobaric_prediction, transfer
-from ..validation import MECHANISMS, READINGS, as_ply, fit_one, mechanism_overrides, shipped_datasets, tau00_from_link
+from tcpa.io.data import read_tensile_csv
+from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.results import Dataset
+from tcpa.validation.transfer import LADDER_TARGET_N, isobaric_prediction, transfer
+from tcpa.validation.fits import MECHANISMS, READINGS, as_ply, fit_one, mechanism_overrides, shipped_datasets, tau00_from_link
 
 __all__ = ["validate_transfer"]
 

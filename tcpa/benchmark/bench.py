@@ -1,0 +1,519 @@
+"""Benchmarks: what the solver, the sweep and the fits cost, measured as ratios in one run.
+
+``run_benchmark`` times, in one process and on the same points:
+
+- equilibrium solves on 1000 load paths x 1000 loads of the DMA scene (case C2 clamped; case
+  B2 free), end to end: warm-started along the paths, and every point independent (from rest);
+  against the per-point ``scipy.optimize.root`` loop of :mod:`tcpa.baseline` (analytic
+  Jacobian, model built once), warm and cold, like for like, and the weak loop of
+  :mod:`tcpa.reference` as a labelled row;
+- the paper's design sweep (50 x 50 geometries, 100 loads, two temperatures) with peak memory;
+- the six-case fit on the synthetic DMA data, fast route and (``paper_trials``) the paper's;
+- fit-coupling (fast route, case B1) on a 1,000,000-row SYNTHETIC tensile CSV, end to end;
+- (``with_scaling``) the same sweep, bootstrap and paper fit on one and two local worker
+  processes, in this process and on a Dask LocalCluster: the speed-up of two workers over one.
+
+Numbers are wall-clock on this machine: compare the ratios, not the absolute rates.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tcpa.io.paths import configs_dir, experiments_dir
+from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
+from tcpa.testing.reference import reference_point
+from tcpa.physics.model import build_model
+from tcpa.scene.tables import load_scene
+from tcpa.solver.api import equilibrium, floor_evaluations
+
+SCENES = {
+    "C2 clamped": {
+        "model.torsion": "C",
+        "model.coupling": 2,
+        "coupling.B_C1": 1e-5,
+        "coupling.B_C2": 1e-8,
+        "coupling.tau_i2": 20.0,
+    },
+    "B2 free": {
+        "model.torsion": "B",
+        "model.coupling": 2,
+        "boundary.torsion": "free",
+        "coupling.B_C1": 2e-4,
+        "coupling.B_C2": 1e-8,
+        "coupling.tau_i2": 20.0,
+    },
+}
+
+
+def _interleaved(fns: dict, repeat: int = 5) -> tuple[dict, dict]:
+    """The best wall time of each of ``fns`` over ``repeat`` rounds that call them in turn (a
+    drift of this shared machine's speed then touches them alike, so their ratios hold within a
+    run), and the last output of each. A function that returns ``(seconds, output)`` times itself
+    (the floor: its kernel call alone). Every output is dropped before each call but in the last
+    round: with the previous output alive, every second call of a million points wrote into
+    freshly mapped memory (50 and 66 ms in turn on the benchmark's grid)."""
+    best, outs = {k: np.inf for k in fns}, {k: None for k in fns}
+    for r in range(repeat):
+        for k, fn in fns.items():
+            outs = {m: (o if r == repeat - 1 and m != k else None) for m, o in outs.items()}
+            t = time.perf_counter()
+            out = fn()
+            dt = time.perf_counter() - t
+            if isinstance(out, tuple):
+                dt, out = out
+            best[k], outs[k] = min(best[k], dt), out
+    return best, outs
+
+
+def _kernel_times(sc, T, F) -> tuple:
+    """(warm, independent, floor) best wall times [s] on the grid T x F (:func:`_interleaved`,
+    compiled outside the timing) and the warm and independent results."""
+    equilibrium(sc, T[:2], force=F, path_axis=1)
+    equilibrium(sc, T[:2], force=F)
+    floor_evaluations(sc, T[:2], force=F)
+    t, o = _interleaved(
+        {
+            "warm": lambda: equilibrium(sc, T, force=F, path_axis=1),
+            "cold": lambda: equilibrium(sc, T, force=F),
+            "floor": lambda: floor_evaluations(sc, T, force=F),
+        }
+    )
+    return t["warm"], t["cold"], t["floor"], o["warm"], o["cold"]
+
+
+def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
+    """Converged solves per second on ``paths`` x ``steps`` points of each scene of SCENES
+    (temperatures 25-62 C by path, forces 0-2 N along each path), end to end through
+    :func:`tcpa.solver.api.equilibrium`: warm-started along the paths, and every point independent
+    (from rest). Against them, like for like, the strong per-point scipy loop of
+    :mod:`tcpa.baseline` (analytic Jacobian, model built once) warm-started along whole paths and
+    cold, each on about ``ref_points`` of the same points; and the weak loop
+    (:func:`tcpa.reference.reference_point`: numerical Jacobian, model built per call, cold) as a
+    labelled row."""
+    from tcpa.benchmark.baseline import ScipyLoop
+
+    dma = load_scene(configs_dir() / "dma.toml")
+    rows = []
+    for name, over in SCENES.items():
+        sc = dma.with_values(over)
+        T = np.linspace(25.0, 62.0, paths)[:, None]
+        F = np.linspace(0.0, 2.0, steps)[None, :]
+        t_warm, t_cold, t_floor, warm, cold = _kernel_times(sc, T, F)
+        Tf, Ff = (a.ravel() for a in np.broadcast_arrays(T, F))
+        # The strong loop: whole paths warm-started, and random points cold (same points).
+        loop = ScipyLoop(build_model(sc))
+        n_paths = max(1, min(paths, ref_points // steps))
+        pick = np.linspace(0, paths - 1, n_paths).astype(int)
+        wi = (pick[:, None] * steps + np.arange(steps)[None, :]).ravel()
+        rng = np.random.default_rng(0)
+        ci = np.sort(rng.choice(paths * steps, size=min(ref_points, paths * steps), replace=False))
+        t0 = time.perf_counter()
+        a_w, ok_w = loop.run(loop.params(Tf[wi], Ff[wi]), steps, warm=True)
+        t_loop_warm = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        a_c, ok_c = loop.run(loop.params(Tf[ci], Ff[ci]), 1, warm=False)
+        t_loop_cold = time.perf_counter() - t0
+        # The weak loop, as before: reference_point per point from rest.
+        weak = ci[: max(1, ci.size // 4)]
+        t0 = time.perf_counter()
+        ok_weak = sum(reference_point(sc, float(Tf[i]), float(Ff[i]))["success"] for i in weak)
+        t_weak = time.perf_counter() - t0
+        n = paths * steps
+        rate_warm = int(warm.converged.sum()) / t_warm
+        rate_cold = int(cold.converged.sum()) / t_cold
+        rate_floor = n / t_floor
+        rate_lw = int(ok_w.sum()) / t_loop_warm
+        rate_lc = int(ok_c.sum()) / t_loop_cold
+        rate_weak = ok_weak / t_weak
+        rows.append(
+            {
+                "scene": name,
+                "points": n,
+                "converged_warm": int(warm.converged.sum()),
+                "converged_cold": int(cold.converged.sum()),
+                "warm_per_s": rate_warm,
+                "cold_per_s": rate_cold,
+                "floor_per_s": rate_floor,
+                "warm_over_floor": rate_warm / rate_floor,
+                "cold_over_floor": rate_cold / rate_floor,
+                "scipy_warm_per_s": rate_lw,
+                "scipy_cold_per_s": rate_lc,
+                "scipy_weak_per_s": rate_weak,
+                "warm_over_scipy_warm": rate_warm / rate_lw,
+                "cold_over_scipy_cold": rate_cold / rate_lc,
+                "warm_over_scipy_weak": rate_warm / rate_weak,
+                "scipy_points_warm": int(wi.size),
+                "scipy_points_cold": int(ci.size),
+                "scipy_points_weak": int(weak.size),
+                "mean_iterations_warm": float(warm.iterations.mean()),
+                **_dense_rates(sc, n),
+                "mean_iterations_cold": float(cold.iterations.mean()),
+                "max_alpha_diff_scipy_warm": float(np.nanmax(np.abs(a_w - warm.alpha.ravel()[wi]))),
+                "max_alpha_diff_scipy_cold": float(np.nanmax(np.abs(a_c - cold.alpha.ravel()[ci]))),
+                "max_strain_diff_warm_cold": float(np.nanmax(np.abs(warm.strain - cold.strain))),
+            }
+        )
+    return rows
+
+
+def _dense_rates(sc, n: int) -> dict:
+    """Warm-path solves per second on two dense paths of ``n`` points in all (a tensile test's
+    rows: 25 and 62 C, forces 0-2 N), against the floor on the same points."""
+    Td, Fd = np.array([25.0, 62.0])[:, None], np.linspace(0.0, 2.0, n // 2)[None, :]
+    t, o = _interleaved(
+        {
+            "dense": lambda: equilibrium(sc, Td, force=Fd, path_axis=1),
+            "floor": lambda: floor_evaluations(sc, Td, force=Fd),
+        }
+    )
+    t_dense, t_floor, dense = t["dense"], t["floor"], o["dense"]
+    rate, floor = int(dense.converged.sum()) / t_dense, dense.status.size / t_floor
+    return {
+        "dense_points": int(dense.status.size),
+        "dense_warm_per_s": rate,
+        "dense_floor_per_s": floor,
+        "dense_warm_over_floor": rate / floor,
+        "mean_iterations_dense": float(dense.iterations.mean()),
+    }
+
+
+def sweep_cost(n_geom: int, n_loads: int) -> dict:
+    from tcpa.design.work_maps import max_work_map
+
+    dma = load_scene(configs_dir() / "dma.toml")
+    SI = np.linspace(1.5, 8.0, n_geom)
+    TW = np.linspace(0.0, 200.0, n_geom)
+    R = np.geomspace(2e-3, 2.0, n_loads)
+    max_work_map(dma, SI[:2, None], 1.1, TW[None, :2], R)  # compile
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t = time.perf_counter()
+    m = max_work_map(dma, SI[:, None], 1.1, TW[None, :], R)
+    dt = time.perf_counter() - t
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return {
+        "geometries": n_geom * n_geom,
+        "loads": n_loads,
+        "equilibria": m["equilibria"],
+        "solver_time_s": dt,
+        "equilibria_per_s": m["equilibria"] / dt,
+        "peak_rss_MB": rss1 / 1024.0,
+        "peak_rss_growth_MB": (rss1 - rss0) / 1024.0,
+        "failed_points": m["failed_points"],
+    }
+
+
+def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
+    from tcpa.stages.fit_coupling import fit_coupling
+
+    dma = load_scene(configs_dir() / "dma.toml")
+    data = experiments_dir() / "synthetic-dma-B2.csv"
+    method = "compare" if paper_trials else "fast"
+    res = fit_coupling(
+        dma, data, out_dir / "bench-fit.h5", case="all", method=method, trials=max(paper_trials, 1), overwrite=True
+    )
+    return [
+        {
+            "case": r["case"],
+            "method": r["method"],
+            "objective": r["objective"],
+            "wall_time_s": r["wall_time_s"],
+            "trials": r["trials"],
+            "evaluations": r["evaluations"],
+        }
+        for r in res.summary["table"]
+    ]
+
+
+def large_csv(
+    path: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4, seed: int = 0, random_loads: bool = False
+) -> Path:
+    """A SYNTHETIC tensile CSV of ``rows`` rows: the DMA scene's case B1 (the scene's own
+    coupling) at its two temperatures, ``rows / 2`` forces per temperature from 0 to
+    ``protocol.max_force``: a ramp, each force read to ``resolution_N`` (a load cell's resolution;
+    None: every force distinct), strain with 2 % relative noise; or (``random_loads``) uniformly
+    random, distinct forces in file order unsorted, strain with 2e-3 absolute noise
+    (:func:`tcpa.testing.synthetic.tensile_csv`)."""
+    from tcpa.testing.synthetic import tensile_csv
+
+    sc = load_scene(configs_dir() / "dma.toml")
+    if random_loads:
+        F = np.random.default_rng(seed).uniform(0.0, sc.protocol.max_force, rows // 2)
+        return tensile_csv(sc, path, loads=F, noise=0.0, floor=2e-3, seed=seed)
+    F = np.linspace(0.0, sc.protocol.max_force, rows // 2)
+    if resolution_N:
+        F = np.round(F / resolution_N) * resolution_N
+    return tensile_csv(sc, path, loads=F, noise=0.02, seed=seed)
+
+
+def fit_large_cost(
+    out_dir: Path, rows: int = 1_000_000, resolution_N: float | None = 1e-4, random_loads: bool = False
+) -> dict:
+    """Wall time of ``fit_coupling`` (fast route, case B1) on a :func:`large_csv` file, end to
+    end (reading the CSV included), and how many equilibria each objective evaluation solves."""
+    import tempfile
+
+    from tcpa.io.data import read_tensile_csv
+    from tcpa.fitting.objective import Objective
+    from tcpa.stages.fit_coupling import fit_coupling
+
+    dma = load_scene(configs_dir() / "dma.toml")
+    with tempfile.TemporaryDirectory(dir=out_dir) as tmp:
+        csv_path = large_csv(Path(tmp) / "synthetic-large.csv", rows, resolution_N, random_loads=random_loads)
+        obj = Objective(dma, read_tensile_csv(csv_path, dma), "B1")
+        t = time.perf_counter()
+        res = fit_coupling(dma, csv_path, Path(tmp) / "fit.h5", case="B1", method="fast", overwrite=True)
+        dt = time.perf_counter() - t
+        row = res.summary["table"][0]
+        # Every row is in the objective: one prediction per row, each from a converged equilibrium.
+        counted = int(np.isfinite(np.asarray(res.prediction)).sum())
+    return {
+        "rows": rows,
+        "random_loads": int(random_loads),
+        "distinct_equilibria": int(sum(u.size for u, _ in obj.paths)),
+        "resolution_N": resolution_N or 0.0,
+        "wall_time_s": dt,
+        "evaluations": row["evaluations"],
+        "objective": row["objective"],
+        "rows_counted": counted,
+    }
+
+
+def _warm(ex, n_tasks: int) -> None:
+    """Start the executor's workers and load the compiled kernel in each (outside the timing)."""
+    from tcpa.design.work_maps import sweep_chunk
+
+    toml = load_scene(configs_dir() / "dma.toml").to_toml()
+    one = np.array([3.0])
+    futs = [
+        ex.submit(sweep_chunk, toml, one, one * 0.4, one * 20.0, np.array([0.1, 0.2]), ex.task_threads)
+        for _ in range(n_tasks)
+    ]
+    for f in ex.as_completed(futs):
+        f.result()
+
+
+def scaling(quick: bool, out_dir: Path) -> list[dict]:
+    """Wall time of the same work on one and on two local worker processes (one kernel thread
+    each), and in this process (the kernel's threads on every core): the design sweep, the
+    bootstrap, the paper-protocol fit; a Dask LocalCluster of two when Dask is installed."""
+    import tempfile
+
+    from tcpa.parallel.executors import Dask, LocalProcesses, in_process
+    from tcpa.stages.bootstrap import bootstrap
+    from tcpa.stages.fit_coupling import fit_coupling
+    from tcpa.stages.sweep import sweep
+
+    dma = load_scene(configs_dir() / "dma.toml")
+    data = experiments_dir() / "synthetic-dma-B2.csv"
+    n = 12 if quick else 50
+    grid = dict(
+        spring_index=(1.5, 8.0, n),
+        pitch_ratio=(1.0, 2.0, n),
+        twist=(0.0, 200.0, n),
+        loads=20 if quick else 100,
+        chunk=25 if quick else 100,
+    )
+    resamples = 4 if quick else 24
+    trials = 30 if quick else 1500
+    kinds = [
+        ("in-process", in_process),
+        ("1 local process", lambda: LocalProcesses(1)),
+        ("2 local processes", lambda: LocalProcesses(2)),
+    ]
+    try:
+        import distributed  # noqa: F401
+
+        kinds.append(("dask LocalCluster, 2 workers", lambda: Dask(workers=2)))
+    except ImportError:
+        pass
+    rows = []
+    with tempfile.TemporaryDirectory(dir=out_dir) as tmp:
+        tmp = Path(tmp)
+        sweep(
+            dma,
+            None,
+            tmp / "w.h5",
+            **{**grid, "spring_index": (1.5, 8.0, 2), "pitch_ratio": (1.0, 2.0, 2), "twist": (0.0, 200.0, 2)},
+            overwrite=True,
+        )  # compile here
+        for name, make in kinds:
+            with make() as ex:
+                _warm(ex, 4 * ex.workers)
+                t = time.perf_counter()
+                sweep(dma, None, tmp / "s.h5", **grid, executor=ex, overwrite=True)
+                t_sweep = time.perf_counter() - t
+                t = time.perf_counter()
+                bootstrap(dma, data, tmp / "b.h5", case="B1", resamples=resamples, seed=0, executor=ex, overwrite=True)
+                t_boot = time.perf_counter() - t
+            rows.append({"executor": name, "sweep_s": t_sweep, "bootstrap_s": t_boot})
+        # The paper's protocol on one journal study: one process, then two on a new study.
+        for w in (1, 2):
+            t = time.perf_counter()
+            fit_coupling(
+                dma, data, tmp / f"f{w}.h5", case="B1", method="paper", trials=trials, workers=w, overwrite=True
+            )
+            rows.append(
+                {
+                    "executor": f"paper fit, {w} worker{'s' if w > 1 else ''} on one study",
+                    "fit_s": time.perf_counter() - t,
+                    "trials": trials,
+                }
+            )
+    base = {r["executor"]: r for r in rows}
+    one = base["1 local process"]
+    for r in rows:
+        if "sweep_s" in r:
+            r["sweep_speedup_vs_1_process"] = one["sweep_s"] / r["sweep_s"]
+            r["bootstrap_speedup_vs_1_process"] = one["bootstrap_s"] / r["bootstrap_s"]
+    f1, f2 = base["paper fit, 1 worker on one study"], base["paper fit, 2 workers on one study"]
+    f2["fit_speedup_vs_1_worker"] = f1["fit_s"] / f2["fit_s"]
+    return rows
+
+
+def actuation_cost(steps: int = 10000, repeats: int = 3) -> dict:
+    """A 10 s Joule-heated step (DMA table, 0.3 A, isobaric 0.5 N) with ``steps`` time steps:
+    best wall time of ``repeats`` (thermal path, lag, one warm-started equilibrium per step)."""
+    from tcpa.thermal.response import run
+
+    sc = load_scene(
+        configs_dir() / "dma.toml",
+        {
+            "temperatures.actuation": 78.0,
+            "actuation.max_temperature": 75.0,
+            "actuation.amplitude": 0.3,
+            "actuation.duration": 10.0,
+            "actuation.steps": steps,
+            "model.softening_lag": 2.0,
+        },
+    )
+    run(sc)  # compile and load outside the timing
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = run(sc)
+        best = min(best, time.perf_counter() - t0)
+    return {
+        "steps": steps,
+        "wall_time_s": best,
+        "steps_per_s": steps / best,
+        "failed_steps": int((r["status"] != 0).sum()),
+    }
+
+
+def closed_loop_cost(steps: int = 10000) -> dict:
+    """PID on strain (DMA table, isobaric 0.5 N, lag 3 s; the target is the strain at 50 C
+    reached in 200 s), ``steps`` time steps: wall time of the batched loop (the default) and of
+    the one-equilibrium-per-step loop, one run each after a warm-up, and how far apart their
+    trajectories are (largest difference of measured strain, temperatures and power)."""
+    from tcpa.thermal.control import control
+    from tcpa.physics.protocols import isobaric_work
+
+    sc = load_scene(
+        configs_dir() / "dma.toml",
+        {
+            "temperatures.actuation": 78.0,
+            "actuation.max_temperature": 75.0,
+            "actuation.h": 20.0,
+            "actuation.duration": 200.0,
+            "actuation.steps": steps,
+            "actuation.force": 0.5,
+            "model.softening_lag": 3.0,
+        },
+    )
+    target = float(isobaric_work(sc.with_values({"temperatures.actuation": 50.0}), [0.5])["strain_act"][0])
+    gains = dict(kp=20.0, ki=2.0, kd=1.0)
+    control(sc.with_values({"actuation.steps": 50}), target, **gains)  # compile and load
+    t0 = time.perf_counter()
+    b = control(sc, target, **gains)
+    t_batched = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    s = control(sc, target, method="steps", **gains)
+    t_steps = time.perf_counter() - t0
+    keys = ("measured", "temperature", "temperature_eff", "power")
+    return {
+        "steps": steps,
+        "batched_s": t_batched,
+        "step_by_step_s": t_steps,
+        "speed_up": t_steps / t_batched,
+        "passes": b["passes"],
+        "method": b["method"],
+        "max_difference": max(float(np.nanmax(np.abs(b[k] - s[k]))) for k in keys),
+        "rms_error": b["rms_error"],
+    }
+
+
+def cold_start_cost() -> dict:
+    """The first command on a machine: ``tcpa simulate-dma`` on the bundled DMA scene in a fresh
+    interpreter with empty kernel and numba caches, then the same command again with them filled
+    (wall times, the difference the compile and its cache write), and whether each run compiled
+    (it says so on stderr)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "TCPA_KERNEL_CACHE": f"{tmp}/kernels", "NUMBA_CACHE_DIR": f"{tmp}/numba"}
+        cmd = [sys.executable, "-m", "tcpa_cli.main", "simulate-dma", str(configs_dir() / "dma.toml")]
+        times, compiled = [], []
+        for k in range(2):
+            t0 = time.perf_counter()
+            r = subprocess.run([*cmd, "--out", f"{tmp}/dma{k}.h5"], env=env, capture_output=True, text=True)
+            times.append(time.perf_counter() - t0)
+            if r.returncode != 0:
+                raise RuntimeError(f"simulate-dma failed in the cold-start benchmark: {r.stderr.strip()[-500:]}")
+            compiled.append("compiling the solver kernel" in r.stderr)
+    return {
+        "first_command_s": times[0],
+        "cached_command_s": times[1],
+        "compile_s": times[0] - times[1],
+        "first_compiled": compiled[0],
+        "second_compiled": compiled[1],
+    }
+
+
+def run_benchmark(
+    quick: bool = False,
+    paper_trials: int | None = None,
+    out_dir: str | Path = "runs",
+    with_scaling: bool = False,
+    with_cold_start: bool = True,
+) -> dict:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if quick:
+        thr = solver_throughput(paths=100, steps=50, ref_points=50)
+        sw = sweep_cost(8, 20)
+        fits = fit_cost(paper_trials if paper_trials is not None else 20, out_dir)
+    else:
+        thr = solver_throughput(paths=1000, steps=1000, ref_points=2000)
+        sw = sweep_cost(50, 100)
+        fits = fit_cost(paper_trials if paper_trials is not None else 0, out_dir)
+    n_rows = 20_000 if quick else 1_000_000
+    large = fit_large_cost(out_dir, rows=n_rows)
+    distinct = fit_large_cost(out_dir, rows=n_rows, resolution_N=None)
+    random_rows = fit_large_cost(out_dir, rows=n_rows, resolution_N=None, random_loads=True)
+    sc_rows = scaling(quick, out_dir) if with_scaling else []
+    act = actuation_cost(1000 if quick else 10000)
+    loop = closed_loop_cost(1000 if quick else 10000)
+    cold = cold_start_cost() if with_cold_start else {}
+    return {
+        "cold_start": cold,
+        "throughput": thr,
+        "sweep": sw,
+        "fits": fits,
+        "quick": quick,
+        "scaling": sc_rows,
+        "actuation": act,
+        "closed_loop": loop,
+        "fit_large": large,
+        "fit_large_distinct": distinct,
+        "fit_large_random": random_rows,
+        "fit_fast_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "fast"),
+        "fit_paper_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "paper"),
+        "synthetic_generator": SYNTHETIC_DMA_B2,
+    }

@@ -1,0 +1,149 @@
+"""What every stage shares: the result record, the output-path rules, fitted parameters applied."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tcpa.errors import ResultExistsError
+from tcpa.io.results import write_result
+
+RUNS = Path("runs")
+
+
+def default_output(stage: str) -> Path:
+    """``runs/<stage>-<date>-<time>.h5``; a second call in the same second gets ``-2``, ``-3``...
+    (the name is checked for an existing result and for one this process handed out already)."""
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    k = 1
+    while True:
+        out = RUNS / (f"{stage}-{stamp}.h5" if k == 1 else f"{stage}-{stamp}-{k}.h5")
+        if out not in _HANDED_OUT and not out.exists() and not Path(str(out) + ".partial.h5").exists():
+            _HANDED_OUT.add(out)
+            return out
+        k += 1
+
+
+_HANDED_OUT: set[Path] = set()
+
+
+def output_path(out, overwrite: bool) -> Path | None:
+    """The result path a stage will write (None: write nothing), refused before any work when it
+    exists and ``overwrite`` is off, or cannot be written."""
+    if out is None:
+        return None
+    out = Path(out)
+    check_writable(out)
+    if out.exists() and not overwrite:
+        raise ResultExistsError(f"{out} exists; pass --overwrite (overwrite=True) to replace it")
+    return out
+
+
+def check_writable(out: Path) -> None:
+    """Refuse, before any work, an output that is a folder or lies in a folder this process
+    cannot write (the nearest existing ancestor is checked when the folder is still to be made)."""
+    if out.is_dir():
+        raise IsADirectoryError(f"{out}: is a folder; name a result file (e.g. {out / 'result.h5'})")
+    parent = out.parent if str(out.parent) else Path(".")
+    probe = parent
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise NotADirectoryError(f"{out}: {probe} is a file, not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise PermissionError(f"{out}: the folder {probe} is not writable")
+
+
+@dataclass
+class StageResult:
+    """What a stage returns: fitted ``params`` (dotted scene names), ``prediction`` of the
+    measured quantity per data row (file order), ``rmse``, ``status``, and the HDF5 ``path``.
+
+    What failed travels with it: ``failures`` (reason -> count) among ``total`` ``unit`` (steps,
+    points, data rows, fits). A ``kind = "single"`` stage computes one trajectory or one fit, so
+    any failure makes the result partial; a ``"map"`` stage computes a grid, where points without
+    an equilibrium are part of the answer (they are counted per status). ``warnings``: what the
+    stage noticed and said (each also issued as a warning)."""
+
+    stage: str
+    status: str
+    path: Path | None = None
+    params: dict[str, float] = field(default_factory=dict)
+    prediction: np.ndarray | None = None
+    rmse: float | dict[str, float] = float("nan")
+    summary: dict[str, Any] = field(default_factory=dict)
+    details: dict[str, Any] = field(default_factory=dict)
+    failures: dict[str, int] = field(default_factory=dict)
+    total: int = 0
+    unit: str = "points"
+    kind: str = "single"
+    warnings: list[str] = field(default_factory=list)
+    #: What is not a failure but not "ok" either, said on the first line instead of "ok": load
+    #: points of a map without an equilibrium, fitted parameters at their bounds.
+    caveat: str = ""
+    #: What :meth:`save` writes: the datasets, groups and attributes, and the provenance
+    #: arguments of :func:`tcpa.io.results.write_result` (scene, inputs, seed, wall time, command).
+    content: dict[str, Any] = field(default_factory=dict, repr=False)
+    provenance: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: Text files written beside the result (suffix -> text), e.g. a fitted scene.
+    sidecars: dict[str, str] = field(default_factory=dict, repr=False)
+
+    def save(self, path: str | Path, overwrite: bool = False) -> Path:
+        """Write the result (HDF5 with provenance, atomically; an existing file only with
+        ``overwrite``) and its sidecar files; returns the path, also kept in ``path``."""
+        self.path = write_result(path, self.stage, self.content, overwrite=overwrite, **self.provenance)
+        for suffix, text in self.sidecars.items():
+            side = self.path.with_suffix(suffix)
+            if not side.exists() or overwrite:
+                tmp = side.with_name(f".{side.name}.tmp")
+                tmp.write_text(text)
+                tmp.replace(side)
+        return self.path
+
+    def saved(self, out: str | Path | None, overwrite: bool = False) -> "StageResult":
+        """This result, written to ``out`` first unless ``out`` is None (a library call that asks
+        for no file)."""
+        if out is not None:
+            self.save(out, overwrite)
+        return self
+
+    @property
+    def failed(self) -> int:
+        """How many of the ``total`` failed."""
+        return int(sum(self.failures.values()))
+
+    @property
+    def clean(self) -> bool:
+        """Nothing failed and nothing to say: the first line is ``ok``."""
+        return self.failed == 0 and not self.caveat
+
+    @property
+    def partial(self) -> bool:
+        """A single trajectory or fit of which some part failed."""
+        return self.kind == "single" and self.failed > 0
+
+    def first_line(self) -> str:
+        """What happened, on one line: ``ok``, or how many failed and why."""
+        where = f" -> {self.path}" if self.path is not None else ""
+        inner = f"; {self.caveat}" if self.caveat else ""
+        if not self.failed and not inner:
+            return f"{self.stage}: ok ({self.total} {self.unit}){where}"
+        if not self.failed and self.kind == "map":
+            return f"{self.stage}: {self.total} of {self.total} {self.unit} with an equilibrium{inner}{where}"
+        if not self.failed:
+            return f"{self.stage}: done ({self.total} {self.unit}){inner}{where}"
+        why = "; ".join(f"{n} {reason}" for reason, n in sorted(self.failures.items(), key=lambda kv: -kv[1]))
+        if self.kind == "map":
+            ok = self.total - self.failed
+            return f"{self.stage}: {ok} of {self.total} {self.unit} with an equilibrium ({why}){inner}{where}"
+        return f"{self.stage}: {self.failed} of {self.total} {self.unit} FAILED ({why}){where}"
+
+
+def apply_params(scene, params: dict[str, float] | None):
+    """The scene with fitted parameters (dotted names) applied; unchanged if none."""
+    return scene.with_values(params) if params else scene

@@ -1,0 +1,121 @@
+"""The effects the model is assembled from: one module per effect (see :mod:`.base`).
+
+==========================  ===========  ===============================================
+effect                      kind         MODEL.md
+==========================  ===========  ===============================================
+``bending``                 strain       section 2, U_B
+``torsion_one_phase``       strain       section 2, U_T case A
+``torsion_two_phase``       strain       section 2, U_T cases B, C; sections 4, 5
+``torsion_cubic``           strain       section 2, U_T case C; section 6.1
+``coupling_linear``         strain       section 2, U_C case 1
+``coupling_quadratic``      strain       section 2, U_C case 2
+``work_force``              end_load     section 2, W_R; section 7
+``work_torque``             end_load     section 2, W_K; section 7
+``material_frame``          frame        section 12
+``temperature_softening``   temperature  section 5 (the linear law)
+``thermal_untwist``         rest         section 13 (Haines et al. 2014)
+``straight_rest``           rest         sections 8, 9 (isotropic analysis)
+``slack``                   protocol     (test protocol: rest-length offset)
+``softening_lag``           time         section 13 (heating-rate dependence)
+==========================  ===========  ===============================================
+
+Effects of other packages register through the entry-point group ``tcpa.physics.effects`` or with
+:func:`register`; a scene switches them on by their own ``enabled`` rule (by default when
+``[model] extra`` names them).
+"""
+
+import importlib
+import inspect
+import pkgutil
+
+from tcpa.physics.registry import EFFECTS
+from tcpa.physics.effects import fn
+from tcpa.physics.effects.base import (
+    Couples,
+    EndLoad,
+    Effect,
+    Frame,
+    HeatLoss,
+    Option,
+    SectionEffect,
+    ProtocolEffect,
+    Quantities,
+    RestEffect,
+    Rigidity,
+    SceneField,
+    StrainEffect,
+    TemperatureLaw,
+    TermContext,
+    TimeEffect,
+    scene_field,
+)
+
+#: Modules of this package that hold no effect of their own.
+_NOT_EFFECTS = {"assembly", "base", "fn", "strains", "symbolic"}
+
+
+#: The packages whose modules are the built-in effects: the mechanics here, the heat loss and
+#: the softening lag in :mod:`tcpa.thermal.effects`.
+_PACKAGES = (__name__, "tcpa.thermal.effects")
+
+
+def _built_in() -> list[type[Effect]]:
+    """Every effect class defined in a module of the effect packages, in assembly order: a
+    built-in effect is one module there, found without a list to edit."""
+    found = []
+    mods = []
+    for pkg in _PACKAGES:
+        path = __path__ if pkg == __name__ else importlib.import_module(pkg).__path__
+        mods += [f"{pkg}.{m.name}" for m in pkgutil.iter_modules(path) if m.name not in _NOT_EFFECTS]
+    for name in mods:
+        mod = importlib.import_module(name)
+        found += [
+            c
+            for _, c in inspect.getmembers(mod, inspect.isclass)
+            if issubclass(c, Effect) and c.__module__ == mod.__name__ and "name" in c.__dict__
+        ]
+    return sorted(found, key=lambda c: (c.order, c.name))
+
+
+BUILT_IN = tuple(_built_in())
+for _cls in BUILT_IN:
+    if _cls.name not in EFFECTS._parts:
+        EFFECTS.register(_cls)
+
+register = EFFECTS.register
+unregister = EFFECTS.unregister
+registered = EFFECTS.registered
+
+__all__ = [
+    "EFFECTS",
+    "register",
+    "unregister",
+    "registered",
+    "fn",
+    "Effect",
+    "StrainEffect",
+    "EndLoad",
+    "Frame",
+    "TemperatureLaw",
+    "RestEffect",
+    "ProtocolEffect",
+    "TimeEffect",
+    "HeatLoss",
+    "SectionEffect",
+    "SceneField",
+    "scene_field",
+    "Option",
+    "Rigidity",
+    "Quantities",
+    "TermContext",
+    "Couples",
+    "BUILT_IN",
+]
+
+
+def __getattr__(name: str):
+    """The built-in effect classes by class name (``tcpa.physics.effects.Bending``)."""
+    for c in BUILT_IN:
+        if c.__name__ == name:
+            return c
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

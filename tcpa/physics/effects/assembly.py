@@ -1,0 +1,127 @@
+"""What is assembled from the registered effects: the scene fields they declare, the effects a
+scene calls for, and the rigidities at a temperature (the scene's checks and the model share
+these, so each rule is written once)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tcpa.errors import SceneError
+from tcpa.physics.registry import EFFECTS, LOADS
+from tcpa.physics.effects.base import Option, Quantities, Rigidity, SceneField, SectionEffect, StrainEffect, TemperatureLaw
+
+
+def enabled_effects(scene) -> list:
+    """The effects the scene calls for, in registry order (``[model] extra`` must name
+    registered effects)."""
+    names = EFFECTS.names()
+    for name in getattr(scene.model, "extra", ()):
+        if name not in names:
+            raise SceneError(
+                f"model.extra names {name!r}, which is not a registered effect (registered: {', '.join(names)})"
+            )
+    return [e for e in EFFECTS.all() if e.enabled(scene)]
+
+
+def softening_groups() -> dict[str, str]:
+    """Softening group -> unit of its rigidities, over every registered strain effect."""
+    out: dict[str, str] = {}
+    for e in EFFECTS.all():
+        for r in getattr(e, "rigidities", ()):
+            if r.group is not None:
+                out.setdefault(r.group, r.unit)
+    return out
+
+
+def scene_fields() -> list[SceneField | Option]:
+    """Every scene field and option the registered effects and loads declare (a temperature law
+    adds its fields per softening group)."""
+    out: list = []
+    groups = softening_groups()
+    for part in (*EFFECTS.all(), *LOADS.all()):
+        out += list(part.fields)
+        if isinstance(part, TemperatureLaw):
+            for g, unit in groups.items():
+                out += list(part.group_fields(g, unit))
+    return out
+
+
+def rigidity_specs(effects) -> dict[str, Rigidity]:
+    return {r.name: r for e in effects if isinstance(e, StrainEffect) for r in e.rigidities}
+
+
+def reference_rigidities(scene, effects) -> Quantities:
+    """The rigidities of the effects at T_ref (NaN where the scene leaves one unset)."""
+    out = Quantities()
+    for name, r in rigidity_specs(effects).items():
+        v = r.reference(scene)
+        out[name] = np.nan if v is None else float(v)
+    return out
+
+
+def temperature_law(effects) -> TemperatureLaw | None:
+    laws = [e for e in effects if isinstance(e, TemperatureLaw)]
+    if len(laws) > 1:
+        raise SceneError(f"more than one temperature law is enabled: {', '.join(e.name for e in laws)}")
+    return laws[0] if laws else None
+
+
+def section_rigidities(scene, effects, rig: Quantities, specs=None) -> Quantities:
+    """The rod's rigidities from its parts' ``rig`` (the section effects; ``rig`` itself without
+    one): a ply's from its fibres'."""
+    specs = rigidity_specs(effects) if specs is None else specs
+    for e in effects:
+        if isinstance(e, SectionEffect):
+            rig = e.section(scene, Quantities(rig), specs)
+    return rig
+
+
+def rigidities_at(scene, effects, temperature, ref: Quantities | None = None) -> Quantities:
+    """The rigidities at ``temperature`` [C] (any shape): the reference values changed by the
+    enabled temperature law (constants without one), then by the section effects (a ply's
+    rigidities from its fibres')."""
+    specs = rigidity_specs(effects)
+    ref = reference_rigidities(scene, effects) if ref is None else ref
+    T = np.asarray(temperature, dtype=float)
+    law = temperature_law(effects)
+    out = law.soften(scene, T, ref, specs) if law is not None else ref
+    out = section_rigidities(scene, effects, out, specs)
+    zero = 0.0 * T
+    return Quantities({k: np.asarray(v, dtype=float) + zero for k, v in out.items()})
+
+
+#: Points of the temperature range at which the positivity of the rigidities is checked under a
+#: law that need not be monotone (a monotone law: its ends).
+RANGE_POINTS = 33
+
+
+def check_scene(scene) -> None:
+    """The rules that span effects: known softening groups, each enabled effect's own rules, and
+    every rigidity that must be positive positive over the scene's temperature range."""
+    groups = softening_groups()
+    unknown = [g for g in scene.model.softening if g not in groups]
+    if unknown:
+        raise ValueError(
+            f"model.softening = {list(scene.model.softening)!r}: {', '.join(map(repr, unknown))} "
+            f"is no softening group (known: {', '.join(groups)})"
+        )
+    if len(set(scene.model.softening)) != len(scene.model.softening):
+        raise ValueError(f"model.softening = {list(scene.model.softening)!r} names a group twice")
+    effects = enabled_effects(scene)
+    for e in effects:
+        e.validate(scene)
+    lo, hi = scene.temperature_range
+    law = temperature_law(effects)
+    T = np.array([lo, hi]) if law is None or law.monotone else np.linspace(lo, hi, RANGE_POINTS)
+    rig = rigidities_at(scene, effects, T)
+    for name, spec in rigidity_specs(effects).items():
+        v = rig[name]
+        if not spec.positive or not np.isfinite(v).all():
+            continue
+        bad = np.flatnonzero(v <= 0)
+        if bad.size:
+            j = len(T) - 1 if v[-1] <= 0 else (0 if v[0] <= 0 else bad[0])
+            raise ValueError(
+                f"{spec.source or name} = {v[j]:.4g} at {T[j]:g} C is not positive: the temperature range "
+                f"[{lo:g}, {hi:g}] C of this scene would make it non-positive (check its slope or the temperatures)"
+            )

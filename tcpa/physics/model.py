@@ -1,0 +1,240 @@
+"""The model a scene calls for: the effects it names, asked for everything the physics needs.
+
+:class:`Model` holds the scene's effects (from the registry, :mod:`tcpa.physics.effects`) and asks them:
+the rigidities at a temperature (the strain effects declare them, the temperature law softens
+them), the rest constants (derived once at the reference temperature, MODEL.md section 4, and
+changed with temperature by the rest effects), the free coordinates (frame effects), how a test
+records a prediction (protocol effects) and how the rigidities follow the temperature in time
+(time effects). Nothing outside the effects reads a scene's model switches.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tcpa.physics.effects import assembly
+from tcpa.physics.effects.base import (
+    EndLoad,
+    Frame,
+    ProtocolEffect,
+    Quantities,
+    RestEffect,
+    StrainEffect,
+    TemperatureLaw,
+    TimeEffect,
+)
+from tcpa.errors import SceneError
+from tcpa.scene.tables import Scene
+
+#: Rest constants of the as-made helix itself (MODEL.md section 4); the effects add theirs.
+GEOMETRIC_REST = ("alpha_0", "l_0", "tau_00", "link_0", "kappa_p", "tau_p", "tau_r")
+
+
+@dataclass
+class Model:
+    """A scene turned into numbers: its effects, their reference rigidities and rest constants,
+    and the compiled kernel of the registered effects (a bit mask selects this model's)."""
+
+    scene: Scene
+    effects: list
+    rest: Quantities = field(init=False)
+
+    def __post_init__(self) -> None:
+        # The parts' rigidities at T_ref (the scene's values: a ply's fibres'), and the rod's.
+        self.part_rigidities = assembly.reference_rigidities(self.scene, self.effects)
+        self.reference_rigidities = assembly.section_rigidities(self.scene, self.effects, self.part_rigidities)
+        self.rest = rest_constants(self.scene, effects=self.effects, ref=self.reference_rigidities)
+        self._kernel = None
+
+    # -- the effects by kind -----------------------------------------------------------------
+    def _of(self, kind: type) -> list:
+        return [e for e in self.effects if isinstance(e, kind)]
+
+    @property
+    def strain_effects(self) -> list[StrainEffect]:
+        """The elastic (strain) effects, in assembly order."""
+        return self._of(StrainEffect)
+
+    terms = strain_effects
+
+    @property
+    def term_names(self) -> list[str]:
+        return [t.name for t in self.strain_effects]
+
+    @property
+    def effect_names(self) -> list[str]:
+        """Every effect this model uses, by name (recorded in each result's provenance)."""
+        return [e.name for e in self.effects]
+
+    @property
+    def locks_internal_twist(self) -> bool:
+        """Is the internal twist locked at tau_00 (a frame effect, MODEL.md section 12)?"""
+        return any(e.locks_internal_twist for e in self._of(Frame))
+
+    material_frame = locks_internal_twist
+
+    def end_load(self, role: str) -> EndLoad | None:
+        """The enabled end load of ``role`` ("axial", "torque"), if any."""
+        return next((e for e in self._of(EndLoad) if e.role == role), None)
+
+    # -- numbers the effects give --------------------------------------------------------------
+    @property
+    def rigidity_scale(self) -> float:
+        """Sum of the reference rigidities in N m^2 (B + C_tot for the paper's cases) [N m^2]:
+        the moment scale of the balance equations is this over l_0."""
+        specs = assembly.rigidity_specs(self.effects)
+        return float(sum(abs(self.reference_rigidities[n]) for n, r in specs.items() if r.unit == "N m^2"))
+
+    def energy_scale(self, l_0=None):
+        """Energy scale per fibre length, rigidity scale / l_0^2 [J/m]."""
+        l_0 = self.rest.l_0 if l_0 is None else l_0
+        return self.rigidity_scale / np.asarray(l_0, dtype=float) ** 2
+
+    def rigidities(self, temperature) -> Quantities:
+        """Rigidities at ``temperature`` [C] (any shape), by the scene's temperature law."""
+        return assembly.rigidities_at(self.scene, self.effects, temperature, self.part_rigidities)
+
+    def outside_range(self, temperature) -> np.ndarray:
+        """Where a rigidity that must be positive is not, at ``temperature`` [C] (any shape): the
+        material's range, point by point (a time path may leave the scene's temperature range)."""
+        rig = self.rigidities(temperature)
+        out = np.zeros(np.shape(temperature), dtype=bool)
+        for name, spec in assembly.rigidity_specs(self.effects).items():
+            if spec.positive:
+                out = out | ~(np.asarray(rig[name]) > 0)
+        return out
+
+    def material_range(self, lo: float = -273.15, hi: float = 1000.0) -> tuple[float, float]:
+        """The temperatures [C] around T_ref between which every rigidity that must be positive is
+        (bisected to 1e-6 C within ``lo`` .. ``hi``)."""
+        T_ref = self.scene.material.T_ref
+
+        def edge(a: float, b: float) -> float:  # a inside, b maybe outside
+            if not bool(self.outside_range(np.array(b))):
+                return b
+            for _ in range(60):
+                m = 0.5 * (a + b)
+                a, b = (m, b) if not bool(self.outside_range(np.array(m))) else (a, m)
+                if abs(b - a) < 1e-6:
+                    break
+            return a
+
+        return edge(T_ref, lo), edge(T_ref, hi)
+
+    def rest_at(self, rest: Quantities, temperature) -> Quantities:
+        """The rest constants at ``temperature`` [C]: ``rest`` changed by every rest effect the
+        scene calls for (e.g. thermal untwist); ``rest`` itself when there is none."""
+        for e in self._of(RestEffect):
+            rest = e.rest_at(rest, self.scene, temperature)
+        return rest
+
+    def twist_coupled(self) -> bool:
+        """Does the energy depend on tau_i other than through tau (a bend-twist coupling)?"""
+        return any(e.twist_coupled(self.scene) for e in self.strain_effects)
+
+    @property
+    def softens(self) -> bool:
+        """Does any rigidity vary with temperature?"""
+        return any(isinstance(e, TemperatureLaw) for e in self.effects)
+
+    # -- what a test records ---------------------------------------------------------------------
+    def muscle_strain(self, recorded):
+        """The muscle's strain at a recorded (clamp) strain (protocol effects, e.g. slack)."""
+        for e in self._of(ProtocolEffect):
+            recorded = e.muscle_strain(recorded, self.scene)
+        return recorded
+
+    def recorded_strain(self, muscle):
+        """The recorded strain of a muscle at strain ``muscle``."""
+        for e in reversed(self._of(ProtocolEffect)):
+            muscle = e.recorded_strain(muscle, self.scene)
+        return muscle
+
+    def recorded_force(self, force):
+        """The force a test records when the muscle's equilibrium force is ``force``."""
+        for e in self._of(ProtocolEffect):
+            force = e.recorded_force(force, self.scene)
+        return force
+
+    # -- temperature in time ---------------------------------------------------------------------
+    def temperature_step(self, T_eff: float, T0: float, T1: float, dt: float) -> float:
+        """The temperature the rigidities see after a step of ``dt`` [s] over which the fibre's
+        goes linearly from T0 to T1 (time effects; T1 itself when there is none)."""
+        out = T1
+        for e in self._of(TimeEffect):
+            out = e.step(T_eff, T0, T1, dt, self.scene)
+        return out
+
+    def effective_temperature(self, T, t, T_start: float | None = None) -> np.ndarray:
+        """The temperature the rigidities see at every time ``t`` [s] of the fibre's path ``T``."""
+        T = np.asarray(T, dtype=float)
+        if not self._of(TimeEffect):
+            return T.copy()
+        out = np.empty_like(T)
+        out[0] = T[0] if T_start is None else T_start
+        for i in range(1, T.size):
+            out[i] = self.temperature_step(out[i - 1], T[i - 1], T[i], t[i] - t[i - 1])
+        return out
+
+    # -- the compiled kernel ---------------------------------------------------------------------
+    @property
+    def kernel(self):
+        """The compiled kernel of the registered effects (built once per registry version)."""
+        if self._kernel is None:
+            from tcpa.solver.kernel.build import kernel_for
+
+            self._kernel = kernel_for()
+        return self._kernel
+
+    @property
+    def kernel_mask(self) -> int:
+        """The bits of this model's effects in its kernel: exactly these are evaluated."""
+        return self.kernel.mask(self.effects)
+
+
+def rest_constants(
+    scene: Scene, alpha_0=None, l_0=None, tau_00=None, effects: list | None = None, ref: Quantities | None = None
+) -> Quantities:
+    """The rest constants of MODEL.md section 4 at the reference temperature.
+
+    The as-made helix gives ``alpha_0`` [rad], ``l_0`` [m], ``tau_00`` [rad/m], the linking rate
+    ``link_0``, the curvature ``kappa_p``, the torsion ``tau_p`` and the total twist
+    ``tau_r = tau_00 + tau_p``; each effect then sets the constants it defines (``tau_0``,
+    ``tau_c``, ``tau_i1``, ...). ``alpha_0``, ``l_0``, ``tau_00`` replace the scene's as-made
+    helix when given (arrays broadcast: one rest state per point, as a design sweep needs).
+    """
+    if alpha_0 is None or l_0 is None:
+        a_s, l_s = scene.rest_helix()
+        alpha_0 = a_s if alpha_0 is None else alpha_0
+        l_0 = l_s if l_0 is None else l_0
+    tau_00 = scene.geometry.initial_internal_twist if tau_00 is None else tau_00
+    with np.errstate(divide="ignore", invalid="ignore"):  # a straight fibre: l_0 = inf
+        kappa_p = np.cos(alpha_0) / l_0
+        tau_p = np.sin(alpha_0) / l_0
+        rest = Quantities(
+            alpha_0=alpha_0,
+            l_0=l_0,
+            tau_00=tau_00,
+            link_0=tau_00 + 1.0 / l_0,
+            kappa_p=kappa_p,
+            tau_p=tau_p,
+            tau_r=tau_00 + tau_p,
+        )
+    effects = assembly.enabled_effects(scene) if effects is None else effects
+    if ref is None:
+        ref = assembly.section_rigidities(scene, effects, assembly.reference_rigidities(scene, effects))
+    hooks = sorted((e for e in effects if isinstance(e, (StrainEffect, RestEffect))), key=lambda e: e.rest_order)
+    for e in hooks:
+        e.rest(scene, rest, ref, effects)
+    return rest
+
+
+def build_model(scene: Scene) -> Model:
+    """Assemble the model from exactly the effects the scene calls for (the registry, filtered)."""
+    effects = assembly.enabled_effects(scene)
+    if any(r.reference(scene) is None for r in assembly.rigidity_specs(effects).values()):
+        missing = [r.source for r in assembly.rigidity_specs(effects).values() if r.reference(scene) is None]
+        raise SceneError(f"{', '.join(missing)}: required for a coiled muscle (not set)")
+    return Model(scene=scene, effects=effects)

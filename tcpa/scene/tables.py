@@ -1,0 +1,684 @@
+"""Scenes: the material table, geometry, model effects, boundary conditions and temperatures.
+
+A scene is read from a TOML file with :func:`load_scene`. The tables here hold the fields every
+scene has; each effect declares the fields and options it reads (:mod:`tcpa.physics.effects.base`), and
+:func:`scene_class` builds the tables of the registered effects from those declarations (rebuilt
+when an effect is registered). Every table forbids unknown fields and suggests the closest
+valid name; every effect is named explicitly; cross-field rules are checked in validators that
+never rewrite another field. All quantities are SI unless the field says otherwise
+(temperatures in degrees Celsius).
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import math
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator, model_validator
+
+from tcpa.physics import registry
+from tcpa.physics.effects import assembly
+from tcpa.physics.effects.base import ALL_GROUPS, Option, SceneField
+from tcpa.errors import RegistryError, SceneError
+from tcpa.io.paths import read_text, scene_file
+
+
+class _Table(BaseModel):
+    """Base of every scene table: unknown fields are refused with the closest valid name."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _refuse_unknown(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            known = set(cls.model_fields)
+            for key in data:
+                if key not in known:
+                    close = difflib.get_close_matches(str(key), sorted(known), n=3, cutoff=0.5)
+                    hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+                    raise ValueError(
+                        f"unknown field {key!r} in [{cls.section}]{hint} (valid: {', '.join(sorted(known))})"
+                    )
+        return data
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _check_finite(cls, v: Any, info: Any) -> Any:
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"{cls.section}.{info.field_name} = {v!r} is not a finite number")
+        return v
+
+    section: ClassVar[str] = "scene"
+
+
+def _check_grid(v: tuple[float, float, int], name: str, min_count: int) -> tuple[float, float, int]:
+    """A (low, high, count) grid: finite ends and at least ``min_count`` points."""
+    lo, hi, n = v
+    if n < min_count:
+        raise ValueError(f"{name} = {list(v)!r}: the count must be >= {min_count} (a grid with too few points)")
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ValueError(f"{name} = {list(v)!r}: the range must be finite")
+    return v
+
+
+class Material(_Table):
+    """The material table (the fields every scene has; each effect adds the rigidities and slopes
+    it reads: see ``tcpa scenes --fields`` or the effect modules). SI units, temperatures in C."""
+
+    section: ClassVar[str] = "material"
+    source: str = Field("", description="which table of which paper (or lab) these values come from")
+    T_ref: float = Field(25.0, description="reference temperature of the table [C]")
+    fiber_diameter: float = Field(1.0e-3, gt=0, description="fibre diameter d [m]")
+    density: float = Field(1000.0, gt=0, description="fibre density [kg/m^3]")
+    anneal_temperature: float = Field(
+        180.0,
+        description="annealing temperature of the fibre [C] (nylon 6,6: about 180 C); heated past it, the "
+        "as-made state is not the one the model was made with",
+    )
+    melt_temperature: float = Field(260.0, description="melting temperature of the fibre [C] (nylon 6,6: about 260 C)")
+
+
+class Geometry(_Table):
+    """The as-made rest helix, in exactly one of three forms, plus the fibre length and tau_00."""
+
+    section: ClassVar[str] = "geometry"
+    helix_angle: float | None = Field(None, gt=0, lt=math.pi / 2, description="alpha_0 [rad]")
+    fiber_length_per_coil: float | None = Field(None, gt=0, description="l_0, fibre length of one turn / 2 pi [m]")
+    spring_index: float | None = Field(None, gt=0, description="SI = D/d, mean coil diameter over fibre diameter [-]")
+    pitch_ratio: float | None = Field(None, gt=0, description="P/d, pitch over fibre diameter [-]")
+    coil_radius: float | None = Field(None, gt=0, description="coil radius a to the fibre centre line [m]")
+    coils_per_length: float | None = Field(None, gt=0, description="coils per muscle length n [1/m]")
+    fiber_length: float = Field(0.4, gt=0, description="fibre length S [m]")
+    initial_internal_twist: float = Field(0.0, description="tau_00, the as-made internal twist [rad/m]")
+
+    @model_validator(mode="after")
+    def _one_form(self) -> "Geometry":
+        forms = {
+            "helix_angle + fiber_length_per_coil": (self.helix_angle, self.fiber_length_per_coil),
+            "spring_index + pitch_ratio": (self.spring_index, self.pitch_ratio),
+            "coil_radius + coils_per_length": (self.coil_radius, self.coils_per_length),
+        }
+        complete = [k for k, (a, b) in forms.items() if a is not None and b is not None]
+        partial = [k for k, (a, b) in forms.items() if (a is None) != (b is None)]
+        if partial:
+            raise ValueError(f"geometry form '{partial[0]}' is incomplete: give both fields")
+        if len(complete) != 1:
+            raise ValueError(
+                "geometry needs exactly one rest-helix form, one of: " + "; ".join(forms) + f" (got {len(complete)})"
+            )
+        return self
+
+    def rest_helix(self, fiber_diameter: float) -> tuple[float, float]:
+        """The as-made ``(alpha_0 [rad], l_0 [m])`` from whichever form the scene gives."""
+        if self.helix_angle is not None:
+            return float(self.helix_angle), float(self.fiber_length_per_coil)
+        if self.spring_index is not None:
+            a = self.spring_index * fiber_diameter / 2.0
+            b = self.pitch_ratio * fiber_diameter / (2.0 * math.pi)
+        else:
+            a = float(self.coil_radius)
+            b = 1.0 / (2.0 * math.pi * self.coils_per_length)
+        return math.atan2(b, a), math.hypot(a, b)
+
+
+class Coupling(_Table):
+    """Bend-twist coupling constants (declared by the coupling effects)."""
+
+    section: ClassVar[str] = "coupling"
+
+
+_ALPHA_MARGIN = 1e-6  # [rad] an as-made helix angle this close to 0 or pi/2 is refused
+_L0_RANGE = (1e-3, 1e6)  # l_0 / d range of an as-made helix
+
+
+class ModelEffects(_Table):
+    """Which physics the scene calls for; every effect is named, none is inferred. The switches
+    are declared by the effects themselves (their options and fields); ``extra`` names effects
+    registered from outside the package that have no switch of their own."""
+
+    section: ClassVar[str] = "model"
+    extra: list[str] = Field(
+        default_factory=list, description="further effects by registered name (tcpa.physics.effects.register)"
+    )
+
+
+class Boundary(_Table):
+    """End conditions: axial force or displacement control; torsionally free or clamped."""
+
+    section: ClassVar[str] = "boundary"
+    axial: Literal["force", "displacement"] = Field("force", description="which axial quantity is imposed")
+    torsion: Literal["free", "clamped"] = Field(
+        "clamped", description="free end (torque given) or clamped (rotation held)"
+    )
+    torque: float = Field(0.0, description="end torque K on a free end [N m]")
+    end_rotation: float = Field(0.0, description="end rotation imposed on a clamped end, from the as-made state [rad]")
+
+
+class Temperatures(_Table):
+    """The two temperatures of a test [C]."""
+
+    section: ClassVar[str] = "temperatures"
+    low: float = Field(25.0, description="passive (low) temperature [C]")
+    actuation: float = Field(62.0, description="actuation temperature [C]")
+
+
+class TorsionTest(_Table):
+    """The torsion test of the straight twisted fibre."""
+
+    section: ClassVar[str] = "torsion_test"
+    length: float = Field(0.1, gt=0, description="test length L of the straight fibre [m]")
+    initial_internal_twist: float = Field(50.0, description="tau_00 of the straight fibre [rad/m]")
+
+
+class Fit(_Table):
+    """What a fit frees, and how it searches."""
+
+    section: ClassVar[str] = "fit"
+    free: dict[str, tuple[float, float]] = Field(
+        default_factory=dict, description="dotted scene name -> [low, high] bounds"
+    )
+    case: str = Field("B1", description="formulation: torsion letter + coupling digit (A1 ... C2), or 'all'")
+    trials: int = Field(5000, gt=0, description="optuna trials (paper protocol)")
+    seed: int = Field(0, description="random seed; the same seed repeats a fit")
+    method: Literal["paper", "fast"] = Field(
+        "fast", description="paper: TPE + Hyperband; fast: multistart + least squares"
+    )
+    starts: int = Field(24, gt=0, description="multistart points of the fast route")
+
+    @field_validator("free")
+    @classmethod
+    def _bounds(cls, v: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+        for k, (lo, hi) in v.items():
+            if not (math.isfinite(lo) and math.isfinite(hi)) or not lo < hi:
+                raise ValueError(f"fit.free.{k} = [{lo}, {hi}]: bounds must be finite with low < high")
+        return v
+
+
+class Protocol(_Table):
+    """Loads of a simulated test (N or strain, as the axial boundary condition says)."""
+
+    section: ClassVar[str] = "protocol"
+    preload: float = Field(0.01, ge=0, description="preload of the free-contraction step [N]")
+    max_force: float = Field(2.0, gt=0, description="top of the tensile ramp [N]")
+    max_strain: float = Field(0.3, gt=0, description="top of a displacement ramp [-]")
+    points: int = Field(41, ge=2, description="points of a ramp")
+    loads: list[float] = Field(default_factory=list, description="isobaric loads [N]; empty: a ramp to max_force")
+    twists: list[float] = Field(default_factory=list, description="tau_00 values for work against tau_00 [rad/m]")
+
+
+class Specimen(_Table):
+    """What the lab knows about the sample: how many fibres the coiled rod is made of and, for a
+    ply, how they are laid; the inserted link and the modulus when they were recorded. Used by
+    ``validate`` (bounds, tau_00) and by the ply model (``model.ply``)."""
+
+    section: ClassVar[str] = "specimen"
+    source: str = Field("", description="where this record comes from")
+    fibers: int = Field(1, ge=1, description="fibres in the coiled rod: 1 for a monocoil, 3 for a 3-ply")
+    fiber_diameter: float | None = Field(
+        None, gt=0, description="diameter of one fibre [m] (default: material.fiber_diameter for one fibre)"
+    )
+    ply_twist: float | None = Field(None, gt=0, description="turns of the ply per length of ply [turns/m]")
+    ply_radius: float | None = Field(
+        None, gt=0, description="ply centre to a fibre centre line [m] (default: fibres touching, d / (2 sin(pi/n)))"
+    )
+    link: float | None = Field(None, gt=0, description="inserted link per fibre length, when recorded [turns/m]")
+    modulus: float | None = Field(None, gt=0, description="Young's modulus at T_ref, when recorded [Pa]")
+    poisson: float = Field(0.4, ge=0, le=0.5, description="Poisson's ratio of the fibre (strand model) [-]")
+    not_recorded: dict[str, tuple[float, float]] = Field(
+        default_factory=dict,
+        description="geometry values the lab did not record, fitted by validate within [low, high] (dotted names)",
+    )
+
+    @model_validator(mode="after")
+    def _a_ply_is_described(self) -> "Specimen":
+        for name, (lo, hi) in self.not_recorded.items():
+            if not name.startswith("geometry.") or name == "geometry.initial_internal_twist":
+                raise ValueError(
+                    f"specimen.not_recorded: {name!r}: only geometry values (tau_00 follows from specimen.link)"
+                )
+            if not lo < hi:
+                raise ValueError(f"specimen.not_recorded.{name} = [{lo:g}, {hi:g}]: low must be below high")
+        if self.fibers > 1 and self.ply_twist is None:
+            raise ValueError(
+                f"specimen.fibers = {self.fibers}: a ply needs specimen.ply_twist [turns/m] (its lay angle)"
+            )
+        if self.fibers > 1 and self.fiber_diameter is None:
+            raise ValueError(f"specimen.fibers = {self.fibers}: a ply needs specimen.fiber_diameter (one fibre) [m]")
+        return self
+
+    def one_fiber_diameter(self, material) -> float:
+        """One fibre's diameter [m]."""
+        return self.fiber_diameter if self.fiber_diameter is not None else material.fiber_diameter
+
+    def lay_radius(self, material) -> float:
+        """The ply's lay radius r_p [m] (0 for one fibre)."""
+        if self.fibers == 1:
+            return 0.0
+        if self.ply_radius is not None:
+            return self.ply_radius
+        return self.one_fiber_diameter(material) / (2 * math.sin(math.pi / self.fibers))
+
+    def lay_angle(self, material) -> float:
+        """The fibres' angle to the ply axis, tan(beta) = 2 pi r_p p [rad] (0 for one fibre)."""
+        return 0.0 if self.fibers == 1 else math.atan(2 * math.pi * self.lay_radius(material) * self.ply_twist)
+
+
+class Sweep(_Table):
+    """Grids of the design study."""
+
+    section: ClassVar[str] = "sweep"
+    spring_index: tuple[float, float, int] = Field((1.5, 8.0, 50), description="SI range and count")
+    pitch_ratio: tuple[float, float, int] = Field((1.0, 2.0, 50), description="P/d range and count")
+    twist: tuple[float, float, int] = Field((0.0, 200.0, 50), description="tau_00 range [rad/m] and count")
+    pitch_ratio_fixed: float = Field(1.1, gt=0, description="P/d of the (SI, tau_00) map")
+    twist_fixed: float = Field(50.0, description="tau_00 of the (P/d, SI) map [rad/m]")
+    loads: int = Field(100, ge=2, description="loads scanned per geometry (geometric spacing from max_force/1000)")
+    max_force: float = Field(2.0, gt=0, description="largest load scanned [N]")
+
+    @field_validator("spring_index", "pitch_ratio", "twist")
+    @classmethod
+    def _grid(cls, v: tuple[float, float, int], info: Any) -> tuple[float, float, int]:
+        return _check_grid(v, f"sweep.{info.field_name}", min_count=1)
+
+
+class Design(_Table):
+    """A design task (``tcpa design``): a stroke at a load, a temperature limit, the ranges."""
+
+    section: ClassVar[str] = "design"
+    stroke: float = Field(0.1, gt=0, description="required actuation strain, contraction positive [-]")
+    load: float = Field(1.0, gt=0, description="load the muscle lifts [N]")
+    max_temperature: float = Field(62.0, description="highest actuation temperature allowed [C]")
+    spring_index: tuple[float, float, int] = Field((1.5, 8.0, 27), description="SI range and count")
+    pitch_ratio: tuple[float, float, int] = Field((1.0, 2.0, 21), description="P/d range and count")
+    twist: tuple[float, float, int] = Field((0.0, 300.0, 31), description="tau_00 range [rad/m] and count (scanned)")
+    muscle_length: float | None = Field(None, gt=0, description="muscle length at rest [m] (default: the scene's)")
+    objective: Literal["work", "stiffness", "fiber_length", "twist"] = Field(
+        "work", description="what the recommended design maximises (fibre length and twist: minimises)"
+    )
+
+    @field_validator("spring_index", "pitch_ratio", "twist")
+    @classmethod
+    def _grid(cls, v: tuple[float, float, int], info: Any) -> tuple[float, float, int]:
+        _check_grid(v, f"design.{info.field_name}", min_count=2)
+        if not v[0] < v[1]:
+            raise ValueError(f"design.{info.field_name} = {list(v)!r}: need low < high")
+        return v
+
+
+class Actuation(_Table):
+    """Actuation in time (``tcpa simulate-actuation``): the heat input, the lumped thermal model
+    of the fibre, the load, and an optional controller."""
+
+    section: ClassVar[str] = "actuation"
+    input: Literal["current", "voltage", "power", "bath", "temperature"] = Field(
+        "current",
+        description="what drives the heating: current [A], voltage [V], power [W], bath temperature [C], "
+        "or a prescribed fibre temperature [C]",
+    )
+    profile: Literal["step", "square", "ramp", "sine", "csv"] = Field("step", description="shape of the input in time")
+    amplitude: float = Field(0.5, description="input level (A, V, W or C as input says; for ramp: its rate per second)")
+    offset: float = Field(0.0, description="input level before the step / around which the sine swings")
+    t_on: float = Field(0.0, ge=0, description="time the step starts [s]")
+    t_off: float | None = Field(None, description="time the step ends [s] (none: stays on)")
+    period: float = Field(2.0, gt=0, description="period of square and sine inputs [s]")
+    duty: float = Field(0.5, gt=0, le=1, description="duty cycle of a square input [-]")
+    csv: str | None = Field(None, description="CSV with time_s and current_A / voltage_V / power_W / temperature_C")
+    duration: float = Field(10.0, gt=0, description="simulated time [s]")
+    steps: int = Field(10000, ge=2, description="time steps")
+    ambient: float = Field(25.0, description="ambient (air or bath before the step) temperature [C]")
+    specific_heat: float = Field(
+        1700.0, gt=0, description="specific heat of the fibre [J/(kg K)] (nylon 6,6 about 1.7 kJ/(kg K))"
+    )
+    h: float | None = Field(
+        None,
+        gt=0,
+        description="heat-transfer coefficient [W/(m^2 K)]; none: natural convection in air "
+        "(Churchill-Chu, coil outer diameter)",
+    )
+    convection_dT: float = Field(
+        40.0, gt=0, description="temperature difference at which the natural-convection h is evaluated [C]"
+    )
+    bath_h: float = Field(2000.0, gt=0, description="heat-transfer coefficient in a bath [W/(m^2 K)]")
+    resistance_per_length: float = Field(
+        20.0, gt=0, description="electrical resistance per fibre length at the ambient temperature [ohm/m]"
+    )
+    resistance_coefficient: float = Field(0.0, description="temperature coefficient of the resistance beta [1/C]")
+    load: str = Field(
+        "isobaric",
+        description="what the muscle works against: a registered load "
+        "(tcpa.thermal.loads: isobaric, spring, isometric)",
+    )
+    force: float = Field(0.5, description="constant load, or the spring's preload [N]")
+    spring_rate: float = Field(100.0, ge=0, description="spring rate [N/m] (load = spring)")
+    strain: float = Field(0.0, description="held strain (load = isometric) [-]")
+    max_temperature: float = Field(
+        150.0,
+        description="fibre temperature the controller never exceeds [C] "
+        "(well below nylon 6,6's annealing, ~180 C, and melting, ~260 C)",
+    )
+
+    @model_validator(mode="after")
+    def _power_not_negative(self) -> "Actuation":
+        """A power input is Joule heating: it cannot go below zero anywhere in its profile."""
+        if self.input != "power" or self.profile == "csv":
+            return self
+        span = max(0.0, self.duration - self.t_on)
+        low = {
+            "step": min(self.offset, self.offset + self.amplitude),
+            "square": min(self.offset, self.offset + self.amplitude),
+            "sine": self.offset - abs(self.amplitude),
+            "ramp": min(self.offset, self.offset + self.amplitude * span),
+        }[self.profile]
+        if low < 0:
+            raise ValueError(
+                f"actuation.offset = {self.offset:g}, actuation.amplitude = {self.amplitude:g}: the {self.profile} "
+                f"power input goes down to {low:.4g} W, and Joule heating cannot be negative "
+                "(for a sine, offset >= amplitude)"
+            )
+        return self
+
+
+class Scene(_Table):
+    """A whole scene. ``geometry`` may be absent only for a straight-fibre torsion scene."""
+
+    section: ClassVar[str] = "scene"
+    material: Material
+    geometry: Geometry | None = None
+    coupling: Coupling = Field(default_factory=Coupling)
+    model: ModelEffects = Field(default_factory=ModelEffects)
+    boundary: Boundary = Field(default_factory=Boundary)
+    temperatures: Temperatures = Field(default_factory=Temperatures)
+    torsion_test: TorsionTest = Field(default_factory=TorsionTest)
+    fit: Fit = Field(default_factory=Fit)
+    protocol: Protocol = Field(default_factory=Protocol)
+    specimen: Specimen = Field(default_factory=Specimen)
+    sweep: Sweep = Field(default_factory=Sweep)
+    design: Design = Field(default_factory=Design)
+    actuation: Actuation = Field(default_factory=Actuation)
+
+    @model_validator(mode="after")
+    def _effects_rules(self) -> "Scene":
+        """The rules that span effects (known softening groups, each effect's own rules, every
+        rigidity positive over the temperature range): :func:`tcpa.physics.effects.assembly.check_scene`."""
+        assembly.check_scene(self)
+        return self
+
+    @model_validator(mode="after")
+    def _helix_in_range(self) -> "Scene":
+        """The as-made helix must be one the solver can represent in floating point: refuse,
+        naming the fields, helix angles within 1e-6 rad of 0 or pi/2 and coils whose fibre length
+        per turn is outside 1e-3 .. 1e6 fibre diameters (their energies under- or overflow)."""
+        g = self.geometry
+        if g is None:
+            return self
+        form = (
+            "geometry.helix_angle, geometry.fiber_length_per_coil"
+            if g.helix_angle is not None
+            else "geometry.spring_index, geometry.pitch_ratio"
+            if g.spring_index is not None
+            else "geometry.coil_radius, geometry.coils_per_length"
+        )
+        with np.errstate(all="ignore"):
+            alpha, l0 = g.rest_helix(self.material.fiber_diameter)
+        d = self.material.fiber_diameter
+        if not (math.isfinite(alpha) and _ALPHA_MARGIN <= alpha <= math.pi / 2 - _ALPHA_MARGIN):
+            raise ValueError(
+                f"{form}: the as-made helix angle is {alpha:.6g} rad, within {_ALPHA_MARGIN:g} rad "
+                "of a flat ring (0) or a straight rod (pi/2): not a coil the model can represent"
+            )
+        ratio = l0 / d
+        if not (math.isfinite(ratio) and _L0_RANGE[0] <= ratio <= _L0_RANGE[1]):
+            raise ValueError(
+                f"{form}: the fibre length per turn / 2 pi is l_0 = {l0:.6g} m, {ratio:.3g} fibre "
+                f"diameters; it must be within {_L0_RANGE[0]:g} .. {_L0_RANGE[1]:g} diameters "
+                "(outside, the helix's energies under- or overflow)"
+            )
+        if not math.isfinite(self.geometry.initial_internal_twist * l0):
+            raise ValueError(
+                f"geometry.initial_internal_twist = {g.initial_internal_twist!r}: too large for l_0 = {l0:g} m"
+            )
+        return self
+
+    @property
+    def temperature_range(self) -> tuple[float, float]:
+        ts = (self.material.T_ref, self.temperatures.low, self.temperatures.actuation)
+        return min(ts), max(ts)
+
+    def rest_helix(self) -> tuple[float, float]:
+        """As-made ``(alpha_0 [rad], l_0 [m])``; a clear error if the scene has no geometry."""
+        if self.geometry is None:
+            raise SceneError("this stage needs a coiled muscle: the scene has no [geometry] table")
+        return self.geometry.rest_helix(self.material.fiber_diameter)
+
+    @property
+    def fiber_area(self) -> float:
+        """Cross-section of the fibre, pi d^2 / 4 [m^2] (the stress scale)."""
+        return math.pi * self.material.fiber_diameter**2 / 4.0
+
+    @property
+    def muscle_length(self) -> float:
+        """Length of the muscle at rest, S sin(alpha_0) [m]."""
+        return self.geometry.fiber_length * math.sin(self.rest_helix()[0])
+
+    def __reduce__(self):
+        # The class is built from the registered effects: rebuild from the text, not by reference.
+        return (scene_from_toml, (self.to_toml(),))
+
+    def to_toml(self) -> str:
+        """The resolved scene as TOML text (``None`` fields left out)."""
+        return tomli_w.dumps(_drop_none(self.model_dump(mode="json")))
+
+    def sha256(self) -> str:
+        return hashlib.sha256(self.to_toml().encode()).hexdigest()
+
+    def with_fitted(self, values: dict[str, Any], check: bool = True) -> "Scene":
+        """A new scene with dotted-path values of existing fields replaced, checked by the rules
+        that span effects (the rigidities positive over the range, ...; unless ``check`` is
+        off) but not revalidated field by field: the fast path of a fit, whose values stay
+        within their bounds. Raises ValueError naming the rule that fails."""
+        tables: dict[str, dict] = {}
+        for key, v in values.items():
+            table, name = key.split(".", 1)
+            if table not in _TABLES or name not in type(getattr(self, table)).model_fields:
+                raise SceneError(f"{key!r}: no such scene field")
+            tables.setdefault(table, {})[name] = v
+        new = self.model_copy(update={t: getattr(self, t).model_copy(update=u) for t, u in tables.items()})
+        if check:
+            assembly.check_scene(new)
+        return new
+
+    def value(self, key: str) -> Any:
+        """The value of a dotted scene name (``"material.bending_rigidity"``)."""
+        table, name = key.split(".", 1)
+        part = getattr(self, table, None)
+        if part is None or name not in type(part).model_fields:
+            raise SceneError(f"{key!r}: no such scene field")
+        return getattr(part, name)
+
+    def with_values(self, values: dict[str, Any]) -> "Scene":
+        """A new, validated scene with dotted-path values replaced (this scene is unchanged)."""
+        data = self.model_dump(mode="python")
+        for key, value in values.items():
+            _set_dotted(data, key, value)
+        return _validate(data, source="overrides")
+
+
+#: The tables of a scene, with the fields every scene has (the effects add theirs).
+_TABLES: dict[str, type[_Table]] = dict(
+    material=Material,
+    geometry=Geometry,
+    coupling=Coupling,
+    model=ModelEffects,
+    boundary=Boundary,
+    temperatures=Temperatures,
+    torsion_test=TorsionTest,
+    fit=Fit,
+    protocol=Protocol,
+    specimen=Specimen,
+    sweep=Sweep,
+    design=Design,
+    actuation=Actuation,
+)
+
+
+def _field_definition(f: SceneField):
+    desc = f.description + (f" [{f.unit}]" if f.unit and f.unit != "-" else (" [-]" if f.unit == "-" else ""))
+    if f.default == ALL_GROUPS:
+        return (f.type, Field(default_factory=lambda: list(assembly.softening_groups()), description=desc))
+    if isinstance(f.default, (list, dict)):
+        d = f.default
+        return (f.type, Field(default_factory=lambda: copy.deepcopy(d), description=desc, **dict(f.constraints)))
+    return (f.type, Field(f.default, description=desc, **dict(f.constraints)))
+
+
+def _table_definitions(fields) -> dict[str, dict[str, tuple]]:
+    """Per table: the pydantic field definitions of the declared fields and options (options of
+    one path merge into one closed list of values)."""
+    plain: dict[str, SceneField] = {}
+    options: dict[str, list[Option]] = {}
+    for f in fields:
+        if f.table not in _TABLES:
+            raise RegistryError(f"scene field {f.path!r}: no table [{f.table}] (tables: {', '.join(_TABLES)})")
+        if isinstance(f, Option):
+            options.setdefault(f.path, []).append(f)
+        elif plain.setdefault(f.path, f) != f:
+            raise RegistryError(f"scene field {f.path!r} is declared twice, differently: {plain[f.path]} and {f}")
+    out: dict[str, dict[str, tuple]] = {t: {} for t in _TABLES}
+    for path, f in plain.items():
+        out[f.table][f.name] = _field_definition(f)
+    for path, opts in options.items():
+        values = list(dict.fromkeys(o.value for o in opts))
+        defaults = {o.value for o in opts if o.default}
+        if len(defaults) != 1:
+            raise RegistryError(f"scene option {path!r} needs exactly one default value (declared: {sorted(defaults)})")
+        desc = "; ".join(f"{o.value!r}: {o.description}" for o in opts)
+        out[opts[0].table][opts[0].name] = (Literal[tuple(values)], Field(defaults.pop(), description=desc))
+    return out
+
+
+_CLASSES: dict[int, type] = {}
+
+
+def scene_class() -> type["Scene"]:
+    """The scene model of the registered effects (built once per registry version)."""
+    v = registry.version()
+    cls = _CLASSES.get(v)
+    if cls is not None:
+        return cls
+    defs = _table_definitions(assembly.scene_fields())
+    tables = {
+        name: create_model(base.__name__, __base__=base, __module__=__name__, **defs[name]) if defs[name] else base
+        for name, base in _TABLES.items()
+    }
+    top = {
+        name: (t | None, None)
+        if name == "geometry"
+        else ((t, ...) if name == "material" else (t, Field(default_factory=t)))
+        for name, t in tables.items()
+    }
+    cls = create_model("Scene", __base__=Scene, __module__=__name__, **top)
+    _CLASSES.clear()
+    _CLASSES[v] = cls
+    return cls
+
+
+def scene_from_toml(text: str) -> "Scene":
+    """A scene from its TOML text (as written by :meth:`Scene.to_toml`)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"scene text: not valid TOML: {exc}") from None
+    return _validate(data, source="scene text")
+
+
+def field_unit(path: str) -> str:
+    """The unit of a dotted scene field, from its declaration (an effect's, or a table's
+    description ``[...]``); "" when it has none or is not a field."""
+    for f in assembly.scene_fields():
+        if isinstance(f, SceneField) and f.path == path:
+            return f.unit
+    table, _, name = path.partition(".")
+    info = _TABLES[table].model_fields.get(name) if table in _TABLES else None
+    desc = (info.description or "") if info is not None else ""
+    units = [u for u in re.findall(r"\[([^\]]+)\]", desc) if "," not in u]  # "[J/(kg K)]", not "[low, high]"
+    return units[-1] if units else ""
+
+
+def _drop_none(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _drop_none(v) for k, v in obj.items() if v is not None}
+    if isinstance(obj, list):
+        return [_drop_none(v) for v in obj]
+    return obj
+
+
+def _set_dotted(data: dict, key: str, value: Any) -> None:
+    parts = key.split(".")
+    node = data
+    for i, part in enumerate(parts[:-1]):
+        if node.get(part) is None:
+            if i == 0 and part in _TABLES:  # a table the file leaves at its defaults
+                node[part] = {}
+            else:
+                raise SceneError(f"override {key!r}: no table {part!r} in the scene")
+        node = node[part]
+        if not isinstance(node, dict):
+            raise SceneError(f"override {key!r}: {part!r} is not a table")
+    node[parts[-1]] = value
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse one ``--set dotted.name=value`` (value read as TOML, else as a bare string)."""
+    if "=" not in text:
+        raise SceneError(f"--set {text!r}: expected dotted.name=value")
+    key, raw = text.split("=", 1)
+    key, raw = key.strip(), raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def _validate(data: dict, source: str) -> Scene:
+    try:
+        return scene_class().model_validate(data)
+    except ValidationError as exc:
+        parts = []
+        for err in exc.errors():
+            loc = ".".join(str(p) for p in err["loc"] if p not in ("function-after",))
+            msg = err["msg"].removeprefix("Value error, ")
+            value = err.get("input")
+            shown = "" if isinstance(value, dict) or err["type"] == "value_error" else f" = {value!r}"
+            # Cross-field rules name their fields in the message; a table-level rule names its table.
+            parts.append(f"{loc}{shown}: {msg}" if loc else msg)
+        raise SceneError(f"{source}: " + "; ".join(parts)) from None
+
+
+def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Scene:
+    """Read a scene TOML file (or a bundled scene by name: ``"dma"``), apply dotted-path
+    ``overrides``, validate, and return it.
+
+    ``overrides`` maps dotted names to values, e.g. ``{"model.torsion": "A",
+    "coupling.B_C1": -1e-5}``; the CLI takes the same as repeated ``--set name=value``.
+    Raises :class:`SceneError` naming the field, the value and the reason.
+    """
+    path = scene_file(path)
+    text = read_text(path, "scene", SceneError)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML: {exc}") from None
+    data = copy.deepcopy(data)
+    for key, value in (overrides or {}).items():
+        _set_dotted(data, key, value)
+    return _validate(data, source=str(path))

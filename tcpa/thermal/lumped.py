@@ -1,0 +1,179 @@
+"""The lumped thermal model of the fibre (MODEL.md section 13) and its heat inputs.
+
+``m c dT/dt = P(t) - h A (T - T_amb(t))`` with ``m = rho (pi d^2/4) S`` the fibre's mass,
+``A = pi d S`` its surface, ``c`` the specific heat [J/(kg K)] and ``h`` the heat-transfer
+coefficient [W/(m^2 K)], given or from the Churchill-Chu correlation for natural convection
+from a horizontal cylinder in air of the coil's outer diameter ``(SI + 1) d``. Joule heating of a
+conductive fibre: ``P = I^2 R(T)`` or ``V^2 / R(T)``, ``R(T) = R_0 (1 + beta (T - T_0))``,
+``R_0`` the resistance per length times ``S``. A bath is ``T_amb(t)`` with its own (large) ``h``.
+
+Steps are exact for a current (or power) held over a step (the equation is then linear in T) and
+first order in the step for a voltage (``P`` taken at the step's start temperature). Heat-loss
+effects (``tcpa.physics.effects.HeatLoss``: natural convection that follows the temperature, radiation)
+make the loss ``G(T) (T - T_amb)``; a step then takes ``G`` at its midpoint temperature (second
+order). Constant
+power from ``T_amb``: ``T(t) = T_amb + P/(h A) (1 - exp(-t/tau))``, ``tau = m c/(h A)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from tcpa.physics.effects.assembly import enabled_effects
+from tcpa.physics.effects.base import HeatLoss
+
+# The correlation lives with the effect that evaluates it at every step; the constant-h model
+# uses it once.
+from tcpa.thermal.effects.convection_natural import natural_convection_h
+
+__all__ = ["Lumped", "lumped_for", "natural_convection_h", "surface_area", "ramp_fraction"]
+
+
+@dataclass(frozen=True)
+class Lumped:
+    """The fibre as one thermal mass: heat capacity C_th [J/K], loss conductance G = h A [W/K],
+    resistance R_0 [ohm] at T_0 [C] with coefficient beta [1/C]. ``loss``: the conductance [W/K]
+    at a fibre and an ambient temperature when it depends on them (heat-loss effects; ``G`` is
+    then its value at the scene's nominal temperature difference); None: the constant ``G``."""
+
+    C_th: float
+    G: float
+    R_0: float = 1.0
+    beta: float = 0.0
+    T_0: float = 25.0
+    loss: Callable[[float, float], float] | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def tau(self) -> float:
+        """Thermal time constant m c / (h A) [s] (at the nominal conductance)."""
+        return self.C_th / self.G
+
+    def resistance(self, T):
+        return self.R_0 * (1.0 + self.beta * (np.asarray(T, dtype=float) - self.T_0))
+
+    def conductance(self, T: float, T_amb: float) -> float:
+        """The loss conductance [W/K] at fibre temperature T and ambient T_amb [C]."""
+        return self.G if self.loss is None else float(self.loss(T, T_amb))
+
+    def step(
+        self,
+        T: float,
+        dt: float,
+        *,
+        power: float = 0.0,
+        current: float | None = None,
+        voltage: float | None = None,
+        T_amb: float = 25.0,
+    ) -> tuple[float, float]:
+        """Temperature after ``dt`` [s] and the mean electrical power [W] over the step. A loss
+        that depends on the temperature is taken at the step's midpoint temperature, from a
+        first step at its start (second order in the step)."""
+        if self.loss is None:
+            return self._step(T, dt, self.G, power, current, voltage, T_amb)
+        T_pred, _ = self._step(T, dt, self.loss(T, T_amb), power, current, voltage, T_amb)
+        return self._step(T, dt, self.loss(0.5 * (T + T_pred), T_amb), power, current, voltage, T_amb)
+
+    def _step(self, T, dt, G, power, current, voltage, T_amb) -> tuple[float, float]:
+        if current is not None:
+            # P = I^2 R_0 (1 + beta (T - T_0)): linear in T, so the step is exact.
+            a = current**2 * self.R_0 * self.beta
+            p0 = current**2 * self.R_0 * (1.0 - self.beta * self.T_0)
+            lam = (G - a) / self.C_th
+            T_ss = (p0 + G * T_amb) / (G - a) if G != a else math.inf
+            Tn = (
+                T_ss + (T - T_ss) * math.exp(-lam * dt)
+                if math.isfinite(T_ss)
+                else T + (p0 + G * T_amb) / self.C_th * dt
+            )
+            # The mean power over the step: R is linear in T, so it is R at the step's mean
+            # temperature, T_ss + (T - T_ss) (1 - exp(-lam dt)) / (lam dt) (exact).
+            x = lam * dt
+            T_mean = T_ss + (T - T_ss) * (-math.expm1(-x) / x) if math.isfinite(T_ss) and x != 0 else 0.5 * (T + Tn)
+            P = current**2 * float(self.resistance(T_mean))
+            return Tn, P
+        if voltage is not None:
+            power = voltage**2 / float(self.resistance(T))
+        T_ss = T_amb + power / G
+        return T_ss + (T - T_ss) * math.exp(-dt * G / self.C_th), power
+
+    def power_limit(self, T: float, dt: float, T_max: float, T_amb: float) -> float:
+        """The largest power held over ``dt`` that keeps the next temperature at most ``T_max``."""
+        G = self.conductance(T, T_amb)  # a loss growing with T only lowers the next temperature
+        e = math.exp(-dt * G / self.C_th)
+        return G * ((T_max - T * e) / (1.0 - e) - T_amb)
+
+
+def surface_area(scene) -> float:
+    """The fibre's surface, pi d S [m^2] (what loses heat)."""
+    return math.pi * scene.material.fiber_diameter * scene.geometry.fiber_length
+
+
+def outer_diameter(scene) -> float:
+    """The coil's outer diameter [m] at rest (what natural convection sees)."""
+    alpha_0, l_0 = scene.rest_helix()
+    return 2 * l_0 * math.cos(alpha_0) + scene.material.fiber_diameter
+
+
+def lumped_for(scene) -> Lumped:
+    """The lumped model of a scene's muscle (``[actuation]``, the fibre and its geometry, and the
+    heat-loss effects the scene calls for)."""
+    a, m, g = scene.actuation, scene.material, scene.geometry
+    S = g.fiber_length
+    mass = m.density * scene.fiber_area * S
+    area = surface_area(scene)
+    outer = outer_diameter(scene)
+    h = a.h if a.h is not None else natural_convection_h(outer, a.convection_dT, a.ambient)
+    effects = [e for e in enabled_effects(scene) if isinstance(e, HeatLoss)]
+    loss = None
+    G = h * area
+    if effects:
+        G_const = 0.0 if any(e.replaces_convection for e in effects) else h * area
+
+        def loss(T: float, T_amb: float) -> float:
+            return G_const + sum(e.conductance(scene, area, outer, T, T_amb) for e in effects)
+
+        G = loss(a.ambient + a.convection_dT, a.ambient)
+    return Lumped(
+        C_th=mass * a.specific_heat,
+        G=G,
+        R_0=a.resistance_per_length * S,
+        beta=a.resistance_coefficient,
+        T_0=a.ambient,
+        loss=loss,
+    )
+
+
+def ramp_fraction(rate: float, t_r: float, span: float) -> float:
+    """MODEL.md section 13: the fraction of the equilibrium softening reached at the end of a ramp
+    at ``rate`` [C/s] over ``span`` [C]: ``f = 1 - x (1 - exp(-1/x))``, ``x = rate t_r / span``."""
+    x = rate * t_r / span
+    return 1.0 if x == 0 else 1.0 - x * (1.0 - math.exp(-1.0 / x))
+
+
+def one_relaxation_time(
+    slope_a: float = -1.27,
+    rate_a: float = 0.15,
+    span_a: float = 37.0,
+    slope_b: float = -0.29,
+    rate_b: float = 41.0,
+    span_b: float = 52.0,
+) -> dict:
+    """Whether one relaxation time explains two tables: the t_r for which the apparent slopes'
+    ratio slope_b/slope_a equals f(b)/f(a) (both fibres softening alike at equilibrium), and the
+    equilibrium slope it implies. Defaults: the paper's DMA table (0.15 C/s, 25-62 C, -1.27 %/C of
+    C_tot) and water table (about 41 C/s, 25-77 C, -0.29 %/C)."""
+    from scipy.optimize import brentq
+
+    target = slope_b / slope_a
+
+    def g(log_tr):
+        tr = math.exp(log_tr)
+        return ramp_fraction(rate_b, tr, span_b) / ramp_fraction(rate_a, tr, span_a) - target
+
+    t_r = math.exp(brentq(g, math.log(1e-6), math.log(1e6)))
+    fa, fb = ramp_fraction(rate_a, t_r, span_a), ramp_fraction(rate_b, t_r, span_b)
+    return dict(t_r_s=t_r, fraction_a=fa, fraction_b=fb, equilibrium_slope_pct_per_C=slope_a / fa, ratio=target)

@@ -1,0 +1,190 @@
+"""What a lab records of a muscle in time, read from a tidy CSV (one run per file).
+
+Columns:
+
+- ``time_s``, increasing;
+- one input: ``power_W``, ``current_A``, ``voltage_V``, or ``input`` (0/1 on/off, the level
+  being the scene's ``actuation.amplitude`` in the unit ``actuation.input`` names);
+- what was recorded, any of: ``temperature_C`` (the fibre's); ``force_N`` (isometric, the force
+  itself) or ``force_change_N`` (isometric, relative to the pretension at the start); ``strain``
+  (isotonic, as the test records it) or ``displacement_m`` (isotonic: the change of the muscle's
+  length from the start, positive when it lengthens; a contraction is negative);
+- optionally the standard deviation of a recorded column over repeated runs, named with
+  ``_std`` before the unit (``force_change_std_N``, ``temperature_std_C``, ``strain_std``).
+
+A force needs a scene whose load records force (``actuation.load = "isometric"``), a strain or
+displacement one that records strain (isobaric, spring). Lines starting with ``#`` are comments.
+Every refusal names the file and the column.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from tcpa.errors import DataError
+from tcpa.thermal.loads import resolve
+
+#: Input columns and the ``actuation.input`` each means (``input``: the scene's own).
+INPUTS = {"power_W": "power", "current_A": "current", "voltage_V": "voltage", "input": None}
+#: Recorded columns: quantity, unit, what the load must record ("" for the temperature).
+RECORDED = {
+    "temperature_C": ("temperature", "C", ""),
+    "force_N": ("force", "N", "force"),
+    "force_change_N": ("force_change", "N", "force"),
+    "strain": ("strain", "-", "strain"),
+    "displacement_m": ("displacement", "m", "strain"),
+}
+#: A recorded response must move by at least this many noise levels to be identified from.
+MIN_SIGNAL_TO_NOISE = 5.0
+
+
+def std_column(column: str) -> str:
+    """``force_change_N`` -> ``force_change_std_N``; ``strain`` -> ``strain_std``."""
+    base, _, unit = column.rpartition("_")
+    return f"{base}_std_{unit}" if column != "strain" else "strain_std"
+
+
+@dataclass
+class Record:
+    """One recorded run: its file, times [s], the input held over each sample (in the unit of
+    ``kind``), the recorded quantities and their standard deviations over repeats (if given),
+    the noise level of each, and the first on segment of the input."""
+
+    path: Path
+    time: np.ndarray
+    input: np.ndarray
+    kind: str
+    input_column: str
+    values: dict[str, np.ndarray]
+    std: dict[str, np.ndarray] = field(default_factory=dict)
+    noise: dict[str, float] = field(default_factory=dict)
+    t_on: float | None = None
+    t_off: float | None = None
+
+    @property
+    def level(self) -> float:
+        """The input's level while on (its largest value)."""
+        return float(np.max(self.input))
+
+    @property
+    def label(self) -> str:
+        unit = {"power": "W", "current": "A", "voltage": "V"}[self.kind]
+        return f"{self.path.stem} ({self.level:.4g} {unit})"
+
+
+def noise_level(y: np.ndarray) -> float:
+    """The noise of a smooth signal sampled densely: the robust spread of its first differences
+    over sqrt(2) (median absolute deviation, scaled to a Gaussian sigma)."""
+    d = np.diff(np.asarray(y, dtype=float))
+    if d.size < 3:
+        return 0.0
+    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(2.0))
+
+
+def response_change(t, y, t_on: float, t_off: float | None) -> float:
+    """How far the response moves when heated: the median of the last third of the on segment
+    against the median before it (the first three samples if it starts at once)."""
+    before = y[t < t_on]
+    if before.size < 3:
+        before = y[:3]
+    on = y[(t >= t_on) & (t < (t_off if t_off is not None else np.inf))]
+    late = on[-max(3, on.size // 3) :] if on.size else on
+    return float(abs(np.median(late) - np.median(before))) if late.size else 0.0
+
+
+def on_segment(t: np.ndarray, u: np.ndarray) -> tuple[float | None, float | None]:
+    """The first time the input is on (> 0) and the first time after it that it is off again
+    (None: never on, or never off)."""
+    on = np.flatnonzero(u > 0)
+    if on.size == 0:
+        return None, None
+    after = np.flatnonzero(u[on[0] :] <= 0)
+    return float(t[on[0]]), (float(t[on[0] + after[0]]) if after.size else None)
+
+
+def _input(df, path: Path, scene) -> tuple[np.ndarray, str, str]:
+    cols = [c for c in INPUTS if c in df]
+    if len(cols) != 1:
+        what = "none" if not cols else ", ".join(cols)
+        raise DataError(f"{path}: needs exactly one input column of {', '.join(INPUTS)} (found {what})")
+    col = cols[0]
+    u = df[col].to_numpy(float)
+    kind = INPUTS[col] or scene.actuation.input
+    if col == "input":
+        if kind not in ("power", "current", "voltage"):
+            raise DataError(
+                f"{path}: column 'input' (on/off) needs actuation.input = power, current or voltage "
+                f"(the scene has {kind!r})"
+            )
+        if not np.isin(u, (0.0, 1.0)).all():
+            raise DataError(f"{path}: column 'input' must be 0 or 1 (on/off); the level is actuation.amplitude")
+        u = u * scene.actuation.amplitude
+    if kind == "power" and (u < 0).any():
+        i = int(np.flatnonzero(u < 0)[0])
+        raise DataError(f"{path}: {col}, data row {i + 1}: {u[i]:g} W; Joule heating cannot be negative")
+    return u, kind, col
+
+
+def _recorded(df, path: Path, scene) -> tuple[dict, dict]:
+    found = [c for c in RECORDED if c in df]
+    if not found:
+        raise DataError(f"{path}: records nothing to fit: needs one of {', '.join(RECORDED)}")
+    load = resolve(scene)
+    mech = [c for c in found if RECORDED[c][2]]
+    if len(mech) > 1:
+        raise DataError(f"{path}: {' and '.join(mech)}: record one mechanical quantity per run")
+    for c in mech:
+        if RECORDED[c][2] != load.recorded:
+            need = "isometric" if RECORDED[c][2] == "force" else "isobaric or spring"
+            raise DataError(
+                f"{path}: column {c} is what a test holding the {'length' if need == 'isometric' else 'load'} "
+                f"records; the scene's actuation.load = {scene.actuation.load!r} records {load.recorded} "
+                f"(set actuation.load = {need})"
+            )
+    values, std = {}, {}
+    for c in found:
+        values[RECORDED[c][0]] = df[c].to_numpy(float)
+        s = std_column(c)
+        if s in df:
+            std[RECORDED[c][0]] = df[s].to_numpy(float)
+    return values, std
+
+
+def read_record(path: str | Path, scene) -> Record:
+    """A recorded run (module docstring); refused, naming the file and column, when it cannot be
+    fitted: a missing or doubled column, non-finite values, times not increasing, a response
+    that never rises above its noise."""
+    path = Path(path)
+    try:
+        df = pd.read_csv(path, comment="#", encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise DataError(f"{path}: cannot be read as a CSV ({exc})") from None
+    if "time_s" not in df:
+        raise DataError(f"{path}: no column 'time_s'")
+    for c in df.columns:
+        bad = ~np.isfinite(pd.to_numeric(df[c], errors="coerce").to_numpy(float))
+        if bad.any():
+            raise DataError(f"{path}: column {c}, data row {int(np.flatnonzero(bad)[0]) + 1}: not a finite number")
+    t = df["time_s"].to_numpy(float)
+    if t.size < 4 or not np.all(np.diff(t) > 0):
+        raise DataError(f"{path}: time_s must increase, over at least 4 samples")
+    u, kind, col = _input(df, path, scene)
+    values, std = _recorded(df, path, scene)
+    t_on, t_off = on_segment(t, u)
+    if t_on is None:
+        raise DataError(f"{path}: {col} is never on: nothing heats the muscle")
+    noise = {}
+    for q, y in values.items():
+        sigma = float(np.median(std[q])) if q in std else noise_level(y)
+        change = response_change(t, y, t_on, t_off)
+        if not change > MIN_SIGNAL_TO_NOISE * sigma:
+            raise DataError(
+                f"{path}: {q} changes by {change:.3g} while the input is on, within {MIN_SIGNAL_TO_NOISE:g} times "
+                f"its noise ({sigma:.3g}): it never rises above its noise, so nothing can be identified from it"
+            )
+        noise[q] = sigma
+    return Record(path, t, u, kind, col, values, std, noise, t_on, t_off)
