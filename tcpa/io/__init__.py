@@ -1,1 +1,4 @@
-"""Files in and out: lab data read (`data`), results written with provenance (`results`, `outputs`), tidy CSV export (`export`), the bundled scenes and data (`paths`), the cache of generated code (`cache`)."""
+"""Files in and out: lab data read (`data`), results written with provenance (`results`,
+`outputs`), tidy CSV export (`export`), the bundled scenes and data (`paths`), the cache of
+generated code (`cache`).
+"""

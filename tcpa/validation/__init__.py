@@ -1,1 +1,3 @@
-"""Validation on real data: shipped datasets, physical bounds, fits scored by information criteria and held-out error (`fits`), and transfer between specimens (`transfer`)."""
+"""Validation on real data: shipped datasets, physical bounds, fits scored by information criteria
+and held-out error (`fits`), and transfer between specimens (`transfer`).
+"""

@@ -1,1 +1,3 @@
-"""Thermal effects: heat loss that follows the temperature (natural convection, radiation) and the softening lag."""
+"""Thermal effects: heat loss that follows the temperature (natural convection, radiation) and the
+softening lag.
+"""
