@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import json
+import logging
 import shutil
 import sys
 import textwrap
@@ -16,12 +17,13 @@ from typing import Optional
 
 import numpy as np
 import typer
-from tcpa.errors import TcpaWarning
+from tcpa.errors import InputError, TcpaError, TcpaWarning
 
 app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     rich_markup_mode=None,  # help texts are plain: "[actuation]", "[N]" are text, not markup
+    pretty_exceptions_enable=False,  # a bug shows Python's own traceback (see tcpa_cli.main)
     help="Mechanics of twisted and coiled polymer actuators: fit, simulate, sweep.",
 )
 
@@ -32,7 +34,7 @@ warnings.filterwarnings("ignore", category=TcpaWarning)
 
 SetOpt = typer.Option(None, "--set", help="override a scene value: dotted.name=value (repeatable)")
 OutOpt = typer.Option(None, "--out", "-o", help="result file (default runs/<stage>-<time>.h5)")
-ForceOpt = typer.Option(False, "--overwrite", help="replace an existing result file")
+OverwriteOpt = typer.Option(False, "--overwrite", help="replace an existing result file")
 ParamsOpt = typer.Option(None, "--params", help="a fit result (.h5) whose fitted parameters apply")
 PlotOpt = typer.Option(False, "--plot", help="also write the result's figures (PNG) next to it")
 WorkersOpt = typer.Option(1, "--workers", help="local worker processes (1: this process, all cores)")
@@ -44,19 +46,33 @@ AllowPartialOpt = typer.Option(
     help="exit 0 even when some steps or points failed (the first line says which; else exit 3)",
 )
 
-#: What a user's input or the file system can cause: turned into one line and exit 2. Scene,
-#: data and result-file errors are ValueError subclasses; file-system (and HDF5 I/O) errors are
-#: OSError; a missing optional extra is ImportError; a result missing an entry, KeyError.
-EXPECTED = (ValueError, OSError, ImportError, KeyError)
+#: What a user's input or the file system can cause: turned into one line and exit 2. Every
+#: error tcpa raises on purpose is a :class:`tcpa.errors.TcpaError`; file-system (and HDF5 I/O)
+#: errors are OSError. Anything else is a bug: its traceback is shown (tcpa_cli.main).
+EXPECTED = (TcpaError, OSError)
+
+
+def configure_logging(verbose: bool, quiet: bool) -> None:
+    """tcpa's notices (the kernel's compile, caches, a study's storage) on stderr, one line each:
+    INFO and above by default, DEBUG with ``-v``, warnings only with ``-q``."""
+    level = logging.DEBUG if verbose else (logging.WARNING if quiet else logging.INFO)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("tcpa: %(message)s"))
+    log = logging.getLogger("tcpa")
+    log.handlers[:] = [handler]
+    log.setLevel(level)
+    log.propagate = False
 
 
 @app.callback()
 def _main(
     ctx: typer.Context,
-    verbose: bool = typer.Option(False, "--verbose", "-v", help="show the full trace on errors"),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="more notices, and the full trace on errors"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="warnings and errors only"),
     json_: bool = typer.Option(False, "--json", help="print the stage's result as one JSON object (for scripts)"),
 ):
     STATE["verbose"] = verbose
+    configure_logging(verbose, quiet)
     STATE["json_mode"], STATE["json"] = json_, None
     if json_:
         # What the command prints is held back; its result goes out as JSON when it ends.
@@ -116,8 +132,6 @@ def message(exc: BaseException) -> str:
     """One line ``<what>: <why>`` for an expected failure."""
     if isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
         text = f"{exc.filename}: {exc.strerror}"
-    elif isinstance(exc, KeyError):
-        text = f"missing entry {exc.args[0]!r}" if exc.args else "missing entry"
     else:
         text = str(exc) or type(exc).__name__
     return " ".join(text.split())  # one line, whatever the message held
@@ -135,7 +149,7 @@ def scene_arg(path: Path, sets: Optional[list[str]]):
     """A scene: a TOML file, or the name of a bundled scene (``dma``), with ``--set`` overrides."""
     import tcpa
     from tcpa.io.paths import scene_file
-    from tcpa.scene.tables import parse_override
+    from tcpa.scene import parse_override
 
     overrides = dict(parse_override(s) for s in (sets or []))
     return tcpa.load_scene(scene_file(path), overrides)
@@ -198,7 +212,7 @@ def print_table(title: str, rows: list[dict]) -> None:
 
 def params_rows(params: dict, bounds: dict | None = None, at_bound=()) -> list[dict]:
     """One row per parameter: name, value, unit, whether it sits at a bound of its fit."""
-    from tcpa.scene.tables import field_unit
+    from tcpa.scene import field_unit
 
     rows = []
     for name, v in params.items():
@@ -284,7 +298,7 @@ def parse_grid(text: Optional[str]):
             return (float(parts[0]), float(parts[1]), int(parts[2]))
     except ValueError:
         pass
-    raise ValueError(f"{text!r}: expected lo:hi:n (linear) or lo:hi:n:log (logarithmic), n a whole number")
+    raise InputError(f"{text!r}: expected lo:hi:n (linear) or lo:hi:n:log (logarithmic), n a whole number")
 
 
 def parse_range(text: Optional[str]):
@@ -295,7 +309,7 @@ def parse_range(text: Optional[str]):
         try:
             return np.array([float(x) for x in text.split(",")])
         except ValueError:
-            raise ValueError(f"{text!r}: expected {RANGE_HELP}") from None
+            raise InputError(f"{text!r}: expected {RANGE_HELP}") from None
     from tcpa.design.work_maps import grid_points
 
     return grid_points(parse_grid(text), text)

@@ -9,8 +9,8 @@ from tcpa._version import __version__
 from tcpa.errors import DataError, ResultExistsError, ResultFileError, SceneError
 from tcpa.io.paths import example_path
 from tcpa.physics.model import Model, build_model, rest_constants
-from tcpa.scene.tables import Scene, load_scene
-from tcpa.solver.api import DEFAULT_TOL, EquilibriumResult, equilibrium
+from tcpa.scene import Scene, load_scene
+from tcpa.solver import DEFAULT_TOL, EquilibriumResult, equilibrium
 from tcpa.stages.simulate import simulate_dma, simulate_isobaric
 from tcpa.solver.status import Status
 

@@ -7,7 +7,7 @@ import pytest
 
 from tcpa.benchmark.bench import SCENES
 from tcpa.physics.model import build_model
-from tcpa.solver.api import equilibrium
+from tcpa.solver import equilibrium
 
 
 @pytest.fixture(autouse=True)

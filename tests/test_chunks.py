@@ -66,9 +66,10 @@ def test_an_error_in_a_helper_thread_is_raised(monkeypatch):
 
 
 _PROBE = """
-import json, tcpa.solver.kernel.build as k
+import json, logging, tcpa.solver.kernel.build as k
+logging.basicConfig(level=logging.INFO)
 kk = k.kernel_for()
-st = kk.module._run_range.stats
+st = kk.module.run_range.stats
 print(json.dumps({"misses": sum(st.cache_misses.values()), "hits": sum(st.cache_hits.values())}))
 """
 

@@ -6,9 +6,10 @@ against numpy's ``eigvalsh`` of the kernel's own Hessian at the iterate it retur
 import numpy as np
 import pytest
 
-from tcpa.solver import api as S
 from tcpa.benchmark.bench import SCENES as BENCH_SCENES
 from tcpa.physics.model import build_model
+from tcpa.solver.grid import controlled, input_shape, pack_grid, prepare_grid
+from tcpa.solver.problem import Problem, run_kernel
 from tcpa.solver.status import Status
 
 SCENES = {
@@ -23,12 +24,12 @@ SCENES = {
 
 
 def _solve(sc, T, F, warm: bool):
-    model = S._controlled(build_model(sc), F, None)
-    p = S._Problem(model)
-    shape = S._input_shape(sc, T, F, None, None, None, None)
-    g = S._prepare_grid(model, T, F, None, None, None, None, None, shape, 1 if warm else None)
+    model = controlled(build_model(sc), F, None)
+    p = Problem(model)
+    shape = input_shape(sc, T, F, None, None, None, None)
+    g = prepare_grid(model, T, F, None, None, None, None, None, shape, 1 if warm else None)
     b = g.batch()
-    out = S._run(p, S._pack_grid(p, g), g.n, g.S, warm, 1e-10, 50, y=p.start(b))
+    out = run_kernel(p, pack_grid(p, g), g.n, g.S, warm, 1e-10, 50, y=p.start(b))
     return p, b, out
 
 
@@ -69,13 +70,11 @@ def test_3x3_eigen_solve_from_any_start_is_numpys(start):
     # smallest eigenvalue; a hint above it, or far off, must not change the answer.
     from numba import njit
 
-    from tcpa.solver.kernel.build import kernel_for
-
-    inner = kernel_for().module._eig3  # callable from compiled code only
+    from tcpa.solver.kernel.numerics import eigen
 
     @njit
-    def eig3(a00, a01, a02, a11, a12, a22, hint, pred, margin):
-        return inner(a00, a01, a02, a11, a12, a22, hint, pred, margin)
+    def eig3(a00, a01, a02, a11, a12, a22, hint, pred, margin):  # (eigen.eig3 has no Python wrapper)
+        return eigen.eig3(a00, a01, a02, a11, a12, a22, hint, pred, margin)
 
     rng = np.random.default_rng(7)
     A, lam = _random_symmetric(rng, 400)

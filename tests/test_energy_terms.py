@@ -151,14 +151,15 @@ def test_an_effect_that_is_off_is_not_evaluated():
     # Case B1 with NaN in the cubic and second-order coupling rows: if the kernel multiplied an
     # off term by zero, NaN would reach the result. It must not even read them.
     from tcpa.solver.params import GridParams, pack
-    from tcpa.solver.api import _prepare, _Problem, _run, _solve_flat
+    from tcpa.solver.grid import prepare
+    from tcpa.solver.problem import Problem, run_kernel, solve_flat
 
     sc = tcpa.load_scene(CONFIGS / "dma.toml")
     m = build_model(sc)
-    p = _Problem(m)
+    p = Problem(m)
     assert m.term_names == ["bending", "torsion_two_phase", "coupling_linear"]
-    _, b, _, _ = _prepare(m, np.array([62.0, 62.0]), np.array([0.0, 1.0]), None, None, None, None)
-    ref = _solve_flat(p, b, p.start(b), 1e-12, 50)
+    _, b, _, _ = prepare(m, np.array([62.0, 62.0]), np.array([0.0, 1.0]), None, None, None, None)
+    ref = solve_flat(p, b, p.start(b), 1e-12, 50)
     assert (ref.status == 0).all()
     P = p.matrix(b)
     names = m.kernel.layout.names
@@ -166,13 +167,13 @@ def test_an_effect_that_is_off_is_not_evaluated():
     off = ("C_3", "B_C2", "tau_i2", "tau_c", "C_tot")
     for nan in (np.nan, np.array([np.nan, 1.0])):  # NaN as a constant row and as a per-point row
         vals = {n: (nan if n in off else full[j]) for j, n in enumerate(names)}
-        o = _run(p, GridParams.flat(pack(names, vals)), 2, 1, False, 1e-12, 50, y=p.start(b))
+        o = run_kernel(p, GridParams.flat(pack(names, vals)), 2, 1, False, 1e-12, 50, y=p.start(b))
         assert (o.status == 0).all() and np.isfinite(o.residual).all()
         np.testing.assert_array_equal(o.Y, ref.Y)
     # Turned on (the bits of C2), the same NaN does reach the result (the check above can fail).
     c2 = build_model(sc.with_values({"model.torsion": "C", "model.coupling": 2}))
     p.flags = (p.force_control, p.clamped, c2.kernel_mask)
-    o = _run(
+    o = run_kernel(
         p,
         GridParams.flat(pack(names, {n: (np.nan if n in off else full[j]) for j, n in enumerate(names)})),
         2,

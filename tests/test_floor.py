@@ -5,8 +5,10 @@ here independently with numpy."""
 import numpy as np
 
 import tcpa
-from tcpa.solver import api as S
+from tcpa.benchmark.floor import floor_evaluations
 from tcpa.physics.model import build_model
+from tcpa.solver.grid import controlled, input_shape, pack_grid, prepare_grid
+from tcpa.solver.problem import Problem, run_kernel
 
 
 def test_the_floor_is_one_evaluation_and_one_newton_step_at_the_start():
@@ -15,13 +17,13 @@ def test_the_floor_is_one_evaluation_and_one_newton_step_at_the_start():
     )
     T = np.linspace(25.0, 62.0, 3)[:, None]
     F = np.linspace(0.1, 2.0, 4)[None, :]
-    _, out = S.floor_evaluations(sc, T, force=F)
+    _, out = floor_evaluations(sc, T, force=F)
     # The solver inspecting the same starts without iterating gives the same balance norms.
-    model = S._controlled(build_model(sc), F, None)
-    p = S._Problem(model)
-    shape = S._input_shape(sc, T, F, None, None, None, None)
-    g = S._prepare_grid(model, T, F, None, None, None, None, None, shape, None)
-    inspect = S._run(p, S._pack_grid(p, g), g.n, g.S, False, 1e-10, 0)
+    model = controlled(build_model(sc), F, None)
+    p = Problem(model)
+    shape = input_shape(sc, T, F, None, None, None, None)
+    g = prepare_grid(model, T, F, None, None, None, None, None, shape, None)
+    inspect = run_kernel(p, pack_grid(p, g), g.n, g.S, False, 1e-10, 0)
     np.testing.assert_allclose(out.residual, inspect.residual, rtol=1e-14)
     # The step: the free system of the kernel's derivatives at the start, solved by numpy.
     b = g.batch()

@@ -9,7 +9,8 @@ import tcpa
 from tcpa import Status
 from tcpa.physics import fiber
 from tcpa.physics.model import build_model
-from tcpa.solver.api import _Problem, _prepare
+from tcpa.solver.problem import Problem
+from tcpa.solver.grid import prepare
 
 from conftest import CONFIGS, isotropic
 
@@ -243,9 +244,9 @@ def test_gradient_is_the_equilibrium_equations_of_section_3(dma):
         }
     )
     m = build_model(sc)
-    p = _Problem(m)
+    p = Problem(m)
     R, K = 0.3, 1e-3
-    _, b, _, _ = _prepare(m, np.array([50.0]), np.array([R]), None, np.array([K]), None, None)
+    _, b, _, _ = prepare(m, np.array([50.0]), np.array([R]), None, np.array([K]), None, None)
     x = np.array([[0.3], [1.5e-3], [80.0]])
     y = p.coords(*x, b)
     from tcpa.testing.reference import couples

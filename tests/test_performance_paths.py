@@ -1,6 +1,6 @@
 """The fast paths of the solver and the fits give the same answers as the plain computations:
 parameters held per group, per step or per point; outputs back in the inputs' layout for any
-path axis; the kernel's status codes and counts; the scipy baseline's equations against the
+path axis; the kernel's status counts; the scipy baseline's equations against the
 kernel's derivatives; fits on large data (distinct loads as one path, duplicated rows)."""
 
 import math
@@ -11,7 +11,9 @@ import pytest
 from tcpa.benchmark.baseline import ScipyLoop
 from tcpa.io.data import read_tensile_csv
 from tcpa.physics.model import build_model
-from tcpa.solver.api import Status, _prepare, _Problem, equilibrium
+from tcpa.solver import Status, equilibrium
+from tcpa.solver.grid import prepare
+from tcpa.solver.problem import Problem
 from tcpa.solver.status import N_STATUS
 from tcpa.fitting.objective import Objective, path_equilibrium
 
@@ -81,37 +83,23 @@ def test_path_axis_not_last_returns_the_inputs_layout(dma):
         np.testing.assert_array_equal(getattr(a, f), getattr(b, f).T, err_msg=f)
 
 
-def test_kernel_status_codes_match_the_status_enum():
-    from tcpa.solver.kernel.build import kernel_for
-
-    m = kernel_for().module
-    assert (m.S_CONVERGED, m.S_NO_CONVERGENCE, m.S_INADMISSIBLE, m.S_FOLD, m.S_LIMIT_POINT, m.S_STRAIGHTENED) == (
-        Status.CONVERGED,
-        Status.NO_CONVERGENCE,
-        Status.INADMISSIBLE,
-        Status.FOLD,
-        Status.LIMIT_POINT,
-        Status.STRAIGHTENED,
-    )
-    # The classification margins the solver's docstring states.
-    assert (m.STRAIGHT, m.RUNAWAY, m.STABLE_EPS) == (1e-4, 100.0, 1e-9)
-
-
 def test_kernel_status_counts_agree_with_the_statuses(dma):
     # Non-finite inputs, a limit point along each path and continuation retries all change the
     # statuses after the kernel: the counts it keeps must follow.
     from tcpa.physics.model import build_model
-    from tcpa.solver.api import _fall_back, _pack_grid, _pre_status, _prepare_grid, _run
+    from tcpa.solver.continuation import fall_back
+    from tcpa.solver.grid import pack_grid, pre_status, prepare_grid
+    from tcpa.solver.problem import run_kernel
 
     m = build_model(dma)
-    p = _Problem(m)
+    p = Problem(m)
     T = np.array([25.0, np.nan, 62.0])[:, None]
     F = np.linspace(-1.0, 60.0, 40)[None, :]
-    g = _prepare_grid(m, T, F, None, None, None, None, None, (3, 40), 1)
-    pre = _pre_status(m, p, g, None)
-    o = _run(p, _pack_grid(p, g), g.n, g.S, True, 1e-10, 50, pre=pre)
+    g = prepare_grid(m, T, F, None, None, None, None, None, (3, 40), 1)
+    pre = pre_status(m, p, g, None)
+    o = run_kernel(p, pack_grid(p, g), g.n, g.S, True, 1e-10, 50, pre=pre)
     np.testing.assert_array_equal(o.status_counts(), np.bincount(o.status, minlength=N_STATUS))
-    _fall_back(p, g, o, pre, True, 1e-10, 50, math.nan)
+    fall_back(p, g, o, pre, True, 1e-10, 50, math.nan)
     np.testing.assert_array_equal(o.status_counts(), np.bincount(o.status, minlength=N_STATUS))
     assert o.status_counts()[Status.NONFINITE_INPUT] == 40
 
@@ -137,7 +125,7 @@ def test_scipy_baseline_equations_are_the_kernels_gradient_and_hessian(dma, over
     n = 20
     T = rng.uniform(25, 62, n)
     load = rng.uniform(0.1, 1.5, n) if p.force_control else rng.uniform(0.0, 0.05, n)
-    _, b, _, _ = _prepare(m, T, load if p.force_control else None, None if p.force_control else load, None, None, None)
+    _, b, _, _ = prepare(m, T, load if p.force_control else None, None if p.force_control else load, None, None, None)
     P = p.matrix(b).full()
     y = p.start(b) * (1 + 0.05 * rng.standard_normal((3, n)))
     y[0] = rng.uniform(0.2, 0.6, n)

@@ -5,7 +5,7 @@ import math
 import pytest
 
 import tcpa
-from tcpa.scene.tables import parse_override
+from tcpa.scene import parse_override
 
 from conftest import CONFIGS
 

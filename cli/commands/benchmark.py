@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ..common import ForceOpt, app, guarded, plain_command, print_table
+from ..common import OverwriteOpt, app, guarded, plain_command, print_table
 
 
 @app.command("benchmark")
@@ -23,7 +23,7 @@ def benchmark_cmd(
         True, "--cold-start/--no-cold-start", help="time the first command on a machine (compiles the kernel, ~10 s)"
     ),
     out: Path = typer.Option(Path("runs/benchmark"), "--out", help="folder for the result"),
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
 ):
     """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost."""
     from tcpa.benchmark.reports import benchmark_report
@@ -34,7 +34,7 @@ def benchmark_cmd(
             quick=quick,
             paper_trials=paper_trials,
             scaling=scaling,
-            overwrite=force,
+            overwrite=overwrite,
             command=plain_command(),
             cold_start=cold_start,
         )

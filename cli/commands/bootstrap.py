@@ -13,7 +13,7 @@ from ..common import (
     finish,
     AllowPartialOpt,
     DaskWorkersOpt,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     SchedulerOpt,
     SetOpt,
@@ -40,7 +40,7 @@ def bootstrap_cmd(
     dask_workers: Optional[int] = DaskWorkersOpt,
     quiet: bool = typer.Option(False, "--quiet"),
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
@@ -62,7 +62,7 @@ def bootstrap_cmd(
                 resamples=resamples,
                 seed=seed,
                 executor=ex,
-                overwrite=force,
+                overwrite=overwrite,
                 command=command_line(ctx),
                 progress=bar,
             )

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from ..common import ForceOpt, app, guarded, plain_command, print_table, scene_arg
+from ..common import OverwriteOpt, app, guarded, plain_command, print_table, scene_arg
 
 
 @app.command("cosserat-check")
@@ -22,7 +22,7 @@ def cosserat_check_cmd(
     ),
     workers: int = typer.Option(2, "--workers"),
     out: Path = typer.Option(Path("runs/cosserat"), "--out", help="folder for the result"),
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
 ):
     """Check both uniform-helix readings against a PyElastica Cosserat rod (needs tcpa[cosserat])."""
     from tcpa.benchmark.reports import cosserat_report
@@ -38,7 +38,7 @@ def cosserat_check_cmd(
             forces=forces,
             convergence=convergence,
             workers=workers,
-            overwrite=force,
+            overwrite=overwrite,
             command=plain_command(),
         )
     )

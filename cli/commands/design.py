@@ -11,7 +11,7 @@ from ..common import (
     result_path,
     summary,
     AllowPartialOpt,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     PlotOpt,
     SetOpt,
@@ -46,7 +46,7 @@ def design_cmd(
     check: bool = typer.Option(False, "--check", help="re-simulate the recommended design with simulate-isobaric"),
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
@@ -66,7 +66,7 @@ def design_cmd(
             twist=parse_grid(twist),
             muscle_length=muscle_length,
             objective=objective,
-            overwrite=force,
+            overwrite=overwrite,
             command=command_line(ctx),
         )
     )

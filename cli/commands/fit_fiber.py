@@ -12,7 +12,7 @@ from ..common import (
     result_path,
     finish,
     AllowPartialOpt,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     PlotOpt,
     SetOpt,
@@ -34,7 +34,7 @@ def fit_fiber_cmd(
     data: Path = typer.Option(..., "--data", help="torsion-test CSV"),
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
@@ -43,7 +43,7 @@ def fit_fiber_cmd(
 
     res = guarded(
         lambda: fit_fiber(
-            scene_arg(scene, set_), data, result_path(out, "fit-fiber"), overwrite=force, command=command_line(ctx)
+            scene_arg(scene, set_), data, result_path(out, "fit-fiber"), overwrite=overwrite, command=command_line(ctx)
         )
     )
     summary(res)

@@ -13,7 +13,7 @@ from ..common import (
     summary,
     finish,
     AllowPartialOpt,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     PlotOpt,
     SetOpt,
@@ -46,13 +46,13 @@ def fit_thermal_cmd(
     ),
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
     """Identify a muscle from recorded runs (heat capacity, losses, lag, and what [fit] free names),
     predict held-out runs, and compare with the first-order linear baseline."""
-    from tcpa.scene.tables import field_unit
+    from tcpa.scene import field_unit
     from tcpa.stages.fit_thermal import fit_thermal
 
     res = guarded(
@@ -62,7 +62,7 @@ def fit_thermal_cmd(
             result_path(out, "fit-thermal"),
             predict=predict or (),
             mechanisms_spec=mechanisms,
-            overwrite=force,
+            overwrite=overwrite,
             command=command_line(ctx),
             progress=lambda msg: typer.echo(msg, err=True),
         )

@@ -7,14 +7,14 @@ from typing import Optional
 
 import typer
 
-from ..common import AllowPartialOpt, ForceOpt, app, guarded, print_table
+from ..common import AllowPartialOpt, OverwriteOpt, app, guarded, print_table
 
 
 @app.command("reproduce")
 def reproduce_cmd(
     full: bool = typer.Option(False, "--full", help="the paper's protocol (5000 trials, full grids)"),
     out: Optional[Path] = typer.Option(None, "--out", help="run folder (default runs/reproduce-<time>)"),
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     quiet: bool = typer.Option(False, "--quiet"),
     allow_partial: bool = AllowPartialOpt,
 ):
@@ -30,7 +30,7 @@ def reproduce_cmd(
             if not quiet and not bar.enabled:
                 typer.echo(msg)
 
-        res = guarded(lambda: reproduce(out, full=full, overwrite=force, echo=step))
+        res = guarded(lambda: reproduce(out, full=full, overwrite=overwrite, echo=step))
     partial = [r for r in res["stages"] if r.partial]
     n = len(res["stages"])
     clean = sum(1 for r in res["stages"] if r.clean)

@@ -7,12 +7,13 @@ from pathlib import Path
 from typing import Optional
 
 import typer
+from tcpa.errors import InputError
 
 from ..common import (
     result_path,
     finish,
     AllowPartialOpt,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     ParamsOpt,
     PlotOpt,
@@ -45,7 +46,7 @@ def simulate_actuation_cmd(
     ),
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
@@ -62,16 +63,16 @@ def simulate_actuation_cmd(
         ctl = None
         if control is not None:
             if control != "pid":
-                raise ValueError(f"--control {control!r}: only pid is offered")
+                raise InputError(f"--control {control!r}: only pid is offered")
             if target is None:
-                raise ValueError("--control pid needs --target")
+                raise InputError("--control pid needs --target")
             ctl = dict(target=target, kp=kp, ki=ki, kd=kd, on=on, feedforward=feedforward)
         return simulate_actuation(
             sc,
             result_path(out, "simulate-actuation"),
             frequencies=freqs(),
             control_args=ctl,
-            overwrite=force,
+            overwrite=overwrite,
             command=command_line(ctx),
         )
 

@@ -9,7 +9,7 @@ import typer
 
 from ..common import (
     result_path,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     ParamsOpt,
     PlotOpt,
@@ -31,7 +31,7 @@ def simulate_dma_cmd(
     params: Optional[Path] = ParamsOpt,
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
 ):
     """Stress-strain at both temperatures, free stroke, blocked force, stiffness ratio."""
@@ -42,7 +42,7 @@ def simulate_dma_cmd(
             scene_arg(scene, set_),
             params_arg(params),
             result_path(out, "simulate-dma"),
-            overwrite=force,
+            overwrite=overwrite,
             inputs={"params": params} if params else None,
             command=command_line(ctx),
         )

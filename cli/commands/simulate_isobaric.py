@@ -9,7 +9,7 @@ import typer
 
 from ..common import (
     result_path,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     ParamsOpt,
     PlotOpt,
@@ -36,7 +36,7 @@ def simulate_isobaric_cmd(
     ),
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
 ):
     """Strain at both temperatures, actuation strain and work per load; work against tau_00."""
@@ -49,7 +49,7 @@ def simulate_isobaric_cmd(
             result_path(out, "simulate-isobaric"),
             loads=parse_range(loads),
             twists=parse_range(twists),
-            overwrite=force,
+            overwrite=overwrite,
             inputs={"params": params} if params else None,
             command=command_line(ctx),
         )

@@ -9,7 +9,7 @@ import typer
 
 from ..common import (
     result_path,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     ParamsOpt,
     SetOpt,
@@ -32,7 +32,7 @@ def simulate_isometric_cmd(
         None, "--strains", help="held (recorded) strains: lo:hi:n (linear), lo:hi:n:log or a,b,c"
     ),
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
 ):
     """Force against strain at both temperatures, length held (passive and heated), with the
@@ -45,7 +45,7 @@ def simulate_isometric_cmd(
             params_arg(params),
             result_path(out, "simulate-isometric"),
             strains=parse_range(strains),
-            overwrite=force,
+            overwrite=overwrite,
             inputs={"params": params} if params else None,
             command=command_line(ctx),
         )

@@ -11,7 +11,7 @@ import typer
 from ..common import (
     result_path,
     DaskWorkersOpt,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     ParamsOpt,
     PlotOpt,
@@ -48,7 +48,7 @@ def sweep_cmd(
     quiet: bool = typer.Option(False, "--quiet"),
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     set_: Optional[list[str]] = SetOpt,
 ):
     """The design study: maximum work over (SI, tau_00) and (P/d, SI), in chunks (local processes or Dask).
@@ -72,7 +72,7 @@ def sweep_cmd(
                     pitch_ratio=parse_grid(pd),
                     twist=parse_grid(twist),
                     loads=loads,
-                    overwrite=force,
+                    overwrite=overwrite,
                     executor=ex,
                     chunk=chunk,
                     resume=resume,

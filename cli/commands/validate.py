@@ -12,7 +12,7 @@ from ..common import (
     summary,
     finish,
     AllowPartialOpt,
-    ForceOpt,
+    OverwriteOpt,
     OutOpt,
     PlotOpt,
     SetOpt,
@@ -41,7 +41,7 @@ def validate_cmd(
     seed: int = typer.Option(0, "--seed"),
     plot: bool = PlotOpt,
     out: Optional[Path] = OutOpt,
-    force: bool = ForceOpt,
+    overwrite: bool = OverwriteOpt,
     quiet: bool = typer.Option(False, "--quiet"),
     allow_partial: bool = AllowPartialOpt,
 ):
@@ -51,7 +51,7 @@ def validate_cmd(
     from tcpa.stages.validate import table, validate
 
     if fit_on is not None or predict is not None:
-        return _transfer(ctx, fit_on, predict, limit, starts, seed, out, force, quiet, plot, allow_partial)
+        return _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, plot, allow_partial)
     res = guarded(
         lambda: validate(
             result_path(out, "validate"),
@@ -60,7 +60,7 @@ def validate_cmd(
             data=data,
             starts=starts,
             seed=seed,
-            overwrite=force,
+            overwrite=overwrite,
             command=command_line(ctx),
             progress=None if quiet else typer.echo,
         )
@@ -81,7 +81,7 @@ def validate_cmd(
     finish(res, allow_partial)
 
 
-def _transfer(ctx, fit_on, predict, limit, starts, seed, out, force, quiet, plot, allow_partial):
+def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, plot, allow_partial):
     from tcpa.stages.validate_transfer import validate_transfer
 
     if fit_on is None or predict is None:
@@ -94,7 +94,7 @@ def _transfer(ctx, fit_on, predict, limit, starts, seed, out, force, quiet, plot
             limits=tuple(limit) if limit else ("slip", "bonded"),
             starts=min(starts, 16),
             seed=seed,
-            overwrite=force,
+            overwrite=overwrite,
             command=command_line(ctx),
             progress=None if quiet else typer.echo,
         )

@@ -23,7 +23,8 @@ from scipy.optimize import root
 
 from tcpa.physics.effects.symbolic import load_derivatives, strain_derivatives
 from tcpa.physics.model import Model
-from tcpa.solver.api import _prepare, _Problem
+from tcpa.solver.grid import prepare
+from tcpa.solver.problem import Problem
 
 
 class ScipyLoop:
@@ -31,7 +32,7 @@ class ScipyLoop:
 
     def __init__(self, model: Model, tol: float = 1e-10):
         self.model = model
-        self.problem = _Problem(model)
+        self.problem = Problem(model)
         self.tol = tol
         names = model.kernel.layout.names
         self.terms = []
@@ -45,7 +46,7 @@ class ScipyLoop:
 
     def params(self, temperature, force) -> np.ndarray:
         """The parameter rows (NP, n) at each point (numpy, once per call)."""
-        _, b, _, _ = _prepare(
+        _, b, _, _ = prepare(
             self.model, np.asarray(temperature, float), np.asarray(force, float), None, None, None, None
         )
         return self.problem.matrix(b).full()

@@ -32,8 +32,9 @@ from tcpa.io.paths import configs_dir, experiments_dir
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
 from tcpa.testing.reference import reference_point
 from tcpa.physics.model import build_model
-from tcpa.scene.tables import load_scene
-from tcpa.solver.api import equilibrium, floor_evaluations
+from tcpa.scene import load_scene
+from tcpa.solver import equilibrium
+from tcpa.benchmark.floor import floor_evaluations
 
 SCENES = {
     "C2 clamped": {
@@ -93,7 +94,7 @@ def _kernel_times(sc, T, F) -> tuple:
 def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
     """Converged solves per second on ``paths`` x ``steps`` points of each scene of SCENES
     (temperatures 25-62 C by path, forces 0-2 N along each path), end to end through
-    :func:`tcpa.solver.api.equilibrium`: warm-started along the paths, and every point independent
+    :func:`tcpa.solver.equilibrium`: warm-started along the paths, and every point independent
     (from rest). Against them, like for like, the strong per-point scipy loop of
     :mod:`tcpa.baseline` (analytic Jacobian, model built once) warm-started along whole paths and
     cold, each on about ``ref_points`` of the same points; and the weak loop

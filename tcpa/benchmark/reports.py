@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from tcpa.io.results import Dataset, ResultExistsError, write_result
+from tcpa.errors import InputError, MissingExtraError
 
 
 def rows_to_group(rows: list[dict]) -> dict:
@@ -128,7 +129,7 @@ def cosserat_report(
     try:
         import elastica  # noqa: F401
     except ImportError:
-        raise ImportError("PyElastica is not installed: pip install 'tcpa[cosserat]'") from None
+        raise MissingExtraError("PyElastica is not installed: pip install 'tcpa[cosserat]'") from None
     from tcpa.testing.cosserat import check
 
     if quick:
@@ -146,7 +147,7 @@ def cosserat_report(
         try:
             fs = tuple(float(x) for x in forces.split(","))
         except ValueError:
-            raise ValueError(f"--forces {forces!r}: expected a comma-separated list of loads [N]") from None
+            raise InputError(f"--forces {forces!r}: expected a comma-separated list of loads [N]") from None
         kw = dict(
             forces=fs,
             elements_per_coil=elements_per_coil,

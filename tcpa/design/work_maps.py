@@ -18,8 +18,9 @@ import numpy as np
 
 from tcpa.parallel.executors import set_kernel_threads
 from tcpa.physics.protocols import isobaric_work, stored_energy
-from tcpa.scene.tables import scene_from_toml
+from tcpa.scene import scene_from_toml
 from tcpa.solver.status import Status
+from tcpa.errors import InputError
 
 
 def helix_of_design(spring_index, pitch_ratio, d: float):
@@ -77,14 +78,14 @@ def grid_points(spec, name: str = "grid"):
         if spacing not in ([], ["log"], ["lin"]):
             raise ValueError
     except (TypeError, ValueError):
-        raise ValueError(f"{name} = {spec!r}: expected (low, high, count) or (low, high, count, 'log')") from None
+        raise InputError(f"{name} = {spec!r}: expected (low, high, count) or (low, high, count, 'log')") from None
     if int(n) != n or n < 1:
-        raise ValueError(f"{name} = {tuple(spec)!r}: the count must be a whole number >= 1 (a grid with no points)")
+        raise InputError(f"{name} = {tuple(spec)!r}: the count must be a whole number >= 1 (a grid with no points)")
     if not (np.isfinite(lo) and np.isfinite(hi)):
-        raise ValueError(f"{name} = {tuple(spec)!r}: the range must be finite")
+        raise InputError(f"{name} = {tuple(spec)!r}: the range must be finite")
     if log:
         if not (lo > 0 and hi > 0):
-            raise ValueError(f"{name} = {tuple(spec)!r}: a logarithmic range needs positive ends")
+            raise InputError(f"{name} = {tuple(spec)!r}: a logarithmic range needs positive ends")
         return np.geomspace(lo, hi, int(n))
     return np.linspace(lo, hi, int(n))
 
@@ -162,13 +163,13 @@ def open_partial(path: Path | None, fp: str, shapes: dict, chunks: list, resume:
             try:
                 f = h5py.File(path, "r+")
             except OSError as exc:
-                raise ValueError(
+                raise InputError(
                     f"{path}: the partial sweep cannot be read ({exc}); delete it or pass --overwrite to start over"
                 ) from None
             old = f.attrs.get("fingerprint", "")
             if old != fp:
                 f.close()
-                raise ValueError(
+                raise InputError(
                     f"{path}: the partial sweep was made for another scene, grid, load set or "
                     "chunk size; rerun with the same ones, or --overwrite to start over"
                 )

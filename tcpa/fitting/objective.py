@@ -15,7 +15,7 @@ from tcpa.scene.cases import case_of, case_overrides
 from tcpa.io.data import TensileData
 from tcpa.solver.labelled import VARIABLES
 from tcpa.physics.model import build_model
-from tcpa.solver.api import Status, equilibrium
+from tcpa.solver import Status, equilibrium
 
 #: Newton iterations per point in :meth:`Objective.lower_bound`: a point that converges within
 #: them takes the same iterates as with more (the same start, the same steps). A warm-started
@@ -49,7 +49,7 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
     return free
 
 
-#: The fields of an :class:`~tcpa.solver.api.EquilibriumResult` a re-solve replaces per point: its
+#: The fields of an :class:`~tcpa.solver.EquilibriumResult` a re-solve replaces per point: its
 #: per-point variables (:data:`tcpa.solver.labelled.VARIABLES`) and the converged flags.
 _FIELDS = (*VARIABLES, "converged")
 #: Points in the first call of the re-solves in :func:`path_stages` (doubling: 4096, 8192, ...).
@@ -64,7 +64,7 @@ def path_stages(scene, temperature, tol: float | None = None, **load):
        no point is plainly converged: the path marks it a limit point or a fold); the points
        they give plainly converged are final;
     2. every other point solved on its own from rest, with the continuation fallback where
-       Newton fails (:func:`~tcpa.solver.api.equilibrium`; a point's outcome does not depend on the
+       Newton fails (:func:`~tcpa.solver.equilibrium`; a point's outcome does not depend on the
        others in its call), in chunks of doubling size.
 
     A caller that needs only a bound (a fit ranking its starts) stops early: far from the data

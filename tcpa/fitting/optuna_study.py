@@ -14,7 +14,8 @@ from pathlib import Path
 
 from tcpa.io.data import read_tensile_csv
 from tcpa.parallel.executors import set_kernel_threads
-from tcpa.scene.tables import scene_from_toml
+from tcpa.scene import scene_from_toml
+from tcpa.errors import InputError, StorageUnavailable
 from tcpa.fitting.objective import CaseFit, Objective, _finish
 
 
@@ -64,16 +65,12 @@ def heartbeat() -> tuple[int, int]:
     try:
         hb, grace = (int(x) for x in env.split(","))
     except ValueError:
-        raise ValueError(f"TCPA_OPTUNA_HEARTBEAT = {env!r}: expected 'interval,grace' in whole seconds") from None
+        raise InputError(f"TCPA_OPTUNA_HEARTBEAT = {env!r}: expected 'interval,grace' in whole seconds") from None
     return hb, grace
 
 
 #: How long a fit keeps retrying a storage that stopped answering [s] ($TCPA_STORAGE_RETRY_S).
 STORAGE_RETRY_S = 60.0
-
-
-class StorageUnavailable(OSError):
-    """The study's storage stopped answering and did not come back in time."""
 
 
 def optimize(make_study, fn, trials: int, callbacks=(), what: str = "study") -> object:
@@ -222,7 +219,7 @@ def _study(obj: Objective, storage, study_name: str, seed: int, fingerprint: str
     if old is None:
         study.set_user_attr("fingerprint", fingerprint)
     elif old != fingerprint:
-        raise ValueError(
+        raise InputError(
             f"study {study_name!r} in this storage was made for another scene, data or "
             "case; use a new output path or another --storage"
         )

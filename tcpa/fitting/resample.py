@@ -14,7 +14,7 @@ import numpy as np
 
 from tcpa.io.data import TensileData
 from tcpa.parallel.executors import set_kernel_threads
-from tcpa.scene.tables import scene_from_toml
+from tcpa.scene import scene_from_toml
 from tcpa.fitting.fast import fit_fast
 from tcpa.fitting.objective import Objective
 

@@ -18,9 +18,7 @@ import tempfile
 import warnings
 from pathlib import Path
 
-
-class CacheWarning(UserWarning):
-    """A cache folder that is not used, and why."""
+from tcpa.errors import CacheWarning
 
 
 def _uid() -> int | None:

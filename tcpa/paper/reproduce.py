@@ -17,8 +17,8 @@ import numpy as np
 
 from tcpa.io.paths import configs_dir, experiments_dir, real_data_dir
 from tcpa.scene.cases import ALL_CASES, case_overrides
-from tcpa.scene.tables import load_scene
-from tcpa.solver.api import equilibrium
+from tcpa.scene import load_scene
+from tcpa.solver import equilibrium
 from tcpa.stages.fit_coupling import fit_coupling
 from tcpa.stages.fit_fiber import fit_fiber
 from tcpa.stages.simulate import simulate_dma, simulate_isobaric

@@ -18,6 +18,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing as mp
 from typing import Any, Callable, Iterable, Iterator
+from tcpa.errors import InputError, MissingExtraError
 
 
 def set_kernel_threads(n: int | None) -> None:
@@ -121,7 +122,7 @@ class Dask(Executor):
         try:
             from distributed import Client, LocalCluster
         except ImportError as exc:  # pragma: no cover - depends on the install
-            raise RuntimeError("Dask is not installed: pip install 'tcpa[dask]'") from exc
+            raise MissingExtraError("Dask is not installed: pip install 'tcpa[dask]'") from exc
         self._cluster = None
         if scheduler:
             self._client = Client(scheduler)
@@ -158,14 +159,14 @@ def make_executor(workers: int = 1, scheduler: str | None = None, dask_workers: 
     """The executor the options name: ``scheduler`` or ``dask_workers`` select Dask, otherwise
     ``workers`` local processes (one: this process)."""
     if scheduler and dask_workers:
-        raise ValueError(
+        raise InputError(
             "give either --scheduler (an existing Dask cluster) or --dask-workers "
             "(a LocalCluster started here), not both"
         )
     if scheduler or dask_workers:
         if dask_workers is not None and int(dask_workers) < 1:
-            raise ValueError(f"dask_workers = {dask_workers}: need at least 1")
+            raise InputError(f"dask_workers = {dask_workers}: need at least 1")
         return Dask(scheduler=scheduler, workers=dask_workers)
     if int(workers) < 1:
-        raise ValueError(f"workers = {workers}: need at least 1")
+        raise InputError(f"workers = {workers}: need at least 1")
     return local_processes(workers)

@@ -26,7 +26,7 @@ from tcpa.physics.effects.base import (
     TimeEffect,
 )
 from tcpa.errors import SceneError
-from tcpa.scene.tables import Scene
+from tcpa.scene import Scene
 
 #: Rest constants of the as-made helix itself (MODEL.md section 4); the effects add theirs.
 GEOMETRIC_REST = ("alpha_0", "l_0", "tau_00", "link_0", "kappa_p", "tau_p", "tau_r")

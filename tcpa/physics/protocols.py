@@ -9,7 +9,7 @@ import numpy as np
 from tcpa.physics.effects.base import TermContext
 from tcpa.physics.effects.strains import strain_map
 from tcpa.physics.model import build_model, rest_constants
-from tcpa.solver.api import Status, equilibrium
+from tcpa.solver import Status, equilibrium
 
 
 def status_counts(status: np.ndarray) -> dict[str, int]:

@@ -20,8 +20,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from tcpa.physics import fiber  # noqa: E402
 from tcpa.io.results import open_result  # noqa: E402
-from tcpa.scene.tables import scene_from_toml  # noqa: E402
-from tcpa.solver.api import Status  # noqa: E402
+from tcpa.scene import scene_from_toml  # noqa: E402
+from tcpa.solver import Status  # noqa: E402
+from tcpa.errors import InputError
 
 COLORS = {"A1": "tab:gray", "A2": "tab:brown", "B1": "tab:blue", "B2": "tab:green", "C1": "tab:orange", "C2": "tab:red"}
 
@@ -69,7 +70,7 @@ def plot_result(path: str | Path) -> list[Path]:
             "fit-thermal": _fit_thermal,
         }.get(kind)
         if fn is None:
-            raise ValueError(f"{path}: no figures for result kind {kind!r}")
+            raise InputError(f"{path}: no figures for result kind {kind!r}")
         return fn(f, path)
 
 
@@ -480,7 +481,7 @@ def _sweep(f, path):
 def figure_isotropic(scene_dma, out_dir: Path) -> list[Path]:
     """Thompson's parameter against helix angle; stroke, torque and internal twist against the
     change of rigidities (B only, C only, both) for the clamped isotropic rod (model)."""
-    from tcpa.solver.api import equilibrium
+    from tcpa.solver import equilibrium
 
     out = []
     a = np.linspace(0.01, math.pi / 2 - 0.01, 200)
@@ -526,7 +527,7 @@ def figure_isotropic(scene_dma, out_dir: Path) -> list[Path]:
 
 def figure_existence(scene_dma, out_dir: Path, n: int = 61) -> Path:
     """Helix angle over (K, R) without and with coupling; the region with no helix in white."""
-    from tcpa.solver.api import equilibrium
+    from tcpa.solver import equilibrium
 
     free = scene_dma.with_values({"boundary.torsion": "free"})
     K = np.linspace(-4e-3, 4e-3, n)

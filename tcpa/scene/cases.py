@@ -6,6 +6,7 @@ isotropic analysis and the contour figure without coupling.
 """
 
 from __future__ import annotations
+from tcpa.errors import InputError
 
 #: The six formulations the paper fits, in its order.
 ALL_CASES = ("A1", "A2", "B1", "B2", "C1", "C2")
@@ -15,7 +16,7 @@ EVERY_CASE = tuple(t + c for t in "ABC" for c in "012")
 
 def check_case(case: str) -> str:
     if not isinstance(case, str) or len(case) != 2 or case[0] not in "ABC" or case[1] not in "012":
-        raise ValueError(f"fit.case = {case!r}: expected a torsion letter A/B/C and a coupling digit 0/1/2, or 'all'")
+        raise InputError(f"fit.case = {case!r}: expected a torsion letter A/B/C and a coupling digit 0/1/2, or 'all'")
     return case
 
 

@@ -1,5 +1,5 @@
 """Named dimensions, coordinates and units for arrays of equilibria: what turns an
-:class:`~tcpa.solver.api.EquilibriumResult` into an ``xarray.Dataset`` or a tidy ``pandas.DataFrame``,
+:class:`~tcpa.solver.EquilibriumResult` into an ``xarray.Dataset`` or a tidy ``pandas.DataFrame``,
 and the CF attributes of a status array (``flag_values``, ``flag_meanings``).
 
 A dimension of the broadcast inputs is named after the first input that varies along it
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from tcpa.errors import MissingExtraError
 from tcpa.solver.status import STATUS_TEXT, Status
 
 #: Units of the per-point quantities of an equilibrium result.
@@ -84,7 +85,7 @@ def to_xarray(res):
     try:
         import xarray as xr
     except ImportError as exc:  # pragma: no cover - depends on the install
-        raise ImportError("to_xarray needs xarray: pip install 'tcpa[xarray]'") from exc
+        raise MissingExtraError("to_xarray needs xarray: pip install 'tcpa[xarray]'") from exc
     dims = res.dims or tuple(f"axis_{i}" for i in range(np.ndim(res.status)))
     data = {}
     for k in VARIABLES:

@@ -21,8 +21,9 @@ from tcpa.thermal.response import cycle_energetics, frequency_response, run, ste
 from tcpa.thermal.lumped import lumped_for, surface_area
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
-from tcpa.solver.api import Status
+from tcpa.solver import Status
 from tcpa.solver.status import failures
+from tcpa.errors import InputError
 
 __all__ = ["simulate_actuation"]
 
@@ -79,7 +80,7 @@ def simulate_actuation(
     """The time response of the muscle (open loop, or closed loop with ``control_args``), against
     ``load`` (default: the one ``actuation.load`` names)."""
     if scene.geometry is None:
-        raise ValueError("simulate-actuation needs a coiled muscle: the scene has no [geometry] table")
+        raise InputError("simulate-actuation needs a coiled muscle: the scene has no [geometry] table")
     load = resolve(scene, load)
     out = output_path(out, overwrite)
     a = scene.actuation

@@ -21,6 +21,7 @@ from tcpa.fitting.resample import bootstrap_task, resample_rows
 from tcpa.io.outputs import StageResult
 from tcpa.io.results import Dataset
 from tcpa.stages.fit_coupling import output_and_data
+from tcpa.errors import InputError
 
 
 def _collect(ex, futures, names, n, progress):
@@ -67,10 +68,10 @@ def bootstrap(
     t0 = time.perf_counter()
     case = case or scene.fit.case
     if case == "all":
-        raise ValueError("case = 'all': the bootstrap takes one case (A1 ... C2)")
+        raise InputError("case = 'all': the bootstrap takes one case (A1 ... C2)")
     case_overrides(case)
     if int(resamples) < 2:
-        raise ValueError(f"resamples = {resamples}: need at least 2")
+        raise InputError(f"resamples = {resamples}: need at least 2")
     seed = scene.fit.seed if seed is None else int(seed)
     out, data = output_and_data(scene, data_path, out, overwrite, "bootstrap")
     full = fit_fast(Objective(scene, data, case), seed=seed, starts=scene.fit.starts)

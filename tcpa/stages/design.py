@@ -31,6 +31,7 @@ from tcpa.io.results import Dataset
 from tcpa.solver.status import Status, failures
 from tcpa.design.work_maps import grid_points
 from tcpa.stages.simulate import simulate_isobaric
+from tcpa.errors import InputError
 
 __all__ = ["design", "check"]
 
@@ -43,13 +44,13 @@ def _task(scene, stroke, load, max_temperature, objective, muscle_length):
     tmax = dz.max_temperature if max_temperature is None else float(max_temperature)
     objective = dz.objective if objective is None else objective
     if objective not in OBJECTIVES:
-        raise ValueError(f"design.objective = {objective!r}: expected one of {', '.join(OBJECTIVES)}")
+        raise InputError(f"design.objective = {objective!r}: expected one of {', '.join(OBJECTIVES)}")
     if not (math.isfinite(stroke) and stroke > 0):
-        raise ValueError(f"design.stroke = {stroke!r}: a required actuation strain > 0 (contraction positive)")
+        raise InputError(f"design.stroke = {stroke!r}: a required actuation strain > 0 (contraction positive)")
     if not (math.isfinite(load) and load > 0):
-        raise ValueError(f"design.load = {load!r}: the load [N] must be positive")
+        raise InputError(f"design.load = {load!r}: the load [N] must be positive")
     if scene.geometry is None:
-        raise ValueError(
+        raise InputError(
             "the scene has no [geometry]: design needs a coiled muscle's fibre length or design.muscle_length"
         )
     L = muscle_length if muscle_length is not None else (dz.muscle_length or scene.muscle_length)

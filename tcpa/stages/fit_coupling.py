@@ -31,6 +31,7 @@ from tcpa.fitting.optuna_study import fit_paper, redact, worker_offset
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset, file_sha256
 from tcpa.solver.status import failures
+from tcpa.errors import InputError
 
 __all__ = ["fit_coupling", "output_and_data"]
 
@@ -41,7 +42,7 @@ def output_and_data(scene, data_path, out, overwrite: bool, stage: str):
     out = output_path(out, overwrite)
     data = read_tensile_csv(data_path, scene)
     if len(data.states()) < 2:
-        raise ValueError(f"{data_path}: {stage} needs data at two temperatures (found {data.states()})")
+        raise InputError(f"{data_path}: {stage} needs data at two temperatures (found {data.states()})")
     return out, data
 
 
@@ -122,7 +123,7 @@ def _study_storage(storage, method, out, workers, seed, worker):
     local = storage is None
     if storage is None and method != "fast":
         if out is None and workers > 1:
-            raise ValueError(
+            raise InputError(
                 "fit-coupling --workers > 1 needs a shared study: give --storage, or an output path "
                 "(the journal file goes beside it)"
             )
@@ -137,7 +138,7 @@ def _settings(scene, case, method, trials, seed):
     case = case or scene.fit.case
     method = method or scene.fit.method
     if method not in ("paper", "fast", "compare"):
-        raise ValueError(f"method = {method!r}: expected paper, fast or compare")
+        raise InputError(f"method = {method!r}: expected paper, fast or compare")
     cases = list(ALL_CASES) if case == "all" else [case]
     for c in cases:
         case_overrides(c)

@@ -9,8 +9,9 @@ import numpy as np
 from tcpa.io.outputs import StageResult, apply_params, output_path
 from tcpa.physics.protocols import isobaric_work, status_counts, stored_energy
 from tcpa.io.results import Dataset, Timer
-from tcpa.solver.api import equilibrium
+from tcpa.solver import equilibrium
 from tcpa.solver.status import failures
+from tcpa.errors import InputError
 
 
 def simulate_dma(
@@ -111,9 +112,9 @@ def simulate_isobaric(
         twists = np.asarray(twists if twists is not None else (pr.twists or np.linspace(0.0, 200.0, 9)), dtype=float)
         for name, a in (("loads (--loads)", loads), ("twists (--twists)", twists)):
             if a.ndim != 1 or a.size == 0:
-                raise ValueError(f"{name}: no points given (need at least one value)")
+                raise InputError(f"{name}: no points given (need at least one value)")
             if not np.isfinite(a).all():
-                raise ValueError(f"{name} = {a.tolist()!r}: every value must be finite")
+                raise InputError(f"{name} = {a.tolist()!r}: every value must be finite")
         base = isobaric_work(sc, loads)
         tw = isobaric_work(sc, loads, tau_00=twists)
         wmax = np.nanmax(np.where(np.isfinite(tw["work_per_length"]), tw["work_per_length"], -np.inf), axis=-1)

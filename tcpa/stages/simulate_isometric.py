@@ -18,8 +18,9 @@ from tcpa.physics.model import build_model
 from tcpa.io.outputs import StageResult, apply_params, output_path
 from tcpa.physics.protocols import status_counts
 from tcpa.io.results import Dataset, Timer
-from tcpa.solver.api import equilibrium
+from tcpa.solver import equilibrium
 from tcpa.solver.status import failures
+from tcpa.errors import InputError
 
 __all__ = ["simulate_isometric", "isometric_forces"]
 
@@ -55,7 +56,7 @@ def simulate_isometric(
         pr = sc.protocol
         e = np.linspace(0.0, pr.max_strain, pr.points) if strains is None else np.asarray(strains, dtype=float)
         if e.ndim != 1 or e.size == 0 or not np.isfinite(e).all():
-            raise ValueError(f"strains = {np.asarray(strains).tolist()!r}: need one or more finite strains")
+            raise InputError(f"strains = {np.asarray(strains).tolist()!r}: need one or more finite strains")
         res = isometric_forces(sc, e)
     F = res["force"]
     active = F[1] - F[0]

@@ -19,6 +19,7 @@ from tcpa.parallel.executors import in_process
 from tcpa.io.outputs import StageResult, apply_params, output_path
 from tcpa.io.results import Dataset
 from tcpa.solver.status import failures
+from tcpa.errors import InputError
 from tcpa.design.work_maps import (
     DEFAULT_CHUNK,
     FIELDS,
@@ -41,10 +42,10 @@ def _loads(sw, loads, max_force) -> np.ndarray:
     resolves the small loads poorly)."""
     fmax = sw.max_force if max_force is None else float(max_force)
     if not (np.isfinite(fmax) and fmax > 0):
-        raise ValueError(f"max_force = {fmax!r}: the largest load must be a positive number [N]")
+        raise InputError(f"max_force = {fmax!r}: the largest load must be a positive number [N]")
     n_loads = sw.loads if loads is None else loads
     if int(n_loads) != n_loads or n_loads < 2:
-        raise ValueError(f"loads (--loads) = {n_loads!r}: need a whole number >= 2 of loads per geometry")
+        raise InputError(f"loads (--loads) = {n_loads!r}: need a whole number >= 2 of loads per geometry")
     return np.geomspace(fmax * 1e-3, fmax, int(n_loads))
 
 
@@ -85,7 +86,7 @@ def _chunking(sw, SI, PD, TW, chunk):
     ``chunk`` geometries each."""
     chunk = DEFAULT_CHUNK if chunk is None else chunk
     if int(chunk) != chunk or chunk < 1:
-        raise ValueError(f"chunk (--chunk) = {chunk!r}: need a whole number >= 1 of geometries per chunk")
+        raise InputError(f"chunk (--chunk) = {chunk!r}: need a whole number >= 1 of geometries per chunk")
     chunk = int(chunk)
     geo = {
         "si_twist": np.broadcast_arrays(SI[:, None], np.float64(sw.pitch_ratio_fixed), TW[None, :]),

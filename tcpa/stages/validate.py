@@ -12,6 +12,7 @@ from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
 from tcpa.validation.fits import MECHANISMS, READINGS, RealDataset, fit_one, shipped_datasets, table, verdict
+from tcpa.errors import InputError
 
 __all__ = ["validate", "table"]
 
@@ -55,14 +56,14 @@ def validate(
     with its ``scene``, under each reading and mechanism; one result."""
     out = output_path(out, overwrite)
     if (scene is None) != (data is None):
-        raise ValueError("validate SCENE --data CSV: give both the scene of the specimen and its data")
+        raise InputError("validate SCENE --data CSV: give both the scene of the specimen and its data")
     if scene is not None:
         chosen = [RealDataset(Path(data).stem, Path(data), scene)]
     else:
         shipped = shipped_datasets(data_dir, every=datasets is not None)
         chosen = [d for d in shipped if datasets is None or d.name in datasets]
         if not chosen:
-            raise ValueError(f"datasets = {datasets!r}: none of {', '.join(d.name for d in shipped)}")
+            raise InputError(f"datasets = {datasets!r}: none of {', '.join(d.name for d in shipped)}")
     t0 = time.perf_counter()
     rows, content, inputs = [], {}, {}
     for ds in chosen:

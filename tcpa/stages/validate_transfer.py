@@ -21,6 +21,7 @@ from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
 from tcpa.validation.transfer import LADDER_TARGET_N, isobaric_prediction, transfer
 from tcpa.validation.fits import MECHANISMS, READINGS, as_ply, fit_one, mechanism_overrides, shipped_datasets, tau00_from_link
+from tcpa.errors import InputError
 
 __all__ = ["validate_transfer"]
 
@@ -144,10 +145,10 @@ def _chosen(fit_on: str, predict: str, limits) -> tuple:
     shipped = {d.name: d for d in shipped_datasets(every=True)}
     for name in (fit_on, predict):
         if name not in shipped:
-            raise ValueError(f"--fit-on / --predict {name!r}: not a shipped dataset ({', '.join(shipped)})")
+            raise InputError(f"--fit-on / --predict {name!r}: not a shipped dataset ({', '.join(shipped)})")
     for limit in limits:
         if limit not in ("slip", "bonded"):
-            raise ValueError(f"--limit {limit!r}: a ply's slip limit is 'slip' or 'bonded'")
+            raise InputError(f"--limit {limit!r}: a ply's slip limit is 'slip' or 'bonded'")
     return shipped[fit_on], shipped[predict]
 
 

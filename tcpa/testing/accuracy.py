@@ -19,8 +19,8 @@ import numpy as np
 
 from tcpa.io.paths import configs_dir, experiments_dir
 from tcpa.testing.reference import reference_point
-from tcpa.scene.tables import load_scene
-from tcpa.solver.api import equilibrium
+from tcpa.scene import load_scene
+from tcpa.solver import equilibrium
 
 TOLERANCES = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13]
 

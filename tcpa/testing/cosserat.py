@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tcpa.scene.tables import scene_from_toml
+from tcpa.scene import scene_from_toml
 
 
 @dataclass
@@ -135,7 +135,7 @@ def run_cosserat(
 
 def uniform_helix_strains(scene, forces) -> dict[str, np.ndarray]:
     """Strains of the two readings (clamped, case A0, T_ref) under ``forces`` [N]."""
-    from tcpa.solver.api import equilibrium
+    from tcpa.solver import equilibrium
 
     out = {}
     for frame in ("normal", "material"):

@@ -15,7 +15,7 @@ from scipy.optimize import root
 
 from tcpa.physics.effects.base import TermContext
 from tcpa.physics.model import Model, build_model
-from tcpa.scene.tables import Scene
+from tcpa.scene import Scene
 
 
 def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: float):

@@ -10,7 +10,7 @@ case the promises are:
 - every point reported converged (``CONVERGED`` or ``FOLD``) satisfies the balance equations of
   MODEL.md section 3, evaluated independently by :func:`tcpa.reference.balance_residual`, to
   ``1e-8`` of the moment scale;
-- no exception other than a :class:`~tcpa.scene.tables.SceneError` (a scene refused at load time).
+- no exception other than a :class:`~tcpa.errors.SceneError` (a scene refused at load time).
 
 The draws go through a small interface (:class:`Draw`) so that the same generator serves
 Hypothesis (``HypothesisDraw``, which shrinks a failure to a small case) and a plain seeded
@@ -176,7 +176,7 @@ def check(case: Case, base: str | Path | None = None, tol: float = CHECK_TOL) ->
     from tcpa.physics.model import build_model
     from tcpa.io.paths import bundled_scene
     from tcpa.testing.reference import balance_residual
-    from tcpa.scene.tables import SceneError
+    from tcpa.scene import SceneError
     from tcpa.solver.status import Status
 
     out = Outcome()

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from tcpa.physics import fiber
-from tcpa.solver.api import equilibrium
+from tcpa.solver import equilibrium
 
 
 def _header(kind: str, scene, noise: float, seed: int, extra: str = "") -> str:
@@ -181,7 +181,7 @@ def make_synthetic(out: str | Path = "experiments", overwrite: bool = False) -> 
     """Write the SYNTHETIC example data of every stage (``tcpa make-synthetic``) from the generating
     scenes stated here and in each file's header."""
     from tcpa.io.paths import configs_dir
-    from tcpa.scene.tables import load_scene
+    from tcpa.scene import load_scene
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

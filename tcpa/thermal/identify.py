@@ -23,7 +23,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from tcpa.physics.effects import assembly
-from tcpa.errors import SceneError
+from tcpa.errors import InputError, SceneError
 from tcpa.physics.model import build_model
 from tcpa.thermal.response import run
 
@@ -85,7 +85,7 @@ def mechanisms(spec: str, records) -> list[Mechanism]:
         return [Mechanism("scene", "scene", mechanical)]
     if spec == "all":
         return list(ALL) if mechanical else [m for m in ALL if m.law == "linear" and not m.lag]
-    raise ValueError(f"mechanisms = {spec!r}: 'scene' or 'all'")
+    raise InputError(f"mechanisms = {spec!r}: 'scene' or 'all'")
 
 
 def _group_refs(scene) -> dict[str, float]:

@@ -25,7 +25,7 @@ import numpy as np
 from tcpa.physics.effects.base import SceneField, scene_field
 from tcpa.errors import RegistryError, SceneError
 from tcpa.physics.registry import LOADS
-from tcpa.solver.api import Status, equilibrium
+from tcpa.solver import Status, equilibrium
 
 #: Tolerance of the spring's force balance, relative to max(1 N, |preload|).
 SPRING_TOL = 1e-10

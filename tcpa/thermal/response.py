@@ -23,9 +23,9 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from tcpa.errors import TcpaWarning
+from tcpa.errors import InputError, TcpaWarning
 from tcpa.physics.model import build_model
-from tcpa.solver.api import equilibrium
+from tcpa.solver import equilibrium
 from tcpa.solver.status import Status
 from tcpa.thermal.loads import Load, resolve
 from tcpa.thermal.lumped import Lumped, lumped_for, surface_area
@@ -45,10 +45,10 @@ def input_profile(a, t: np.ndarray) -> np.ndarray:
             "temperature": "temperature_C",
         }[a.input]
         if "time_s" not in df or col not in df:
-            raise ValueError(f"actuation.csv = {a.csv!r}: needs columns time_s and {col}")
+            raise InputError(f"actuation.csv = {a.csv!r}: needs columns time_s and {col}")
         if a.input == "power" and (df[col] < 0).any():
             i = int(np.flatnonzero(df[col].to_numpy(float) < 0)[0])
-            raise ValueError(
+            raise InputError(
                 f"actuation.csv = {a.csv!r}, data row {i + 1}: power_W = {df[col].iloc[i]:g}; "
                 "Joule heating cannot be negative"
             )
@@ -65,7 +65,7 @@ def input_profile(a, t: np.ndarray) -> np.ndarray:
         return np.where(on, off + a.amplitude * (t - a.t_on), off)
     if a.profile == "sine":
         return np.where(on, off + a.amplitude * np.sin(2 * math.pi * (t - a.t_on) / a.period), off)
-    raise ValueError(f"actuation.profile = {a.profile!r}")
+    raise InputError(f"actuation.profile = {a.profile!r}")
 
 
 def thermal_path(scene, t: np.ndarray, u: np.ndarray, lump: Lumped | None = None):

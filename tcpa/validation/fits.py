@@ -51,8 +51,9 @@ from tcpa.physics.effects.ply import strand_factors
 from tcpa.fitting.fast import fit_fast
 from tcpa.fitting.objective import Objective
 from tcpa.io.paths import configs_dir, real_data_dir
-from tcpa.scene.tables import load_scene
+from tcpa.scene import load_scene
 from tcpa.solver.status import Status
+from tcpa.errors import InputError
 
 
 FACTOR = 3.0
@@ -178,7 +179,7 @@ def mechanism_overrides(mechanism: str, reading: str) -> dict:
         return {**base, "model.torsion": "A", "model.thermal_untwist": True}
     if mechanism == "both":
         return {**base, "model.torsion": "B", "model.thermal_untwist": True}
-    raise ValueError(f"mechanism = {mechanism!r}: expected one of {', '.join(MECHANISMS)}")
+    raise InputError(f"mechanism = {mechanism!r}: expected one of {', '.join(MECHANISMS)}")
 
 
 def bounds(scene, mechanism: str, reading: str) -> dict[str, tuple[float, float]]:

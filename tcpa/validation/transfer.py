@@ -27,7 +27,7 @@ import numpy as np
 
 from tcpa.physics.effects.ply import ply_factors
 from tcpa.fitting.fast import fit_fast
-from tcpa.solver.api import equilibrium
+from tcpa.solver import equilibrium
 from tcpa.solver.status import Status
 from tcpa.validation.fits import (
     LOSS_B,

@@ -101,12 +101,12 @@ def check_scene(scene) -> None:
     groups = softening_groups()
     unknown = [g for g in scene.model.softening if g not in groups]
     if unknown:
-        raise ValueError(
+        raise SceneError(
             f"model.softening = {list(scene.model.softening)!r}: {', '.join(map(repr, unknown))} "
             f"is no softening group (known: {', '.join(groups)})"
         )
     if len(set(scene.model.softening)) != len(scene.model.softening):
-        raise ValueError(f"model.softening = {list(scene.model.softening)!r} names a group twice")
+        raise SceneError(f"model.softening = {list(scene.model.softening)!r} names a group twice")
     effects = enabled_effects(scene)
     for e in effects:
         e.validate(scene)
@@ -121,7 +121,7 @@ def check_scene(scene) -> None:
         bad = np.flatnonzero(v <= 0)
         if bad.size:
             j = len(T) - 1 if v[-1] <= 0 else (0 if v[0] <= 0 else bad[0])
-            raise ValueError(
+            raise SceneError(
                 f"{spec.source or name} = {v[j]:.4g} at {T[j]:g} C is not positive: the temperature range "
                 f"[{lo:g}, {hi:g}] C of this scene would make it non-positive (check its slope or the temperatures)"
             )

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 
+from tcpa.errors import SceneError
 from tcpa.physics.effects.base import Option, Quantities, SectionEffect
 
 
@@ -47,7 +48,7 @@ def strand_factors(n: int, d: float, r_p: float, beta: float, nu: float, limit: 
         k_B += n * 16.0 * r_p**2 / d**2 * c**3 / 2.0  # n E A r_p^2 cos^3 / 2 over B_f
         k_C += n * 8.0 * r_p**2 / d**2 * c**3  # n G A r_p^2 cos^3 over C_f
     elif limit not in ("slip", "bonded"):
-        raise ValueError(f"model.ply = {limit!r}: 'slip', 'bonded' or 'one_rod'")
+        raise SceneError(f"model.ply = {limit!r}: 'slip', 'bonded' or 'one_rod'")
     return k_B, k_C
 
 

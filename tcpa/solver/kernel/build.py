@@ -1,25 +1,31 @@
 """The compiled kernel: generated from the registered effects, compiled by numba, with the effects
 a scene calls for chosen by one bit mask.
 
-From the registry of :mod:`tcpa.physics.effects` (its strain effects, its frame effect and its end loads:
-the *universe*) this module fills the template ``tcpa/solver/kernel/template.py.tmpl``:
+From the registry of :mod:`tcpa.physics.effects` (its strain effects, its frame effect and its
+end loads: the *universe*) this module fills the template ``template.py.tmpl`` with what comes
+from the effects, and only that:
 
-- the parameter layout: the core rows the solver reads (:data:`CORE`), then the rows the strain
-  effects read, numbered in that order;
-- each strain effect's derivatives, generated from its energy (:mod:`tcpa.physics.effects.symbolic`),
-  and ``_elastic_q``, their sum, each under its bit of a run-time ``mask``: the kernel holds every
-  registered effect, and an effect whose bit is off is never evaluated (its rows never read);
-- ``LOCK_BIT``, the bit of the frame effect that locks the internal twist;
-- the adds of the end loads' generated derivatives, found by their declared roles;
-- the solver of the template: ``_run_range``, damped Newton per point over a range of points
-  (or of load paths, warm-started), with each point's status, stability and reactions computed
-  where its solve ends; :meth:`Kernel.solve` runs it on chunks over threads (:mod:`tcpa.solver.kernel.chunks`).
+- the parameter layout: the core rows the solver reads
+  (:data:`tcpa.solver.kernel.numerics.constants.CORE`), then the rows the strain effects read,
+  numbered in that order;
+- each strain effect's derivatives, generated from its energy
+  (:mod:`tcpa.physics.effects.symbolic`), and ``_elastic_q``, their sum, each under its bit of a
+  run-time ``mask``: the kernel holds every registered effect, and an effect whose bit is off is
+  never evaluated (its rows never read); bit 0 is the frame effect that locks the internal twist;
+- the adds of the end loads' generated derivatives, found by their declared roles, in
+  ``_derivs``.
+
+The numerics are static code: the modules of :mod:`tcpa.solver.kernel.numerics`, which the
+generated module imports, and the driver :mod:`tcpa.solver.kernel.driver`, whose text follows
+the generated derivatives (it calls them). :meth:`Kernel.solve` runs the driver's ``run_range``
+on chunks over threads (:mod:`tcpa.solver.kernel.chunks`).
 
 The module is written once per distinct text to a cache folder (``$TCPA_KERNEL_CACHE``, else
-``~/.cache/tcpa/kernels``), named by the hash of its text, compared with the text before it is
-imported, and numba caches its compiled code beside it, so later processes load it instead of
-compiling. Registering another effect makes a new universe, hence one more kernel. Boundary
-conditions (force or displacement control, free or clamped end) are run-time arguments.
+``~/.cache/tcpa/kernels``), named by the hash of its text (which holds a digest of the static
+sources, so an edit of them makes a new kernel), compared with the text before it is imported,
+and numba caches its compiled code beside it, so later processes load it instead of compiling.
+Registering another effect makes a new universe, hence one more kernel. Boundary conditions
+(force or displacement control, free or clamped end) are run-time arguments.
 """
 
 from __future__ import annotations
@@ -27,117 +33,149 @@ from __future__ import annotations
 import hashlib
 import importlib.resources
 import importlib.util
+import logging
 import math
 import re
 import sys
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
-from typing import Iterator, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
+from tcpa.errors import RegistryError
 from tcpa.io.cache import cache_dir, check_numba_cache, write_atomic
-from tcpa.solver.kernel.chunks import run_chunked
 from tcpa.physics.effects.base import STRAIN_OUTPUTS, X_OUTPUTS, EndLoad, Frame, StrainEffect
 from tcpa.physics.effects.symbolic import load_derivatives, strain_derivatives
-from tcpa.errors import RegistryError
 from tcpa.physics.registry import EFFECTS, version
-from tcpa.solver.status import N_STATUS
+from tcpa.solver.kernel.chunks import run_chunked
+from tcpa.solver.kernel.numerics.constants import CORE, CORE_ROWS, LOCK_BIT, N_STATUS
 
-#: The rows the solver body reads, always present, first and in this order.
-CORE = ("A0", "L0", "T00", "LINK0", "R", "K", "LINK", "AFIX", "LS", "ES")
-#: Meaning and unit of each core row.
-CORE_ROWS = {
-    "A0": ("as-made helix angle alpha_0", "rad"),
-    "L0": ("as-made fibre length per coil / 2 pi, l_0", "m"),
-    "T00": ("as-made internal twist tau_00", "rad/m"),
-    "LINK0": ("as-made linking rate tau_00 + 1/l_0", "rad/m"),
-    "R": ("axial force (force control)", "N"),
-    "K": ("end torque (free end)", "N m"),
-    "LINK": ("linking rate held by a clamped end", "rad/m"),
-    "AFIX": ("helix angle imposed by displacement control", "rad"),
-    "LS": ("length scale l_0", "m"),
-    "ES": ("energy scale (rigidity scale)/l_0^2", "J/m"),
-}
+__all__ = ["CORE", "CORE_ROWS", "Kernel", "KernelOutputs", "Layout", "SolveOptions", "generate", "kernel_for"]
+
+log = logging.getLogger(__name__)
+
 #: Local names in the template's ``_derivs`` of the helix-variable derivatives of a load.
-_X_LOCALS = dict(zip(X_OUTPUTS, ("ga", "gl", "gti", "haa", "hll", "hii", "hal", "hai", "hli")))
-_KERNELS: dict[str, "Kernel"] = {}
-_BY_VERSION: dict[int, "Kernel"] = {}  # the registry's kernel, by registry version
+_X_LOCALS = dict(zip(X_OUTPUTS, ("ga", "gl", "gti", "haa", "hll", "hii", "hal", "hai", "hli"), strict=True))
+#: The static sources a kernel is made of besides its template (their digest is in its text).
+_SOURCES = ("driver.py", "standin.py", *(f"numerics/{m}.py" for m in (
+    "__init__", "classify", "constants", "eigen", "jit", "linalg", "point", "predictor", "views")))  # fmt: skip
+#: A line of the driver that a kernel replaces (the stand-in derivatives' import).
+_STANDIN = "# replaced in a kernel"
+_KERNELS: dict[str, Kernel] = {}
+_BY_VERSION: dict[int, Kernel] = {}  # the registry's kernel, by registry version
 
 
 @dataclass(frozen=True)
 class Layout:
-    """Names of the parameter rows of one kernel, in order."""
+    """Names of the parameter rows of one kernel, in order (the core rows first)."""
 
     names: tuple[str, ...]
-
-    def index(self, name: str) -> int:
-        return self.names.index(name)
 
     @property
     def size(self) -> int:
         return len(self.names)
 
 
+class SolveOptions(NamedTuple):
+    """The scalar arguments of :meth:`Kernel.solve`, in the driver's order: ``pre`` (int8 per
+    point, or empty) statuses decided before the solve; ``gauge_alpha`` [rad] of the strain
+    output (NaN: the as-made angle); the boundary conditions; the effects' ``mask``; the
+    tolerance, the iteration limit and the path ``stop`` code (see ``run_range``)."""
+
+    pre: np.ndarray
+    gauge_alpha: float
+    force_control: bool
+    clamped: bool
+    mask: int
+    tol: float
+    max_iter: int
+    stop: int
+
+
+class KernelOutputs(NamedTuple):
+    """The per-point output arrays of the driver, in its order: the final iterate ``Y`` (3, n)
+    (written when the starts are given), the helix ``alpha`` [rad], ``l`` [m], ``tau_i``
+    [rad/m], the end ``torque`` [N m] and axial ``force`` [N], the ``strain``, the ``residual``,
+    ``iterations``, ``status`` (int8), the smallest scaled eigenvalue ``min_eig``, the negative
+    count ``neg`` (int8) and ``stable`` (bool)."""
+
+    Y: np.ndarray
+    alpha: np.ndarray
+    l: np.ndarray
+    tau_i: np.ndarray
+    torque: np.ndarray
+    force: np.ndarray
+    strain: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+    status: np.ndarray
+    min_eig: np.ndarray
+    neg: np.ndarray
+    stable: np.ndarray
+
+    @classmethod
+    def empty(cls, n: int, with_y: bool) -> KernelOutputs:
+        """Uninitialised outputs of ``n`` points (``Y`` of no columns unless ``with_y``)."""
+        f = np.empty
+        return cls(f((3, n if with_y else 0)), *(f(n) for _ in range(7)), f(n, np.int64), f(n, np.int8), f(n),
+                   f(n, np.int8), f(n, np.bool_))  # fmt: skip
+
+
 class Kernel:
-    """The compiled functions of one effect universe (see the template for their arguments);
-    :meth:`mask` gives the bit mask of the effects a model calls for."""
+    """The compiled functions of one effect universe: :meth:`solve`, :meth:`floor`,
+    :meth:`derivatives`; :meth:`mask` gives the bit mask of the effects a model calls for."""
 
-    def __init__(
-        self,
-        effects: tuple[str, ...],
-        layout: Layout,
-        bits: dict[str, int],
-        rows_of: dict[str, tuple],
-        module: ModuleType,
-        path: Path,
-    ):
+    def __init__(self, effects: tuple[str, ...], layout: Layout, bits: dict[str, int], module: ModuleType, path: Path):
         self.effects, self.layout, self.bits, self.module, self.path = effects, layout, bits, module, path
-        self.rows_of = rows_of
-        self.derivatives = module.derivatives
 
-    def solve(self, n_steps: int, warm: bool, given: bool, *args) -> None:
-        """Equilibria of n points in groups of ``n_steps``, in place on the outputs: the template's
-        ``_run_range`` on chunks of the points (of whole groups when ``warm``) over the kernel's
-        threads (:func:`tcpa.solver.kernel.chunks.run_chunked`). ``args``: the parameters PC, PG, GR, PS, SR, PV,
-        VI; pre, ga, force_control, clamped, mask, tol, max_iter, stop; the outputs Y, ALPHA, ...,
-        STABLE; COUNTS, whose row c chunk c counts its statuses in. See ``_run_range`` for each."""
-        params, scalars, arrays, COUNTS = args[:7], args[7:15], args[15:-1], args[-1]
-        f = self.module._run_range
+    def derivatives(self, Y, PC, PV, VI, force_control: bool, clamped: bool, mask: int) -> np.ndarray:
+        """The 19 per-point quantities of the generated ``_derivs`` at every column of ``Y``
+        (3, n), for parameters (PC, PV, VI) of :class:`tcpa.solver.params.Params`."""
+        return self.module.derivatives(Y, PC, PV, VI, force_control, clamped, mask)
+
+    def solve(self, n_steps: int, warm: bool, given: bool, params: tuple, options: SolveOptions,
+              outs: KernelOutputs, counts: np.ndarray) -> None:  # fmt: skip
+        """Equilibria of n points in groups of ``n_steps``, in place on ``outs``: the driver's
+        ``run_range`` on chunks of the points (of whole groups when ``warm``) over the kernel's
+        threads (:func:`tcpa.solver.kernel.chunks.run_chunked`). ``params``: the
+        (PC, PG, GR, PS, SR, PV, VI) of :class:`tcpa.solver.params.GridParams`; ``counts``
+        (chunks, statuses): row c is where chunk c counts its statuses."""
+        f = self.module.run_range
+        arrays = tuple(outs)
         run_chunked(
-            arrays[9].shape[0],
+            outs.status.shape[0],
             n_steps,
             warm,
-            COUNTS.shape[0],
-            lambda c, lo, hi: f(lo, hi, n_steps, warm, given, params, *scalars, arrays, COUNTS[c]),
+            counts.shape[0],
+            lambda c, lo, hi: f(lo, hi, n_steps, warm, given, params, *options, arrays, counts[c]),
         )
 
     def compile(self) -> None:
-        """Compile ``_run_range`` and ``_free_set`` for the argument types :meth:`solve` and the
-        solver pass (or load them from numba's cache), on no points: the one signature of each."""
+        """Compile ``run_range`` for the argument types of :meth:`solve` (or load it from numba's
+        cache), on no points: its one signature."""
         e = np.empty
-        i8, i1 = np.int64, np.int8
+        i8 = np.int64
         params = (e(0), e((0, 1)), e(0, i8), e((0, 1)), e(0, i8), e((0, 0)), e(0, i8))
-        outs = (e((3, 0)), *(e(0) for _ in range(7)), e(0, i8), e(0, i1), e(0), e(0, i1), e(0, np.bool_))
-        self.module._free_set(False, False, 0)
-        # pre, ga, force_control, clamped, mask, tol, max_iter, stop (see :meth:`solve`)
-        scalars = (e(0, i1), math.nan, False, False, 0, 1e-10, 1, 0)
-        self.module._run_range(0, 0, 1, False, False, params, *scalars, outs, np.zeros(N_STATUS, i8))
+        options = SolveOptions(e(0, np.int8), math.nan, False, False, 0, 1e-10, 1, 0)
+        outs = KernelOutputs.empty(0, False)
+        self.module.run_range(0, 0, 1, False, False, params, *options, tuple(outs), np.zeros(N_STATUS, i8))
 
-    def floor(self, n_steps: int, *args) -> None:
-        """The per-point floor of :meth:`solve` (``tcpa benchmark``): the template's
-        ``_floor_range`` on chunks of independent points over the same threads. ``args``: the
-        parameters PC, ..., VI; force_control, clamped, mask; the outputs ALPHA, ..., STABLE;
-        COUNTS (its rows bound the chunks). Compiled only when called."""
-        params, flags, arrays, COUNTS = args[:7], args[7:10], args[10:-1], args[-1]
-        f = self.module._floor_range
+    def floor(self, n_steps: int, params: tuple, flags: tuple, outs: KernelOutputs, counts: np.ndarray) -> None:
+        """The per-point floor of :meth:`solve` (``tcpa benchmark``): the driver's
+        ``floor_range`` on chunks of independent points over the same threads. ``flags``:
+        (force_control, clamped, mask); ``outs``: as for :meth:`solve` (``Y`` unused); the rows
+        of ``counts`` bound the chunks. Compiled only when called."""
+        f = self.module.floor_range
+        arrays = tuple(outs)[1:]
         run_chunked(
-            arrays[8].shape[0],
+            outs.status.shape[0],
             n_steps,
             False,
-            COUNTS.shape[0],
+            counts.shape[0],
             lambda c, lo, hi: f(lo, hi, n_steps, params, *flags, arrays),
         )
 
@@ -147,14 +185,6 @@ class Kernel:
         for e in effects:
             m |= self.bits.get(e.name, 0)
         return m
-
-    def rows_read(self, mask: int) -> set[str]:
-        """The parameter rows the effects of ``mask`` read (with the core rows)."""
-        out = set(CORE)
-        for name, bit in self.bits.items():
-            if mask & bit:
-                out |= set(self.rows_of.get(name, ()))
-        return out
 
     def __repr__(self) -> str:
         return f"<kernel of {', '.join(self.effects)} at {self.path}>"
@@ -181,7 +211,7 @@ def _strain_source(strain: Sequence[StrainEffect]) -> str:
         outs = tuple(o for o in d.outputs if o != "e")
         body = [b for b in d.body if not b.startswith("e = ")]
         src += (
-            f"# {e.name}: tcpa effect, MODEL.md {e.model_md}\n@njit(forceinline=True, **_inner)\n"
+            f"# {e.name}: tcpa effect, MODEL.md {e.model_md}\n@njit(forceinline=True, **INNER)\n"
             f"def _f{j}({', '.join(d.args)}):\n"
             + "".join(f"    {b}\n" for b in body)
             + f"    return ({', '.join(outs)}{',' if len(outs) == 1 else ''})\n\n\n"
@@ -195,7 +225,7 @@ def _strain_source(strain: Sequence[StrainEffect]) -> str:
             calls.append("        pass")
     grads = STRAIN_OUTPUTS[1:]
     src += (
-        "@njit(forceinline=True, **_inner)\n"
+        "@njit(forceinline=True, **INNER)\n"
         "def _elastic_q(k, t, i, p, mask):\n"
         '    """Sum of the strain effects whose bit is in mask: (gk, gt, gi, hkk, htt, hii, hkt, hki, hti)."""\n'
         + "".join(f"    {o} = 0.0\n" for o in grads)
@@ -230,34 +260,53 @@ def _rename(expr: str, old: str, new: str) -> str:
     return re.sub(rf"(?<![\w.]){re.escape(old)}(?!\w)", new, expr)
 
 
+def _read(name: str) -> str:
+    return importlib.resources.files("tcpa.solver.kernel").joinpath(name).read_text(encoding="utf-8")
+
+
+def _driver_source() -> str:
+    """The driver's text as a kernel holds it: without the stand-in derivatives' import."""
+    return "".join(line for line in _read("driver.py").splitlines(keepends=True) if not line.rstrip().endswith(_STANDIN))
+
+
+def sources_digest() -> str:
+    """A digest of the static sources a kernel imports or holds (driver and numerics)."""
+    h = hashlib.sha256()
+    for name in _SOURCES:
+        h.update(name.encode() + b"\0" + _read(name).encode())
+    return h.hexdigest()[:16]
+
+
 def generate(universe: Sequence) -> tuple[str, Layout, dict[str, int]]:
     """The source text of the kernel module of the effects ``universe``, its layout and the bit
-    of each effect."""
+    of each effect (the frame effect that locks the internal twist: ``LOCK_BIT``; the strain
+    effects the bits after it)."""
     strain = [e for e in universe if isinstance(e, StrainEffect)]
     frames = [e for e in universe if isinstance(e, Frame) and e.locks_internal_twist]
     if len(frames) > 1:
         raise RegistryError(f"more than one frame effect locks the internal twist: {[e.name for e in frames]}")
-    loads = {}
+    loads: dict[str, EndLoad] = {}
     for e in universe:
         if isinstance(e, EndLoad):
             if e.role in loads:
                 raise RegistryError(f"two end loads of role {e.role!r}: {loads[e.role].name}, {e.name}")
             loads[e.role] = e
-    bits = {e.name: 1 << j for j, e in enumerate(strain + frames)}
+    bits = {e.name: LOCK_BIT for e in frames}
+    bits.update({e.name: LOCK_BIT << (j + 1) for j, e in enumerate(strain)})
     layout = _layout(strain)
-    rows = "\n".join(f"{n} = {i}" if n in CORE else f"ROW_{n} = {i}" for i, n in enumerate(layout.names))
-    rows += f"\nNP = {layout.size}"
-    bit_lines = "\n".join(f"BIT_{n.upper()} = {b}" for n, b in bits.items())
-    bit_lines += f"\nLOCK_BIT = {bits[frames[0].name] if frames else 0}"
-    text = importlib.resources.files("tcpa.solver.kernel").joinpath("template.py.tmpl").read_text(encoding="utf-8")
+    rows = "\n".join(f"ROW_{n} = {i}" for i, n in enumerate(layout.names) if n not in CORE) or "# (none)"
+    bit_lines = "\n".join(f"BIT_{e.name.upper()} = {bits[e.name]}" for e in strain) or "# (none)"
+    text = _read("template.py.tmpl")
     text = text[text.index('"""Generated') :]  # the template's own comment is not part of a kernel
     fill = {
         "{{EFFECTS}}": ", ".join(bits) or "(none)",
+        "{{DIGEST}}": sources_digest(),
         "{{ROWS}}": rows,
         "{{BITS}}": bit_lines,
         "{{STRAIN}}": _strain_source(strain),
         "{{ADD_AXIAL}}": _load_adds(loads.get("axial"), "R"),
         "{{ADD_TORQUE}}": _load_adds(loads.get("torque"), "K"),
+        "{{DRIVER}}": _driver_source(),
     }
     for slot, value in fill.items():
         if slot not in text:
@@ -267,11 +316,11 @@ def generate(universe: Sequence) -> tuple[str, Layout, dict[str, int]]:
 
 
 def compiled(path: Path) -> bool:
-    """Whether numba's cache holds the compiled ``_run_range`` of the kernel module at ``path``."""
+    """Whether numba's cache holds the compiled ``run_range`` of the kernel module at ``path``."""
     import numba
 
     where = [path.parent / "__pycache__"] + ([Path(numba.config.CACHE_DIR)] if numba.config.CACHE_DIR else [])
-    return any(any(w.rglob(f"{path.stem}._run_range-*.nbi")) for w in where if w.exists())
+    return any(any(w.rglob(f"{path.stem}.run_range-*.nbi")) for w in where if w.exists())
 
 
 def universe() -> list:
@@ -302,16 +351,15 @@ def kernel_for(effects: Sequence | None = None) -> Kernel:
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)  # (numba compiles on the first call, not here)
-    rows_of = {e.name: tuple(e.rows) for e in effects if isinstance(e, StrainEffect)}
-    k = Kernel(tuple(bits), layout, bits, rows_of, module, path)
+    k = Kernel(tuple(bits), layout, bits, module, path)
     if not compiled(path):
         with compile_lock(path):  # one process of a machine compiles, the others wait and load
             if not compiled(path):
-                print(
-                    f"tcpa: compiling the solver kernel ({len(bits)} effects) for this machine: about 10 s, once "
-                    f"per machine and effect set (cached in {path.parent})",
-                    file=sys.stderr,
-                    flush=True,
+                log.info(
+                    "compiling the solver kernel (%d effects) for this machine: about 10 s, once per machine "
+                    "and effect set (cached in %s)",
+                    len(bits),
+                    path.parent,
                 )
             k.compile()
     _KERNELS[key] = k

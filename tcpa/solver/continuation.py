@@ -1,0 +1,93 @@
+"""The fallback of the solver: points that failed from their start are continued from the
+unloaded rest state along an adaptive homotopy, and finished at the points themselves."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tcpa.solver.grid import Grid
+from tcpa.solver.problem import Batch, Outputs, Problem, solve_flat, stability
+from tcpa.solver.status import N_STATUS, Status
+
+__all__ = ["continuation", "fall_back"]
+
+
+def continuation(p: Problem, b: Batch, tol: float, max_iter: int, max_steps: int = 40, dt_min: float = 5e-3):
+    """Adaptive homotopy from the unloaded rest state to each point (the fallback path).
+
+    Returns (y, iterations, converged, fold) where ``fold`` flags a change of the number of
+    negative Hessian eigenvalues along the way (a fold or branch point was passed).
+    """
+    n = b.T.shape[0]
+    t = np.zeros(n)
+    dt = np.full(n, 0.125)
+    b0 = b.toward(t, p.model)
+    y = p.start(b0)
+    its = np.zeros(n, dtype=np.int64)
+    failed = np.zeros(n, dtype=bool)
+    fold = np.zeros(n, dtype=bool)
+    _, neg_prev = stability(p, y, b0)
+    for _ in range(max_steps):
+        act = np.flatnonzero((t < 1.0) & ~failed)
+        if act.size == 0:
+            break
+        tt = np.minimum(t[act] + dt[act], 1.0)
+        bt = (b if act.size == n else b.take(act)).toward(tt, p.model)
+        o = solve_flat(p, bt, y if act.size == n else y[:, act], tol, min(max_iter, 15))
+        its[act] += o.iterations
+        c = o.residual < tol  # Newton met the tolerance (the helix is judged at the end)
+        if c.any():
+            ok = act[c]
+            y[:, ok], t[ok] = o.Y[:, c], tt[c]
+            dt[ok] = np.minimum(dt[ok] * 1.5, 0.5)
+            fold[ok] |= o.neg[c] != neg_prev[ok]
+            neg_prev[ok] = o.neg[c]
+        bad = act[~c]
+        dt[bad] *= 0.25
+        failed[bad[dt[bad] < dt_min]] = True
+    conv = (t >= 1.0) & ~failed
+    return y, its, conv, fold
+
+
+def fall_back(p: Problem, g: Grid, o: Outputs, pre, warm: bool, tol: float, max_iter: int, ga: float) -> None:
+    """Continue the points that failed (not converged, not past a limit point, not decided
+    before the solve) from the unloaded rest state, in place on ``o``; on paths, mark the folds
+    the new solutions reveal."""
+    st = o.status
+    c = o.status_counts()
+    if c[Status.NO_CONVERGENCE] + c[Status.INADMISSIBLE] + c[Status.STRAIGHTENED] == 0:
+        return
+    retry = np.flatnonzero((st == Status.NO_CONVERGENCE) | (st == Status.INADMISSIBLE) | (st == Status.STRAIGHTENED))
+    if pre is not None and retry.size:
+        retry = retry[pre[retry] < 0]
+    if not retry.size:
+        return
+    b = g.batch(retry)
+    y, its, conv, fold = continuation(p, b, tol, max_iter)
+    o.iterations[retry] += its
+    idx = np.flatnonzero(conv)
+    if not idx.size:
+        return
+    # Finish at the points themselves (the homotopy ends at t = 1 up to rounding).
+    f = solve_flat(p, b.take(idx), y[:, idx], tol, max_iter, gauge_alpha=ga)
+    good = f.status == Status.CONVERGED
+    if not good.any():
+        return
+    ii = retry[idx[good]]
+    o.put(ii, f, good)
+    old = np.bincount(o.status[ii], minlength=N_STATUS)
+    o.status[ii[fold[idx[good]]]] = Status.FOLD
+    o.recount(old, ii)
+    o.iterations[ii] += f.iterations[good]
+    if warm:  # a change in the number of negative eigenvalues between neighbours: a fold
+        paths = np.unique(ii // g.S)
+        st2 = o.status.reshape(g.G, g.S)[paths]
+        neg2 = o.neg.reshape(g.G, g.S)[paths]
+        okc = (st2 == Status.CONVERGED) | (st2 == Status.FOLD)
+        changed = np.zeros_like(okc)
+        changed[:, 1:] = okc[:, 1:] & okc[:, :-1] & (neg2[:, 1:] != neg2[:, :-1])
+        st2[changed] = Status.FOLD
+        flat = (paths[:, None] * g.S + np.arange(g.S)[None, :]).ravel()
+        old = np.bincount(o.status[flat], minlength=N_STATUS)
+        o.status.reshape(g.G, g.S)[paths] = st2
+        o.recount(old, flat)
