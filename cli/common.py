@@ -13,10 +13,10 @@ import textwrap
 import traceback
 import warnings
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import typer
+
 from tcpa.errors import InputError, TcpaError, TcpaWarning
 
 app = typer.Typer(
@@ -97,7 +97,7 @@ def _jsonable(v):
     return str(v)
 
 
-def executor_for(workers: int, scheduler: Optional[str], dask_workers: Optional[int]):
+def executor_for(workers: int, scheduler: str | None, dask_workers: int | None):
     from tcpa.parallel.executors import make_executor
 
     try:
@@ -145,7 +145,7 @@ def fail(exc: BaseException) -> None:
     raise typer.Exit(2)
 
 
-def scene_arg(path: Path, sets: Optional[list[str]]):
+def scene_arg(path: Path, sets: list[str] | None):
     """A scene: a TOML file, or the name of a bundled scene (``dma``), with ``--set`` overrides."""
     import tcpa
     from tcpa.io.paths import scene_file
@@ -155,7 +155,7 @@ def scene_arg(path: Path, sets: Optional[list[str]]):
     return tcpa.load_scene(scene_file(path), overrides)
 
 
-def params_arg(path: Optional[Path]):
+def params_arg(path: Path | None):
     if path is None:
         return None
     from tcpa.io.results import fitted_params
@@ -262,7 +262,7 @@ def summary(res, table: bool = True) -> None:
         print_table(res.stage, rows)
 
 
-def result_path(out: Optional[Path], stage: str) -> Path:
+def result_path(out: Path | None, stage: str) -> Path:
     """The file a command writes: ``--out``, else ``runs/<stage>-<date>-<time>.h5``."""
     from tcpa.io.outputs import default_output
 
@@ -285,7 +285,7 @@ def finish(res, allow_partial: bool) -> None:
 RANGE_HELP = "lo:hi:n (linear), lo:hi:n:log (logarithmic) or a,b,c"
 
 
-def parse_grid(text: Optional[str]):
+def parse_grid(text: str | None):
     """``lo:hi:n`` (linear) or ``lo:hi:n:log`` (logarithmic) as (lo, hi, n[, "log"])."""
     if text is None:
         return None
@@ -301,7 +301,7 @@ def parse_grid(text: Optional[str]):
     raise InputError(f"{text!r}: expected lo:hi:n (linear) or lo:hi:n:log (logarithmic), n a whole number")
 
 
-def parse_range(text: Optional[str]):
+def parse_range(text: str | None):
     """A range (see :func:`parse_grid`) or a comma-separated list, as an array."""
     if text is None:
         return None

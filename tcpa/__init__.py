@@ -11,8 +11,8 @@ from tcpa.io.paths import example_path
 from tcpa.physics.model import Model, build_model, rest_constants
 from tcpa.scene import Scene, load_scene
 from tcpa.solver import DEFAULT_TOL, EquilibriumResult, equilibrium
-from tcpa.stages.simulate import simulate_dma, simulate_isobaric
 from tcpa.solver.status import Status
+from tcpa.stages.simulate import simulate_dma, simulate_isobaric
 
 #: Stages imported when first used (``tcpa.design``), so ``import tcpa`` stays light (the fits
 #: bring scipy.optimize and scipy.stats, about 0.6 s).

@@ -5,15 +5,14 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
-from tcpa.thermal.control import control
-from tcpa.thermal.response import linearise, run, step_metrics
-from tcpa.stages.fit_thermal import fit_thermal
 from tcpa.physics.protocols import isobaric_work
+from tcpa.stages.fit_thermal import fit_thermal
+from tcpa.thermal.control import control
 from tcpa.thermal.lumped import Lumped, lumped_for, one_relaxation_time, ramp_fraction
-
-from conftest import CONFIGS
+from tcpa.thermal.response import linearise, run, step_metrics
 
 BASE = {"temperatures.actuation": 78.0, "actuation.max_temperature": 75.0, "actuation.h": 20.0}
 

@@ -5,9 +5,8 @@ import csv
 import json
 
 import h5py
-from typer.testing import CliRunner
-
 from tcpa_cli.main import app
+from typer.testing import CliRunner
 
 runner = CliRunner()
 

@@ -1,6 +1,7 @@
 """The split of the kernel's points over threads (tcpa.solver.kernel.chunks) and the compile of the kernel
 once per machine (tcpa.solver.kernel.build.compile_lock)."""
 
+import itertools
 import json
 import os
 import subprocess
@@ -9,11 +10,10 @@ import sys
 import numba
 import numpy as np
 import pytest
+from conftest import ROOT
 
 import tcpa
 from tcpa.solver.kernel import chunks as ch
-
-from conftest import ROOT
 
 
 @pytest.mark.parametrize(
@@ -23,7 +23,7 @@ def test_chunks_cover_the_points_in_order_and_keep_paths_whole(n, n_steps, warm,
     parts = ch.chunks(n, n_steps, warm, nchunk)
     assert len(parts) <= nchunk
     assert parts[0][0] == 0 and parts[-1][1] == n
-    assert all(a[1] == b[0] for a, b in zip(parts, parts[1:]))  # contiguous, no gap, no overlap
+    assert all(a[1] == b[0] for a, b in itertools.pairwise(parts))  # contiguous, no gap, no overlap
     if warm:
         assert all(lo % n_steps == 0 for lo, _ in parts)  # a path is never split
 
@@ -45,7 +45,7 @@ def test_the_result_does_not_depend_on_threads_or_chunks(dma, monkeypatch):
     monkeypatch.setattr(ch, "SERIAL_BELOW", 0)
     monkeypatch.setattr(ch, "CHUNKS_PER_THREAD", 7)
     many = _solve_all(dma)
-    for a, b in zip(one, many):
+    for a, b in zip(one, many, strict=True):
         for k in ("alpha", "l", "tau_i", "torque", "strain", "status", "iterations", "stable"):
             np.testing.assert_array_equal(getattr(a, k), getattr(b, k), err_msg=k)
 

@@ -2,13 +2,12 @@
 
 import h5py
 import pytest
+from conftest import CONFIGS
+from tcpa_cli.main import app
 from typer.testing import CliRunner
 
-from tcpa.testing import synthetic
 import tcpa
-from tcpa_cli.main import app
-
-from conftest import CONFIGS
+from tcpa.testing import synthetic
 
 runner = CliRunner()
 

@@ -2,11 +2,10 @@
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
 from tcpa.io.data import DataError, read_tensile_csv, read_torsion_csv
-
-from conftest import CONFIGS
 
 
 @pytest.fixture

@@ -16,19 +16,18 @@ import h5py
 import numpy as np
 import optuna
 import pytest
+from conftest import CONFIGS, ROOT
 
 import tcpa
-from tcpa.testing import synthetic
-from tcpa.io.data import read_tensile_csv
-from tcpa.parallel.executors import make_executor
-from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
-from tcpa.io.results import fitted_params
+from tcpa.design.work_maps import FIELDS, max_work_map, partial_path
 from tcpa.fitting.resample import resample_rows
+from tcpa.io.data import read_tensile_csv
+from tcpa.io.results import fitted_params
+from tcpa.parallel.executors import make_executor
 from tcpa.stages.bootstrap import bootstrap
 from tcpa.stages.sweep import sweep
-from tcpa.design.work_maps import FIELDS, max_work_map, partial_path
-
-from conftest import CONFIGS, ROOT
+from tcpa.testing import synthetic
+from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
 
 GRID = dict(spring_index=(1.5, 8.0, 6), pitch_ratio=(1.0, 2.0, 4), twist=(0.0, 200.0, 5), loads=20)
 

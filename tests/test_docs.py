@@ -11,7 +11,6 @@ from pathlib import Path
 
 import pytest
 import typer
-
 from conftest import ROOT
 
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -162,7 +161,7 @@ def test_the_effect_examples_are_the_tests_classes_and_run(tmp_path):
     examples = _blocks(ROOT / "docs" / "effects.md", "python")
     assert len(examples) == 2
     subprocess.run([str(TCPA), "init", str(tmp_path)], check=True, capture_output=True)
-    for code, test in zip(examples, ["test_effect_plugin.py", "test_load_plugin.py"]):
+    for code, test in zip(examples, ["test_effect_plugin.py", "test_load_plugin.py"], strict=True):
         text = (ROOT / "tests" / test).read_text()
         lines = _class_lines(code)
         assert len(lines) >= 6 and not [ln for ln in lines if ln not in text], f"docs/effects.md differs from {test}"

@@ -7,13 +7,12 @@ under all four boundary conditions."""
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
-from tcpa.testing.reference import balance_residual
 from tcpa.physics.effects import Couples, Rigidity, StrainEffect, registered, scene_field
 from tcpa.physics.model import build_model
-
-from conftest import CONFIGS
+from tcpa.testing.reference import balance_residual
 
 B_X, SLOPE_X = 7.5e-5, -4e-7  # [N m^2], [N m^2/C]
 

@@ -4,14 +4,13 @@ variables, and a zero gradient at the as-made rest state. A new term inherits th
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
 from tcpa.physics import effects as T
 from tcpa.physics.effects.base import TermContext
 from tcpa.physics.effects.strains import strain_map
 from tcpa.physics.model import build_model
-
-from conftest import CONFIGS
 
 
 def _context(scene, temperature, force=0.0, torque=0.0):
@@ -150,8 +149,8 @@ def test_assembly_names_exactly_the_chosen_terms():
 def test_an_effect_that_is_off_is_not_evaluated():
     # Case B1 with NaN in the cubic and second-order coupling rows: if the kernel multiplied an
     # off term by zero, NaN would reach the result. It must not even read them.
-    from tcpa.solver.params import GridParams, pack
     from tcpa.solver.grid import prepare
+    from tcpa.solver.params import GridParams, pack
     from tcpa.solver.problem import Problem, run_kernel, solve_flat
 
     sc = tcpa.load_scene(CONFIGS / "dma.toml")

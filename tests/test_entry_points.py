@@ -1,5 +1,5 @@
 """Effects and loads of another installed package are found through the entry-point groups
-``tcpa.physics.effects`` and ``tcpa.loads``: a fresh process (a worker, a new session) knows them without
+``tcpa.effects`` and ``tcpa.loads``: a fresh process (a worker, a new session) knows them without
 any registration call. The package here is a real distribution on sys.path (its dist-info holds
 the entry points), imported by a separate interpreter."""
 
@@ -44,7 +44,7 @@ def _install(tmp_path):
     dist.mkdir()
     (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: tcpa-demo-plugin\nVersion: 0.1\n")
     (dist / "entry_points.txt").write_text(
-        "[tcpa.physics.effects]\nstiff_bending = tcpa_demo_plugin:StiffBending\n\n"
+        "[tcpa.effects]\nstiff_bending = tcpa_demo_plugin:StiffBending\n\n"
         "[tcpa.loads]\ndouble = tcpa_demo_plugin:Double\n"
     )
     return {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
@@ -74,10 +74,11 @@ def test_a_fresh_process_finds_effects_and_loads_by_entry_point(tmp_path):
 def test_a_broken_entry_point_is_reported_not_fatal(tmp_path):
     env = _install(tmp_path)
     dist = tmp_path / "tcpa_demo_plugin-0.1.dist-info"
-    (dist / "entry_points.txt").write_text("[tcpa.physics.effects]\nbroken = tcpa_demo_plugin:NoSuchClass\n")
+    (dist / "entry_points.txt").write_text("[tcpa.effects]\nbroken = tcpa_demo_plugin:NoSuchClass\n")
     script = (
-        "import warnings, tcpa\nwarnings.simplefilter('always')\nsc = tcpa.load_scene(%r)\n"
-        "print(sorted(tcpa.build_model(sc).effect_names))" % str(CONFIGS / "dma.toml")
+        "import warnings, tcpa\nwarnings.simplefilter('always')\n"
+        f"sc = tcpa.load_scene({str(CONFIGS / 'dma.toml')!r})\n"
+        "print(sorted(tcpa.build_model(sc).effect_names))"
     )
     p = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]

@@ -7,16 +7,15 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tcpa
-from tcpa.testing import scenegen
 from tcpa.physics.model import build_model
-from tcpa.testing.reference import balance_residual
 from tcpa.solver.status import Status
-
-from conftest import CONFIGS
+from tcpa.testing import scenegen
+from tcpa.testing.reference import balance_residual
 
 
 def _assert_promises(case, outcome):

@@ -12,11 +12,10 @@ import textwrap
 import h5py
 import numpy as np
 import pytest
-
-from tcpa.stages.sweep import sweep
-from tcpa.design.work_maps import FIELDS
-
 from conftest import CONFIGS
+
+from tcpa.design.work_maps import FIELDS
+from tcpa.stages.sweep import sweep
 
 GRID = dict(spring_index=(1.5, 8.0, 8), pitch_ratio=(1.0, 2.0, 5), twist=(0.0, 200.0, 6), loads=30)
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy.stats import qmc
 
-from tcpa.io.data import read_tensile_csv
 from tcpa.fitting.fast import _best_starts
 from tcpa.fitting.objective import Objective
+from tcpa.io.data import read_tensile_csv
 from tcpa.io.paths import experiments_dir
 
 
@@ -38,7 +38,7 @@ def test_value_above_is_the_value_or_a_bound_over_the_cap(dma, data, case):
     exact = np.array([obj.value(obj.params(u)) for u in U])
     certified = 0
     for cap in (np.median(exact), np.min(exact), np.inf):
-        for u, e in zip(U, exact):
+        for u, e in zip(U, exact, strict=True):
             v, is_value = obj.value_above(obj.params(u), cap)
             if is_value:  # the value, always when it is within the cap
                 assert v == e

@@ -9,18 +9,17 @@ import math
 import h5py
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
+from tcpa.errors import DataError
+from tcpa.stages.fit_thermal import fit_thermal
+from tcpa.testing.synthetic import SYNTHETIC_JOULE, joule_csv
 from tcpa.thermal import identify as I
 from tcpa.thermal.baselines import simulate_linear
 from tcpa.thermal.records import Record, read_record
 from tcpa.thermal.response import run
 from tcpa.thermal.timeconstants import exponential_tau, heating_cooling
-from tcpa.errors import DataError
-from tcpa.stages.fit_thermal import fit_thermal
-from tcpa.testing.synthetic import SYNTHETIC_JOULE, joule_csv
-
-from conftest import CONFIGS
 
 GLASS_NATURAL = I.Mechanism("glass_transition", "natural", False)
 POWERS = (0.1, 0.2, 0.3, 0.4)
@@ -141,7 +140,7 @@ def test_an_isotonic_displacement_run_is_fitted_too(tmp_path):
     disp = (r["strain"] - r["strain"][0]) * truth.muscle_length
     noisy = disp + np.random.default_rng(0).normal(0, 0.01 * np.ptp(disp), disp.size)
     p = tmp_path / "isotonic.csv"
-    rows = [f"{a:.10g},{int(u > 0)},{d:.12g}" for a, u, d in zip(r["time"], r["input"], noisy)]
+    rows = [f"{a:.10g},{int(u > 0)},{d:.12g}" for a, u, d in zip(r["time"], r["input"], noisy, strict=True)]
     p.write_text("time_s,input,displacement_m\n" + "\n".join(rows) + "\n")
     rec = read_record(p, start)
     assert rec.kind == "power" and rec.level == pytest.approx(1.0) and "displacement" in rec.values
@@ -189,24 +188,24 @@ def test_bad_records_are_refused_naming_file_and_column(joule, tmp_path):
     on = (t >= 2).astype(float) * 0.2
     step = np.where(t >= 2, 1 - np.exp(-(t - 2) / 3), 0.0)
     cases = [
-        ("time_s,force_change_N", [(a, b) for a, b in zip(t, step)], "needs exactly one input column"),
+        ("time_s,force_change_N", [(a, b) for a, b in zip(t, step, strict=True)], "needs exactly one input column"),
         (
             "time_s,power_W,temperature_C,force_change_N,strain",
-            [(a, b, 25, c, 0) for a, b, c in zip(t, on, step)],
+            [(a, b, 25, c, 0) for a, b, c in zip(t, on, step, strict=True)],
             "record one mechanical quantity",
         ),
         (
             "time_s,power_W,strain",
-            [(a, b, c) for a, b, c in zip(t, on, step)],
+            [(a, b, c) for a, b, c in zip(t, on, step, strict=True)],
             "column strain is what a test holding the load records",
         ),
-        ("time_s,power_W,force_change_N", [(a, 0.0, c) for a, c in zip(t, step)], "is never on"),
+        ("time_s,power_W,force_change_N", [(a, 0.0, c) for a, c in zip(t, step, strict=True)], "is never on"),
         (
             "time_s,power_W,force_change_N",
-            [(a, -b, c) for a, b, c in zip(t, on, step)],
+            [(a, -b, c) for a, b, c in zip(t, on, step, strict=True)],
             "Joule heating cannot be negative",
         ),
-        ("time_s,input,force_change_N", [(a, 2 * b, c) for a, b, c in zip(t, on, step)], "must be 0 or 1"),
+        ("time_s,input,force_change_N", [(a, 2 * b, c) for a, b, c in zip(t, on, step, strict=True)], "must be 0 or 1"),
     ]
     for i, (header, rows, msg) in enumerate(cases):
         p = _write(tmp_path / f"bad{i}.csv", header, rows)
@@ -216,7 +215,9 @@ def test_bad_records_are_refused_naming_file_and_column(joule, tmp_path):
     # A response that never rises above its noise is an error, not a fit.
     rng = np.random.default_rng(1)
     flat = _write(
-        tmp_path / "flat.csv", "time_s,power_W,force_change_N", [(a, b, 1e-3 * rng.normal()) for a, b in zip(t, on)]
+        tmp_path / "flat.csv",
+        "time_s,power_W,force_change_N",
+        [(a, b, 1e-3 * rng.normal()) for a, b in zip(t, on, strict=True)],
     )
     with pytest.raises(DataError, match="never rises above its noise"):
         read_record(flat, joule)

@@ -117,11 +117,11 @@ def test_generated_strain_derivatives_equal_the_hand_written_ones(cls, hand):
     for _ in range(200):
         q, rows = _random_point(cls, rng)
         got, want = f(*q, *rows), hand(*q, *rows)
-        for name, a, b in zip(STRAIN_OUTPUTS, got, want):
+        for name, a, b in zip(STRAIN_OUTPUTS, got, want, strict=True):
             assert a == pytest.approx(b, rel=1e-12, abs=1e-12 * (abs(b) + abs(got[0]) * 1e-3 + 1e-300)), name
     # Outputs the hand-written formula has as zero are not even computed.
     q, rows = _random_point(cls, rng)
-    zero = {o for o, v in zip(STRAIN_OUTPUTS, hand(*q, *rows)) if v == 0.0}
+    zero = {o for o, v in zip(STRAIN_OUTPUTS, hand(*q, *rows), strict=True) if v == 0.0}
     assert not zero & set(d.outputs)
 
 
@@ -131,7 +131,7 @@ def test_generated_strain_derivatives_match_finite_differences_of_the_energy(cls
     rng = np.random.default_rng(11)
     for _ in range(20):
         q, rows = _random_point(cls, rng)
-        out = dict(zip(STRAIN_OUTPUTS, f(*q, *rows)))
+        out = dict(zip(STRAIN_OUTPUTS, f(*q, *rows), strict=True))
         grad = [out["gk"], out["gt"], out["gi"]]
         H = {(0, 0): "hkk", (1, 1): "htt", (2, 2): "hii", (0, 1): "hkt", (0, 2): "hki", (1, 2): "hti"}
         for a in range(3):
@@ -141,7 +141,10 @@ def test_generated_strain_derivatives_match_finite_differences_of_the_energy(cls
             qm[a] -= h
             ep, em = cls.energy(*qp, *rows), cls.energy(*qm, *rows)
             assert grad[a] == pytest.approx((ep - em) / (2 * h), rel=1e-6, abs=1e-9 * (abs(out["e"]) + 1e-12) / h)
-            gp, gm = dict(zip(STRAIN_OUTPUTS, f(*qp, *rows))), dict(zip(STRAIN_OUTPUTS, f(*qm, *rows)))
+            gp, gm = (
+                dict(zip(STRAIN_OUTPUTS, f(*qp, *rows), strict=True)),
+                dict(zip(STRAIN_OUTPUTS, f(*qm, *rows), strict=True)),
+            )
             for b in range(3):
                 key = H[(min(a, b), max(a, b))]
                 g_name = ("gk", "gt", "gi")[b]
@@ -162,11 +165,11 @@ def test_generated_load_derivatives_equal_the_hand_written_ones():
             rng.uniform(-1e-2, 1e-2),
         )
         c, s, il = np.cos(a), np.sin(a), 1.0 / l
-        x = dict(zip(X_OUTPUTS, fa(c, s, il, ti, R)))
+        x = dict(zip(X_OUTPUTS, fa(c, s, il, ti, R), strict=True))
         wa, waa = work_force(c, s, R)
         assert x["ga"] == pytest.approx(wa, rel=1e-12) and x["haa"] == pytest.approx(waa, rel=1e-12)
         assert all(x[o] == 0.0 for o in X_OUTPUTS if o not in ("ga", "haa"))
-        x = dict(zip(X_OUTPUTS, fk(c, s, il, ti, K)))
+        x = dict(zip(X_OUTPUTS, fk(c, s, il, ti, K), strict=True))
         wl, wi, wll = work_torque(il, K)
         assert x["gl"] == pytest.approx(wl, rel=1e-12) and x["gi"] == pytest.approx(wi, rel=1e-12)
         assert x["hll"] == pytest.approx(wll, rel=1e-12)

@@ -5,11 +5,10 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
 from tcpa.physics.model import build_model
-
-from conftest import CONFIGS
 
 T_G, W, R_AM, R_B = 70.0, 6.0, 0.25, 0.4
 
@@ -45,7 +44,7 @@ def test_closed_form_facts():
     for name, X_ref, r in (("B", B_ref, R_B), ("C_am", C_am_ref, R_AM)):
         X_g = _glassy(X_ref, r)
         X_r = r * X_g
-        at = lambda T: float(m.rigidities(np.array(T))[name])  # noqa: E731
+        at = lambda T, name=name: float(m.rigidities(np.array(T))[name])  # noqa: E731
         assert at(sc.material.T_ref) == pytest.approx(X_ref, rel=1e-14)  # nothing changes at T_ref
         assert at(T_G) == pytest.approx((X_g + X_r) / 2, rel=1e-14)
         assert at(T_G - 60 * W) == pytest.approx(X_g, rel=1e-14) and at(T_G + 60 * W) == pytest.approx(X_r, rel=1e-14)

@@ -6,13 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tcpa
 from tcpa import Status
-
-from conftest import CONFIGS
 
 MAX_WORK = 50 + 40 * 16  # Newton iterations + the continuation fallback's budget, per point
 
@@ -245,9 +244,9 @@ def test_a_helix_near_pi_over_2_is_judged_on_its_own_terms():
     straight rod under a large load: there the force equation's load term is R l cos(alpha), and
     a scale of |R| l (the earlier measure) is 1/cos(alpha) too lenient. Judged on the equation's
     own terms, the returned helix satisfies the reference equations to the solver's tolerance."""
+    from tcpa.io.paths import bundled_scene
     from tcpa.testing.reference import balance_residual, balance_terms
     from tcpa.testing.scenegen import RngDraw, generate
-    from tcpa.io.paths import bundled_scene
 
     case = generate(RngDraw(np.random.default_rng([1, 2191])))
     sc = tcpa.load_scene(bundled_scene("dma.toml"), case.overrides)

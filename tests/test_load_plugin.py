@@ -4,15 +4,14 @@ isobaric load m g, through the stage, its open loop and its closed loop."""
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
+from tcpa.physics.effects import scene_field
+from tcpa.stages.actuation import simulate_actuation
 from tcpa.thermal import loads
 from tcpa.thermal.control import control
 from tcpa.thermal.response import run
-from tcpa.physics.effects import scene_field
-from tcpa.stages.actuation import simulate_actuation
-
-from conftest import CONFIGS
 
 G = 9.80665  # [m/s^2]
 

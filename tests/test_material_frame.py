@@ -5,11 +5,10 @@ import importlib.util
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
 from tcpa.testing.cosserat import check_scene, uniform_helix_strains
-
-from conftest import CONFIGS
 
 
 @pytest.fixture

@@ -4,15 +4,14 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS, isotropic
 
 import tcpa
 from tcpa import Status
 from tcpa.physics import fiber
 from tcpa.physics.model import build_model
-from tcpa.solver.problem import Problem
 from tcpa.solver.grid import prepare
-
-from conftest import CONFIGS, isotropic
+from tcpa.solver.problem import Problem
 
 CASES = ["A0", "A1", "A2", "B0", "B1", "B2", "C0", "C1", "C2"]
 BCS = [("force", "free"), ("force", "clamped"), ("displacement", "free"), ("displacement", "clamped")]

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import tcpa
-from tcpa.testing import synthetic
 from tcpa.io.export import export_csv
+from tcpa.testing import synthetic
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
 
 

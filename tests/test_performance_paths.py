@@ -7,17 +7,16 @@ import math
 
 import numpy as np
 import pytest
+from conftest import SHARED_DATA
 
 from tcpa.benchmark.baseline import ScipyLoop
+from tcpa.fitting.objective import Objective, path_equilibrium
 from tcpa.io.data import read_tensile_csv
 from tcpa.physics.model import build_model
 from tcpa.solver import Status, equilibrium
 from tcpa.solver.grid import prepare
 from tcpa.solver.problem import Problem
 from tcpa.solver.status import N_STATUS
-from tcpa.fitting.objective import Objective, path_equilibrium
-
-from conftest import SHARED_DATA
 
 FIELDS = (
     "alpha",

@@ -5,13 +5,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
+from conftest import CONFIGS  # noqa: E402
 
 import tcpa  # noqa: E402
 from tcpa.plot import figures as plots  # noqa: E402
 from tcpa.testing import synthetic
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2  # noqa: E402
-
-from conftest import CONFIGS  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
 from tcpa.physics.effects.ply import ply_factors, strand_factors
 from tcpa.physics.model import build_model
-
-from conftest import CONFIGS
 
 D = 0.74e-3
 FIBRE = {

@@ -5,13 +5,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS, ROOT
 
 import tcpa
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.paths import real_data_dir
 from tcpa.validation import fits as V
-
-from conftest import CONFIGS, ROOT
 
 
 def test_real_data_ship_with_the_project_and_their_provenance():
@@ -87,8 +86,8 @@ def test_untwist_enters_the_reference_equations():
 
 
 def test_slack_muscle_carries_no_compression():
-    from tcpa.physics.effects.slack import muscle_strain, recorded_strain
     from tcpa.fitting.objective import Objective
+    from tcpa.physics.effects.slack import muscle_strain, recorded_strain
 
     assert muscle_strain(recorded_strain(0.07, 0.03), 0.03) == pytest.approx(0.07)
     sc = tcpa.load_scene(CONFIGS / "monocoil.toml", {"model.slack": True, "protocol.slack": 0.05})
@@ -160,9 +159,8 @@ def _lab_scene(tmp_path, drop=(), name="mine.toml", src="monocoil.toml"):
 def test_validate_your_own_specimen_without_a_recorded_link(tmp_path):
     """``tcpa validate SCENE --data CSV`` on a lab's own files: without a link tau_00 is fitted
     within 0 .. 2/d (the snarling bound) and the report says so."""
-    from typer.testing import CliRunner
-
     from tcpa_cli.main import app
+    from typer.testing import CliRunner
 
     scene = _lab_scene(tmp_path, drop=("link",))
     sc = tcpa.load_scene(scene)
@@ -189,9 +187,8 @@ def test_validate_your_own_specimen_without_a_recorded_link(tmp_path):
     ],
 )
 def test_a_bad_specimen_or_data_is_one_line(tmp_path, drop, sets, says):
-    from typer.testing import CliRunner
-
     from tcpa_cli.main import app
+    from typer.testing import CliRunner
 
     src = "supercoil.toml" if drop else "monocoil.toml"
     scene = _lab_scene(tmp_path, drop=drop, src=src)

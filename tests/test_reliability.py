@@ -7,15 +7,14 @@ import stat
 import h5py
 import numpy as np
 import pytest
+from conftest import CONFIGS
+from tcpa_cli.main import app
 from typer.testing import CliRunner
 
 import tcpa
-from tcpa.testing import synthetic
-from tcpa.io.results import ResultFileError, open_result, write_result, Dataset
 from tcpa.io.outputs import default_output
-from tcpa_cli.main import app
-
-from conftest import CONFIGS
+from tcpa.io.results import Dataset, ResultFileError, open_result, write_result
+from tcpa.testing import synthetic
 
 runner = CliRunner()
 DMA = str(CONFIGS / "dma.toml")

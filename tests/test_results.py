@@ -5,11 +5,10 @@ import json
 import h5py
 import numpy as np
 import pytest
+from conftest import CONFIGS
 
 import tcpa
 from tcpa.io.results import Dataset, ResultExistsError, read_result, write_result
-
-from conftest import CONFIGS
 
 
 def test_provenance_and_units(tmp_path):

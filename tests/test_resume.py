@@ -8,13 +8,12 @@ import time
 
 import optuna
 import pytest
+from conftest import CONFIGS, ROOT
 
 import tcpa
+from tcpa.fitting.optuna_study import storage_for
 from tcpa.testing import synthetic
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
-from tcpa.fitting.optuna_study import storage_for
-
-from conftest import CONFIGS, ROOT
 
 TRIALS = 600
 

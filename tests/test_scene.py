@@ -3,11 +3,10 @@
 import math
 
 import pytest
+from conftest import CONFIGS
 
 import tcpa
 from tcpa.scene import parse_override
-
-from conftest import CONFIGS
 
 
 @pytest.mark.parametrize("name", ["dma", "water", "torsion"])

@@ -4,15 +4,14 @@ with slack mapping strains and clipping compression; the command writes a readab
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
+from tcpa_cli.main import app
 from typer.testing import CliRunner
 
 import tcpa
-from tcpa.testing.reference import reference_point
 from tcpa.io.results import read_result
 from tcpa.stages.simulate_isometric import simulate_isometric
-from tcpa_cli.main import app
-
-from conftest import CONFIGS
+from tcpa.testing.reference import reference_point
 
 
 def test_forces_are_the_reference_reactions_at_the_muscle_strain(tmp_path):

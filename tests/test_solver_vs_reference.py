@@ -4,14 +4,13 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tcpa
 from tcpa import Status
 from tcpa.testing.reference import reference_point
-
-from conftest import CONFIGS
 
 BASE = tcpa.load_scene(CONFIGS / "dma.toml")
 

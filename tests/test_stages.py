@@ -6,13 +6,12 @@ import math
 import h5py
 import numpy as np
 import pytest
+from conftest import CONFIGS, SHARED_DATA
 
 import tcpa
+from tcpa.io.results import fitted_params
 from tcpa.testing import synthetic
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
-from tcpa.io.results import fitted_params
-
-from conftest import CONFIGS, SHARED_DATA
 
 TORSION_TRUE = {
     "material.torsional_rigidity": 5.5e-5,

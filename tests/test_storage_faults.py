@@ -16,12 +16,11 @@ import uuid
 
 import optuna
 import pytest
+from conftest import CONFIGS, ROOT
 
 import tcpa
 from tcpa.testing import synthetic
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
-
-from conftest import CONFIGS, ROOT
 
 S = optuna.trial.TrialState
 FIN = (S.COMPLETE, S.PRUNED)
@@ -83,7 +82,7 @@ def _trials(url, prefix):
 
 def test_a_process_killed_mid_trial_leaves_a_failed_trial_the_other_finishes(tmp_path):
     url = _url()
-    for attempt in range(5):  # a trial lasts milliseconds: catch one running, then kill its process
+    for _attempt in range(5):  # a trial lasts milliseconds: catch one running, then kill its process
         prefix = f"k{uuid.uuid4().hex[:10]}"
         a = _fit(tmp_path, url, prefix, 0, 200)  # one budget for the study (part of its fingerprint)
         victim, deadline = None, time.monotonic() + 300

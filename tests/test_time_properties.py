@@ -7,16 +7,15 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import tcpa
-from tcpa.thermal.response import input_profile, run, thermal_path
-from tcpa.thermal.lumped import lumped_for
 from tcpa.solver.status import CONVERGED_STATUSES
-
-from conftest import CONFIGS
+from tcpa.thermal.lumped import lumped_for
+from tcpa.thermal.response import input_profile, run, thermal_path
 
 BASE = tcpa.load_scene(CONFIGS / "dma.toml")
 # Derandomized: the same examples in every run (CI reproducible); more with --runslow is not needed

@@ -6,14 +6,14 @@ order only while the prediction misses, and bad requests are refused in one line
 import h5py
 import numpy as np
 import pytest
+from tcpa_cli.main import app
 from typer.testing import CliRunner
 
-from tcpa.validation import transfer as X
 from tcpa.io.data import read_tensile_csv
 from tcpa.physics.effects.ply import ply_factors
 from tcpa.physics.model import build_model
+from tcpa.validation import transfer as X
 from tcpa.validation.fits import fit_one, mechanism_overrides, shipped_datasets
-from tcpa_cli.main import app
 
 runner = CliRunner()
 T = np.array([25.0, 60.0, 100.0, 150.0])

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -13,7 +12,7 @@ from ..common import OverwriteOpt, app, guarded, plain_command, print_table
 @app.command("benchmark")
 def benchmark_cmd(
     quick: bool = typer.Option(False, "--quick", help="small sizes: checks that it runs"),
-    paper_trials: Optional[int] = typer.Option(
+    paper_trials: int | None = typer.Option(
         None, "--paper-trials", help="also time the paper's optuna protocol with this many trials per case"
     ),
     scaling: bool = typer.Option(

@@ -3,27 +3,26 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
-    summary,
-    finish,
     AllowPartialOpt,
     DaskWorkersOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     SchedulerOpt,
     SetOpt,
     WorkersOpt,
     app,
     command_line,
     executor_for,
+    finish,
     guarded,
     print_table,
+    result_path,
     scene_arg,
+    summary,
 )
 
 
@@ -32,16 +31,16 @@ def bootstrap_cmd(
     ctx: typer.Context,
     scene: Path,
     data: Path = typer.Option(..., "--data", help="tensile-test CSV"),
-    case: Optional[str] = typer.Option(None, "--case", help="A1 ... C2"),
+    case: str | None = typer.Option(None, "--case", help="A1 ... C2"),
     resamples: int = typer.Option(100, "--resamples", help="bootstrap resamples (one fit each)"),
-    seed: Optional[int] = typer.Option(None, "--seed"),
+    seed: int | None = typer.Option(None, "--seed"),
     workers: int = WorkersOpt,
-    scheduler: Optional[str] = SchedulerOpt,
-    dask_workers: Optional[int] = DaskWorkersOpt,
+    scheduler: str | None = SchedulerOpt,
+    dask_workers: int | None = DaskWorkersOpt,
     quiet: bool = typer.Option(False, "--quiet"),
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
     """Uncertainty of the coupling fit: resample the data per temperature, fit each resample."""

@@ -3,16 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
-    summary,
     AllowPartialOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     PlotOpt,
     SetOpt,
     app,
@@ -21,7 +18,9 @@ from ..common import (
     maybe_plot,
     parse_grid,
     print_table,
+    result_path,
     scene_arg,
+    summary,
 )
 
 
@@ -29,29 +28,24 @@ from ..common import (
 def design_cmd(
     ctx: typer.Context,
     scene: Path,
-    stroke: Optional[float] = typer.Option(
-        None, "--stroke", help="required actuation strain, contraction positive [-]"
-    ),
-    load: Optional[float] = typer.Option(None, "--load", help="load the muscle lifts [N]"),
-    max_temperature: Optional[float] = typer.Option(
-        None, "--max-temperature", help="highest actuation temperature [C]"
-    ),
-    si: Optional[str] = typer.Option(None, "--si", help="spring index: lo:hi:n (linear) or lo:hi:n:log"),
-    pd: Optional[str] = typer.Option(None, "--pd", help="pitch ratio P/d: lo:hi:n (linear) or lo:hi:n:log"),
-    twist: Optional[str] = typer.Option(
-        None, "--twist", help="tau_00 scanned [rad/m]: lo:hi:n (linear) or lo:hi:n:log"
-    ),
-    muscle_length: Optional[float] = typer.Option(None, "--muscle-length", help="muscle length at rest [m]"),
-    objective: Optional[str] = typer.Option(None, "--objective", help="work | stiffness | fiber_length | twist"),
+    stroke: float | None = typer.Option(None, "--stroke", help="required actuation strain, contraction positive [-]"),
+    load: float | None = typer.Option(None, "--load", help="load the muscle lifts [N]"),
+    max_temperature: float | None = typer.Option(None, "--max-temperature", help="highest actuation temperature [C]"),
+    si: str | None = typer.Option(None, "--si", help="spring index: lo:hi:n (linear) or lo:hi:n:log"),
+    pd: str | None = typer.Option(None, "--pd", help="pitch ratio P/d: lo:hi:n (linear) or lo:hi:n:log"),
+    twist: str | None = typer.Option(None, "--twist", help="tau_00 scanned [rad/m]: lo:hi:n (linear) or lo:hi:n:log"),
+    muscle_length: float | None = typer.Option(None, "--muscle-length", help="muscle length at rest [m]"),
+    objective: str | None = typer.Option(None, "--objective", help="work | stiffness | fiber_length | twist"),
     check: bool = typer.Option(False, "--check", help="re-simulate the recommended design with simulate-isobaric"),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
     """Design a muscle for a task: the coil that gives a stroke at a load, its Pareto front, its recipe."""
-    from tcpa.stages.design import check as check_design, design
+    from tcpa.stages.design import check as check_design
+    from tcpa.stages.design import design
 
     sc = guarded(lambda: scene_arg(scene, set_))
     res = guarded(

@@ -28,11 +28,11 @@ def doctor_cmd():
     import numba
 
     from tcpa import __version__
-    from tcpa.thermal.loads import LOADS
     from tcpa.io.cache import cache_dir, unsafe_reason
-    from tcpa.solver.kernel.build import compiled, kernel_for
-    from tcpa.physics.registry import EFFECTS
     from tcpa.io.results import versions
+    from tcpa.physics.registry import EFFECTS
+    from tcpa.solver.kernel.build import compiled, kernel_for
+    from tcpa.thermal.loads import LOADS
 
     typer.echo(f"tcpa {__version__} on Python {platform.python_version()} ({platform.platform()})")
     typer.echo("versions: " + ", ".join(f"{k} {v}" for k, v in versions().items() if k != "python"))

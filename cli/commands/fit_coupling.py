@@ -3,26 +3,25 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    params_rows,
-    result_path,
-    summary,
-    finish,
     AllowPartialOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     PlotOpt,
     SetOpt,
     app,
     command_line,
+    finish,
     guarded,
     maybe_plot,
+    params_rows,
     print_table,
+    result_path,
     scene_arg,
+    summary,
 )
 
 
@@ -31,34 +30,33 @@ def fit_coupling_cmd(
     ctx: typer.Context,
     scene: Path,
     data: Path = typer.Option(..., "--data", help="tensile-test CSV"),
-    case: Optional[str] = typer.Option(None, "--case", help="A1 ... C2, or all"),
-    method: Optional[str] = typer.Option(None, "--method", help="paper | fast | compare"),
-    trials: Optional[int] = typer.Option(None, "--trials", help="optuna trials (paper route)"),
-    seed: Optional[int] = typer.Option(None, "--seed"),
-    storage: Optional[str] = typer.Option(
+    case: str | None = typer.Option(None, "--case", help="A1 ... C2, or all"),
+    method: str | None = typer.Option(None, "--method", help="paper | fast | compare"),
+    trials: int | None = typer.Option(None, "--trials", help="optuna trials (paper route)"),
+    seed: int | None = typer.Option(None, "--seed"),
+    storage: str | None = typer.Option(
         None,
         "--storage",
         help="optuna storage: a journal file, sqlite:///f.db, postgresql+psycopg2://user@host/db, ...; "
         "processes on other machines with the same storage and study join the study",
     ),
-    study: Optional[str] = typer.Option(
+    study: str | None = typer.Option(
         None, "--study", help="study name prefix (default fit-coupling; the case is appended)"
     ),
-    worker: Optional[int] = typer.Option(
+    worker: int | None = typer.Option(
         None, "--worker", help="index of this process among those sharing --storage (seeds its sampler)"
     ),
     workers: int = typer.Option(1, "--workers", help="local processes on one study"),
     quiet: bool = typer.Option(False, "--quiet"),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
     """Fit tau_00 and the coupling constants to tensile data at both temperatures."""
-    from tcpa.stages.fit_coupling import fit_coupling
-
     from tcpa.parallel.progress import Progress
+    from tcpa.stages.fit_coupling import fit_coupling
 
     sc = guarded(lambda: scene_arg(scene, set_))
     n_cases = 6 if (case or sc.fit.case) == "all" else 1

@@ -3,25 +3,24 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    params_rows,
-    result_path,
-    finish,
     AllowPartialOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     PlotOpt,
     SetOpt,
     app,
     command_line,
+    finish,
     fmt,
     guarded,
     maybe_plot,
+    params_rows,
     print_table,
+    result_path,
     scene_arg,
     summary,
 )
@@ -33,9 +32,9 @@ def fit_fiber_cmd(
     scene: Path,
     data: Path = typer.Option(..., "--data", help="torsion-test CSV"),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
     """Fit the torsion table (C_tot, C_3, zeta_C, zeta_C3, tau_00) to a torsion test."""

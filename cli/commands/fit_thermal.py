@@ -4,25 +4,24 @@ temperature against time under an input), held-out runs predicted, a linear base
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
-    summary,
-    finish,
     AllowPartialOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     PlotOpt,
     SetOpt,
     app,
     command_line,
+    finish,
     guarded,
     maybe_plot,
     print_table,
+    result_path,
     scene_arg,
+    summary,
 )
 
 
@@ -36,7 +35,7 @@ def fit_thermal_cmd(
         help="a recorded run (repeatable: fitted together): time_s, one of power_W|current_A|voltage_V|input, "
         "and temperature_C, force_N|force_change_N or strain|displacement_m",
     ),
-    predict: Optional[list[Path]] = typer.Option(
+    predict: list[Path] | None = typer.Option(
         None, "--predict", help="a held-out run to predict with the fitted parameters (repeatable)"
     ),
     mechanisms: str = typer.Option(
@@ -45,9 +44,9 @@ def fit_thermal_cmd(
         help="scene: the scene's own temperature law and heat loss; all: every law x heat loss x lag, ranked by AIC",
     ),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
     """Identify a muscle from recorded runs (heat capacity, losses, lag, and what [fit] free names),

@@ -20,8 +20,8 @@ def fuzz_cmd(
     independent equations of tcpa.reference; counts per status, violations, exceptions."""
     import json as _json
 
-    from tcpa.testing import scenegen
     from tcpa.parallel.progress import Progress
+    from tcpa.testing import scenegen
 
     with Progress(scenes, "scenes", enabled=None if not quiet else False) as bar:
         res = guarded(lambda: scenegen.run(scenes, seed, progress=lambda i: bar.advance()))

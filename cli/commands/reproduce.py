@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -13,14 +12,13 @@ from ..common import AllowPartialOpt, OverwriteOpt, app, guarded, print_table
 @app.command("reproduce")
 def reproduce_cmd(
     full: bool = typer.Option(False, "--full", help="the paper's protocol (5000 trials, full grids)"),
-    out: Optional[Path] = typer.Option(None, "--out", help="run folder (default runs/reproduce-<time>)"),
+    out: Path | None = typer.Option(None, "--out", help="run folder (default runs/reproduce-<time>)"),
     overwrite: bool = OverwriteOpt,
     quiet: bool = typer.Option(False, "--quiet"),
     allow_partial: bool = AllowPartialOpt,
 ):
     """Run the stages end to end on the bundled data and evaluate the paper's claims."""
     from tcpa.paper.reproduce import reproduce
-
     from tcpa.parallel.progress import Progress
 
     with Progress(12, "reproduce", enabled=None if not quiet else False) as bar:

@@ -4,26 +4,26 @@ or a temperature path), open or closed loop."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
+
 from tcpa.errors import InputError
 
 from ..common import (
-    result_path,
-    finish,
     AllowPartialOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     ParamsOpt,
     PlotOpt,
     SetOpt,
     app,
     command_line,
+    finish,
     guarded,
     maybe_plot,
     params_arg,
     parse_range,
+    result_path,
     scene_arg,
     summary,
 )
@@ -33,27 +33,27 @@ from ..common import (
 def simulate_actuation_cmd(
     ctx: typer.Context,
     scene: Path,
-    params: Optional[Path] = ParamsOpt,
-    control: Optional[str] = typer.Option(None, "--control", help="pid: close the loop"),
-    on: Optional[str] = typer.Option(None, "--on", help="controlled quantity: strain | force"),
-    target: Optional[float] = typer.Option(None, "--target", help="target strain [-] or force [N]"),
+    params: Path | None = ParamsOpt,
+    control: str | None = typer.Option(None, "--control", help="pid: close the loop"),
+    on: str | None = typer.Option(None, "--on", help="controlled quantity: strain | force"),
+    target: float | None = typer.Option(None, "--target", help="target strain [-] or force [N]"),
     kp: float = typer.Option(20.0, "--kp", help="proportional gain [W per unit]"),
     ki: float = typer.Option(2.0, "--ki", help="integral gain [W per unit s]"),
     kd: float = typer.Option(0.0, "--kd", help="derivative gain [W s per unit]"),
     feedforward: bool = typer.Option(True, "--feedforward/--no-feedforward", help="static-model feedforward"),
-    frequencies: Optional[str] = typer.Option(
+    frequencies: str | None = typer.Option(
         None, "--frequencies", help="sine sweep [Hz]: lo:hi:n (linear), lo:hi:n:log or a,b,c"
     ),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
 ):
     """The muscle heated in time ([actuation]: Joule current/voltage/power, bath or temperature path),
     quasi-static equilibrium at every step; step-response metrics, sine sweep, optional PID control."""
-    from tcpa.stages.actuation import simulate_actuation
     from tcpa.io.outputs import apply_params
+    from tcpa.stages.actuation import simulate_actuation
 
     def freqs():
         return parse_range(frequencies)

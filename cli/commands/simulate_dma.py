@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     ParamsOpt,
     PlotOpt,
     SetOpt,
@@ -19,6 +17,7 @@ from ..common import (
     guarded,
     maybe_plot,
     params_arg,
+    result_path,
     scene_arg,
     summary,
 )
@@ -28,11 +27,11 @@ from ..common import (
 def simulate_dma_cmd(
     ctx: typer.Context,
     scene: Path,
-    params: Optional[Path] = ParamsOpt,
+    params: Path | None = ParamsOpt,
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
 ):
     """Stress-strain at both temperatures, free stroke, blocked force, stiffness ratio."""
     from tcpa.stages.simulate import simulate_dma

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     ParamsOpt,
     PlotOpt,
     SetOpt,
@@ -20,6 +18,7 @@ from ..common import (
     maybe_plot,
     params_arg,
     parse_range,
+    result_path,
     scene_arg,
     summary,
 )
@@ -29,15 +28,15 @@ from ..common import (
 def simulate_isobaric_cmd(
     ctx: typer.Context,
     scene: Path,
-    params: Optional[Path] = ParamsOpt,
-    loads: Optional[str] = typer.Option(None, "--loads", help="loads [N]: lo:hi:n (linear), lo:hi:n:log or a,b,c"),
-    twists: Optional[str] = typer.Option(
+    params: Path | None = ParamsOpt,
+    loads: str | None = typer.Option(None, "--loads", help="loads [N]: lo:hi:n (linear), lo:hi:n:log or a,b,c"),
+    twists: str | None = typer.Option(
         None, "--twists", help="tau_00 values [rad/m]: lo:hi:n (linear), lo:hi:n:log or a,b,c"
     ),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
 ):
     """Strain at both temperatures, actuation strain and work per load; work against tau_00."""
     from tcpa.stages.simulate import simulate_isobaric

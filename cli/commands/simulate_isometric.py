@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     ParamsOpt,
     SetOpt,
     app,
@@ -18,6 +16,7 @@ from ..common import (
     guarded,
     params_arg,
     parse_range,
+    result_path,
     scene_arg,
     summary,
 )
@@ -27,13 +26,13 @@ from ..common import (
 def simulate_isometric_cmd(
     ctx: typer.Context,
     scene: Path,
-    params: Optional[Path] = ParamsOpt,
-    strains: Optional[str] = typer.Option(
+    params: Path | None = ParamsOpt,
+    strains: str | None = typer.Option(
         None, "--strains", help="held (recorded) strains: lo:hi:n (linear), lo:hi:n:log or a,b,c"
     ),
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
 ):
     """Force against strain at both temperatures, length held (passive and heated), with the
     active force; strains and forces as the test records them (protocol effects, e.g. slack)."""

@@ -4,15 +4,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
     DaskWorkersOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     ParamsOpt,
     PlotOpt,
     SchedulerOpt,
@@ -26,6 +24,7 @@ from ..common import (
     maybe_plot,
     params_arg,
     parse_grid,
+    result_path,
     scene_arg,
     summary,
 )
@@ -35,21 +34,21 @@ from ..common import (
 def sweep_cmd(
     ctx: typer.Context,
     scene: Path,
-    params: Optional[Path] = ParamsOpt,
-    si: Optional[str] = typer.Option(None, "--si", help="spring index: lo:hi:n (linear) or lo:hi:n:log"),
-    pd: Optional[str] = typer.Option(None, "--pd", help="pitch ratio P/d: lo:hi:n (linear) or lo:hi:n:log"),
-    twist: Optional[str] = typer.Option(None, "--twist", help="tau_00 [rad/m]: lo:hi:n (linear) or lo:hi:n:log"),
-    loads: Optional[int] = typer.Option(None, "--loads", help="loads per geometry"),
+    params: Path | None = ParamsOpt,
+    si: str | None = typer.Option(None, "--si", help="spring index: lo:hi:n (linear) or lo:hi:n:log"),
+    pd: str | None = typer.Option(None, "--pd", help="pitch ratio P/d: lo:hi:n (linear) or lo:hi:n:log"),
+    twist: str | None = typer.Option(None, "--twist", help="tau_00 [rad/m]: lo:hi:n (linear) or lo:hi:n:log"),
+    loads: int | None = typer.Option(None, "--loads", help="loads per geometry"),
     workers: int = WorkersOpt,
-    scheduler: Optional[str] = SchedulerOpt,
-    dask_workers: Optional[int] = DaskWorkersOpt,
-    chunk: Optional[int] = typer.Option(None, "--chunk", help="geometries per chunk (default 250)"),
+    scheduler: str | None = SchedulerOpt,
+    dask_workers: int | None = DaskWorkersOpt,
+    chunk: int | None = typer.Option(None, "--chunk", help="geometries per chunk (default 250)"),
     resume: bool = typer.Option(False, "--resume", help="continue an interrupted sweep from <out>.partial.h5"),
     quiet: bool = typer.Option(False, "--quiet"),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
-    set_: Optional[list[str]] = SetOpt,
+    set_: list[str] | None = SetOpt,
 ):
     """The design study: maximum work over (SI, tau_00) and (P/d, SI), in chunks (local processes or Dask).
 
@@ -83,7 +82,7 @@ def sweep_cmd(
             )
     except SweepInterrupted as exc:
         typer.secho(str(exc), fg=typer.colors.YELLOW, err=True)
-        raise typer.Exit(130)
+        raise typer.Exit(130) from None
     summary(res)
     typer.echo(f"best (SI, tau_00): {fmt(res.summary['best_si_twist'])}")
     typer.echo(f"best (P/d, SI): {fmt(res.summary['best_pitch_si'])}")

@@ -3,44 +3,43 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from ..common import (
-    result_path,
-    summary,
-    finish,
     AllowPartialOpt,
-    OverwriteOpt,
     OutOpt,
+    OverwriteOpt,
     PlotOpt,
     SetOpt,
     app,
     command_line,
+    finish,
     guarded,
     maybe_plot,
     print_table,
+    result_path,
     scene_arg,
+    summary,
 )
 
 
 @app.command("validate")
 def validate_cmd(
     ctx: typer.Context,
-    scene: Optional[Path] = typer.Argument(None, help="the scene of your specimen (with its [specimen] table)"),
-    data: Optional[Path] = typer.Option(None, "--data", help="your isometric or isobaric tensile CSV (with SCENE)"),
-    set_: Optional[list[str]] = SetOpt,
-    fit_on: Optional[str] = typer.Option(None, "--fit-on", help="transfer: fit this shipped dataset ..."),
-    predict: Optional[str] = typer.Option(None, "--predict", help="... and predict this one from its fibre"),
-    limit: Optional[list[str]] = typer.Option(None, "--limit", help="ply slip limit(s) of a transfer: slip, bonded"),
-    dataset: Optional[list[str]] = typer.Option(
+    scene: Path | None = typer.Argument(None, help="the scene of your specimen (with its [specimen] table)"),
+    data: Path | None = typer.Option(None, "--data", help="your isometric or isobaric tensile CSV (with SCENE)"),
+    set_: list[str] | None = SetOpt,
+    fit_on: str | None = typer.Option(None, "--fit-on", help="transfer: fit this shipped dataset ..."),
+    predict: str | None = typer.Option(None, "--predict", help="... and predict this one from its fibre"),
+    limit: list[str] | None = typer.Option(None, "--limit", help="ply slip limit(s) of a transfer: slip, bonded"),
+    dataset: list[str] | None = typer.Option(
         None, "--dataset", help="a shipped dataset by name (repeatable; default all)"
     ),
     starts: int = typer.Option(32, "--starts", help="multistart points per fit (fast route)"),
     seed: int = typer.Option(0, "--seed"),
     plot: bool = PlotOpt,
-    out: Optional[Path] = OutOpt,
+    out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
     quiet: bool = typer.Option(False, "--quiet"),
     allow_partial: bool = AllowPartialOpt,
@@ -113,7 +112,9 @@ def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, 
             f"isobaric stroke predicted from the isometric fit of {iso['dataset']} ({iso['fit']}; strain at each load)",
             [
                 {"load_N": a, "strain_cold": b, "strain_hot": c, "actuation_strain": b - c, "turns_touch": bool(d)}
-                for a, b, c, d in zip(*(iso[k].data for k in ("load_N", "strain_low", "strain_hot", "below_solid")))
+                for a, b, c, d in zip(
+                    *(iso[k].data for k in ("load_N", "strain_low", "strain_hot", "below_solid")), strict=True
+                )
             ],
         )
         typer.echo(

@@ -77,7 +77,7 @@ class ScipyLoop:
         c, s = math.cos(a), math.sin(a)
         k, t = c * il, ti + s * il
         gk = gt = gi = hkk = htt = hii = hkt = hki = hti = 0.0
-        for (formula, _), rv in zip(self.terms, rows):
+        for (formula, _), rv in zip(self.terms, rows, strict=True):
             _, a1, a2, a3, b1, b2, b3, b4, b5, b6 = formula(k, t, ti, *rv)
             gk += a1
             gt += a2
@@ -103,9 +103,9 @@ class ScipyLoop:
         # The end loads' generated derivatives in x (ga, gl, gi, haa, hll, hii, hal, hai, hli).
         x = (ga, gl, gti, haa, hll, hii_x, hal, hai, hli)
         if pr.force_control:
-            x = tuple(v + dv for v, dv in zip(x, self.load_axial(c, s, il, ti, R)))
+            x = tuple(v + dv for v, dv in zip(x, self.load_axial(c, s, il, ti, R), strict=True))
         if not pr.clamped:
-            x = tuple(v + dv for v, dv in zip(x, self.load_torque(c, s, il, ti, K)))
+            x = tuple(v + dv for v, dv in zip(x, self.load_torque(c, s, il, ti, K), strict=True))
         ga, gl, gti, haa, hll, hii_x, hal, hai, hli = x
         # To y = (alpha, l/l_0, lambda l_0): l = l_0 y1, tau_i = y2/l_0 - 1/l (normal frame).
         if pr.material_frame:

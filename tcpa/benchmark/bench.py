@@ -28,13 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
+from tcpa.benchmark.floor import floor_evaluations
 from tcpa.io.paths import configs_dir, experiments_dir
-from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
-from tcpa.testing.reference import reference_point
 from tcpa.physics.model import build_model
 from tcpa.scene import load_scene
 from tcpa.solver import equilibrium
-from tcpa.benchmark.floor import floor_evaluations
+from tcpa.testing.reference import reference_point
+from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
 
 SCENES = {
     "C2 clamped": {
@@ -262,8 +262,8 @@ def fit_large_cost(
     end (reading the CSV included), and how many equilibria each objective evaluation solves."""
     import tempfile
 
-    from tcpa.io.data import read_tensile_csv
     from tcpa.fitting.objective import Objective
+    from tcpa.io.data import read_tensile_csv
     from tcpa.stages.fit_coupling import fit_coupling
 
     dma = load_scene(configs_dir() / "dma.toml")
@@ -415,8 +415,8 @@ def closed_loop_cost(steps: int = 10000) -> dict:
     reached in 200 s), ``steps`` time steps: wall time of the batched loop (the default) and of
     the one-equilibrium-per-step loop, one run each after a warm-up, and how far apart their
     trajectories are (largest difference of measured strain, temperatures and power)."""
-    from tcpa.thermal.control import control
     from tcpa.physics.protocols import isobaric_work
+    from tcpa.thermal.control import control
 
     sc = load_scene(
         configs_dir() / "dma.toml",

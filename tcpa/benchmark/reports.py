@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.io.results import Dataset, ResultExistsError, write_result
 from tcpa.errors import InputError, MissingExtraError
+from tcpa.io.results import Dataset, ResultExistsError, write_result
 
 
 def rows_to_group(rows: list[dict]) -> dict:

@@ -36,9 +36,8 @@ import math
 import numpy as np
 from scipy.optimize import minimize
 
-from tcpa.physics.protocols import isobaric_work
 from tcpa.design.work_maps import helix_of_design
-
+from tcpa.physics.protocols import isobaric_work
 
 _DELTA = 0.02  # relative load step of the stiffness (secant) [-]
 

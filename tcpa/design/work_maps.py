@@ -16,11 +16,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from tcpa.errors import InputError
 from tcpa.parallel.executors import set_kernel_threads
 from tcpa.physics.protocols import isobaric_work, stored_energy
 from tcpa.scene import scene_from_toml
 from tcpa.solver.status import Status
-from tcpa.errors import InputError
 
 
 def helix_of_design(spring_index, pitch_ratio, d: float):

@@ -58,7 +58,7 @@ def _best_starts(obj: Objective, U: np.ndarray, polish: int) -> np.ndarray:
       that they exceed the ``polish``-th best value known (:meth:`Objective.value_above`),
       until the next bound exceeds it: the starts left cannot be among the best, their values
       being at least their bounds."""
-    bounds, exact = map(np.array, zip(*(obj.bound(obj.params(u)) for u in U)))
+    bounds, exact = map(np.array, zip(*(obj.bound(obj.params(u)) for u in U), strict=True))
     vals = np.where(exact, bounds, np.inf)
     for i in np.argsort(bounds, kind="stable"):
         if exact[i]:

@@ -11,11 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tcpa.scene.cases import case_of, case_overrides
 from tcpa.io.data import TensileData
-from tcpa.solver.labelled import VARIABLES
 from tcpa.physics.model import build_model
+from tcpa.scene.cases import case_of, case_overrides
 from tcpa.solver import Status, equilibrium
+from tcpa.solver.labelled import VARIABLES
 
 #: Newton iterations per point in :meth:`Objective.lower_bound`: a point that converges within
 #: them takes the same iterates as with more (the same start, the same steps). A warm-started
@@ -98,8 +98,7 @@ def path_equilibrium(scene, temperature, tol: float | None = None, **load):
     path does not give as plainly converged (a fold, a limit point, a failure) is solved again
     on its own from rest, with the continuation fallback where Newton fails, so the result is
     that of independent solves wherever those are unique (:func:`path_stages`)."""
-    for r, _ in path_stages(scene, temperature, tol, **load):
-        pass
+    *_, (r, _) = path_stages(scene, temperature, tol, **load)
     return r
 
 
@@ -125,7 +124,7 @@ class Objective:
         self.paths = [np.unique(key[rows], return_inverse=True) for rows in self.rows]
         self.in_order = [
             bool(rows.size and rows[-1] - rows[0] + 1 == rows.size and np.array_equal(inv, np.arange(rows.size)))
-            for rows, (_, inv) in zip(self.rows, self.paths)
+            for rows, (_, inv) in zip(self.rows, self.paths, strict=True)
         ]
         # All temperatures in one call, a path each (padded with its last load), so that the
         # paths run in parallel.
@@ -133,7 +132,7 @@ class Objective:
         self.loads = np.array([np.pad(u, (0, width - u.size), mode="edge") for u, _ in self.paths])
         # Each row's equilibrium as a flat index into the (state, load) paths of every state.
         self.gather = np.empty(data.temperature.size, dtype=np.int64)
-        for i, (rows, (_, inv)) in enumerate(zip(self.rows, self.paths)):
+        for i, (rows, (_, inv)) in enumerate(zip(self.rows, self.paths, strict=True)):
             self.gather[rows] = i * width + inv
         self.weights = np.empty(data.temperature.size)
         for rows in self.rows:

@@ -11,12 +11,11 @@ import os
 import time
 from pathlib import Path
 
-
+from tcpa.errors import InputError, StorageUnavailable
+from tcpa.fitting.objective import CaseFit, Objective, _finish
 from tcpa.io.data import read_tensile_csv
 from tcpa.parallel.executors import set_kernel_threads
 from tcpa.scene import scene_from_toml
-from tcpa.errors import InputError, StorageUnavailable
-from tcpa.fitting.objective import CaseFit, Objective, _finish
 
 
 def _optuna():

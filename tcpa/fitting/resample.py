@@ -12,11 +12,11 @@ from dataclasses import replace
 
 import numpy as np
 
+from tcpa.fitting.fast import fit_fast
+from tcpa.fitting.objective import Objective
 from tcpa.io.data import TensileData
 from tcpa.parallel.executors import set_kernel_threads
 from tcpa.scene import scene_from_toml
-from tcpa.fitting.fast import fit_fast
-from tcpa.fitting.objective import Objective
 
 
 def resample_rows(data: TensileData, seed: int, i: int) -> np.ndarray:

@@ -79,7 +79,7 @@ def polish(scene, data: TorsionData, names: list[str], start: dict) -> tuple[dic
 
     def resid(z):
         # An iterate may pass through values a scene would refuse: the fitted scene is validated.
-        sc = scene.with_fitted(dict(zip(names, z * scale)), check=False)
+        sc = scene.with_fitted(dict(zip(names, z * scale, strict=True)), check=False)
         return (StraightFiber(sc).torque(data.rotation, L, data.temperature) - data.torque) / kscale
 
     sol = least_squares(resid, x0 / scale, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
@@ -90,4 +90,4 @@ def polish(scene, data: TorsionData, names: list[str], start: dict) -> tuple[dic
         sigma = np.sqrt(np.clip(np.diag(np.linalg.inv(Jp.T @ Jp) * s2), 0, None))
     except np.linalg.LinAlgError:
         sigma = np.full(len(names), np.inf)
-    return dict(zip(names, map(float, x))), sigma, sol
+    return dict(zip(names, map(float, x), strict=True)), sigma, sol

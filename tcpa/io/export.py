@@ -45,7 +45,7 @@ def export_csv(path: str | Path, folder: str | Path) -> list[Path]:
                 shape = g[names[0]].shape
                 idx = np.indices(shape).reshape(len(shape), -1)
                 cols = {}
-                for d, ix in zip(dims, idx):
+                for d, ix in zip(dims, idx, strict=True):
                     c = g.get(d)
                     cols[_column(d, c) if c is not None else d] = c[()][ix] if c is not None else ix
                 for k in names:

@@ -105,7 +105,7 @@ class StageResult:
                 tmp.replace(side)
         return self.path
 
-    def saved(self, out: str | Path | None, overwrite: bool = False) -> "StageResult":
+    def saved(self, out: str | Path | None, overwrite: bool = False) -> StageResult:
         """This result, written to ``out`` first unless ``out`` is None (a library call that asks
         for no file)."""
         if out is not None:

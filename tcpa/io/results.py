@@ -9,8 +9,8 @@ existing file unless asked.
 from __future__ import annotations
 
 import hashlib
-import io
 import importlib.metadata
+import io
 import json
 import os
 import platform
@@ -19,7 +19,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -27,9 +27,9 @@ import h5py
 import numpy as np
 
 from tcpa._version import __version__
-from tcpa.scene.cases import case_overrides
-from tcpa.physics.effects.assembly import enabled_effects
 from tcpa.errors import ResultExistsError, ResultFileError
+from tcpa.physics.effects.assembly import enabled_effects
+from tcpa.scene.cases import case_overrides
 from tcpa.solver.labelled import status_flags
 from tcpa.solver.status import STATUS_TEXT
 
@@ -115,7 +115,7 @@ def provenance(
         "tcpa_version": __version__,
         "git_commit": commit,
         "git_dirty": dirty,
-        "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
         "command": command if command is not None else " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
         "seed": -1 if seed is None else int(seed),
         "wall_time_s": float("nan") if wall_time_s is None else float(wall_time_s),

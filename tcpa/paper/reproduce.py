@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from tcpa.io.paths import configs_dir, experiments_dir, real_data_dir
-from tcpa.scene.cases import ALL_CASES, case_overrides
 from tcpa.scene import load_scene
+from tcpa.scene.cases import ALL_CASES, case_overrides
 from tcpa.solver import equilibrium
 from tcpa.stages.fit_coupling import fit_coupling
 from tcpa.stages.fit_fiber import fit_fiber
@@ -120,7 +120,7 @@ def claim_work_twist(iso_summary: dict) -> dict:
     return _claim(
         5,
         "work per fibre length grows with the stored energy, i.e. with tau_00",
-        "max work [mJ/m] at tau_00 = " + ", ".join(f"{k:g}: {1e3 * v:.3g}" for k, v in zip(t, w)),
+        "max work [mJ/m] at tau_00 = " + ", ".join(f"{k:g}: {1e3 * v:.3g}" for k, v in zip(t, w, strict=True)),
         ok,
     )
 

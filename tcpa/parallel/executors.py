@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing as mp
-from typing import Any, Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
 from tcpa.errors import InputError, MissingExtraError
 
 

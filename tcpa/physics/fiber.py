@@ -82,7 +82,7 @@ class StraightFiber:
         Tf = np.atleast_1d(T).ravel()
         w = np.full(Tf.shape, np.nan)
         for j, t in enumerate(Tf):
-            f = lambda x: float(self.couple(self.tau_00 + x, t))  # noqa: E731
+            f = lambda x, t=t: float(self.couple(self.tau_00 + x, t))  # noqa: E731
             for span in (1.0, 10.0, 100.0, 1e3, 1e4):
                 lo, hi = -span * (1 + abs(self.tau_00)), span * (1 + abs(self.tau_00))
                 if f(lo) * f(hi) <= 0:

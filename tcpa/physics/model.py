@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tcpa.errors import SceneError
 from tcpa.physics.effects import assembly
 from tcpa.physics.effects.base import (
     EndLoad,
@@ -25,7 +26,6 @@ from tcpa.physics.effects.base import (
     TemperatureLaw,
     TimeEffect,
 )
-from tcpa.errors import SceneError
 from tcpa.scene import Scene
 
 #: Rest constants of the as-made helix itself (MODEL.md section 4); the effects add theirs.

@@ -3,7 +3,7 @@
 A part is an object with a ``name``, a ``kind``, the scene ``fields`` it declares and a
 ``check_definition()`` that refuses a malformed part. Built-in parts register themselves when
 their package is imported (:mod:`tcpa.physics.effects`, :mod:`tcpa.thermal.loads`); parts of other
-packages are found through the entry-point groups ``tcpa.physics.effects`` and ``tcpa.loads`` (so every
+packages are found through the entry-point groups ``tcpa.effects`` and ``tcpa.loads`` (so every
 process that imports tcpa, a ``--workers`` process or a Dask worker, knows them) or registered
 with :meth:`Registry.register` (an object, or a class to instantiate).
 
@@ -16,7 +16,8 @@ from __future__ import annotations
 import contextlib
 import importlib.metadata
 import warnings
-from typing import Any, Iterator
+from collections.abc import Iterator
+from typing import Any
 
 from tcpa.errors import RegistryError
 
@@ -107,6 +108,6 @@ class Registry:
 
 
 #: The effects the model is assembled from (:mod:`tcpa.physics.effects`).
-EFFECTS = Registry("tcpa.physics.effects", "effect")
+EFFECTS = Registry("tcpa.effects", "effect")
 #: The loads a muscle works against in time (:mod:`tcpa.thermal.loads`).
 LOADS = Registry("tcpa.loads", "load", built_in="tcpa.thermal.loads")

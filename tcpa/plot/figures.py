@@ -11,18 +11,17 @@ import math
 from pathlib import Path
 
 import h5py
-import numpy as np
-
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from tcpa.physics import fiber  # noqa: E402
+from tcpa.errors import InputError
 from tcpa.io.results import open_result  # noqa: E402
+from tcpa.physics import fiber  # noqa: E402
 from tcpa.scene import scene_from_toml  # noqa: E402
 from tcpa.solver import Status  # noqa: E402
-from tcpa.errors import InputError
 
 COLORS = {"A1": "tab:gray", "A2": "tab:brown", "B1": "tab:blue", "B2": "tab:green", "C1": "tab:orange", "C2": "tab:red"}
 
@@ -159,12 +158,12 @@ def _fit_coupling(f, path):
         m = m.decode() if isinstance(m, bytes) else str(m)
         errs[c] = float(g[m].attrs["objective"])
         pred = g[m]["prediction"][()]
-        for ax, t in zip(axes[0], states):
+        for ax, t in zip(axes[0], states, strict=True):
             rows = np.flatnonzero(T == t)
             o = rows[np.argsort(F[rows] if measured == "strain" else e[rows])]
             x, y = (pred[o], F[o] / area / 1e6) if measured == "strain" else (e[o], pred[o] / area / 1e6)
             ax.plot(x, y, "-", color=COLORS.get(c), lw=1.2, label=f"model {c}")
-    for ax, t in zip(axes[0], states):
+    for ax, t in zip(axes[0], states, strict=True):
         rows = T == t
         ax.plot(e[rows], F[rows] / area / 1e6, "ko", ms=4, label=lab)
         ax.set(xlabel="strain [-]", ylabel="stress (force / fibre cross-section) [MPa]", title=f"{t:g} C")
@@ -189,7 +188,7 @@ def _simulate_dma(f, path):
     e = f["strain"][()]
     stable = f["stable"][()]
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    for i, (t, c) in enumerate(zip(T, ("tab:blue", "tab:red"))):
+    for i, (t, c) in enumerate(zip(T, ("tab:blue", "tab:red"), strict=True)):
         ax.plot(e[i], stress, "-", color=c, lw=1.2, label=f"model, {t:g} C")
         ax.plot(e[i][stable[i]], stress[stable[i]], "o", ms=3, color=c, label="stable equilibrium" if i == 0 else None)
         un = ~stable[i] & np.isfinite(e[i])
@@ -248,7 +247,7 @@ def _bootstrap(f, path):
     ok = f["resample_converged"][()]
     lab = _data_label(f, "tensile")
     fig, axes = plt.subplots(1, len(names), figsize=(4.6 * len(names), 3.8), squeeze=False)
-    for j, (ax, n) in enumerate(zip(axes[0], names)):
+    for j, (ax, n) in enumerate(zip(axes[0], names, strict=True)):
         st = f["stats"][n.replace(".", "__")].attrs
         ax.hist(P[ok, j], bins=max(5, min(30, int(ok.sum()) // 3)), color="0.7", label=f"resamples ({int(ok.sum())})")
         ax.axvline(st["full_data"], color="k", label="fit to all data")
@@ -305,7 +304,7 @@ def _fit_thermal(f, path):
     names = sorted(runs, key=lambda n: (n.split("_")[0] != "fit", float(np.max(runs[n]["input"][()]))))
     fig, axes = plt.subplots(len(names), 1, figsize=(6.6, 2.2 * len(names) + 0.6), sharex=True, squeeze=False)
     levels, taus = [], {k: [] for k in ("heat_data", "cool_data", "heat_model", "cool_model")}
-    for ax, name in zip(axes[:, 0], names):
+    for ax, name in zip(axes[:, 0], names, strict=True):
         g = runs[name]
         t = g["time"][()]
         q = _plain_attr(g.attrs["quantity"])
@@ -387,7 +386,7 @@ def _validate(f, path):
         T, e, F = (g["data"][k][()] for k in ("temperature", "strain", "force"))
         readings = [r for r in ("normal", "material") if r in g]
         fig, axes = plt.subplots(1, len(readings), figsize=(5.6 * len(readings), 4.2), squeeze=False)
-        for ax, reading in zip(axes[0], readings):
+        for ax, reading in zip(axes[0], readings, strict=True):
             for j, t in enumerate(np.unique(T)):
                 rows = np.flatnonzero(T == t)
                 rows = rows[np.argsort(e[rows])]
@@ -413,7 +412,7 @@ def _validate_transfer(f, path):
     prediction transferred from the source's fibre (slack only) and the ladder's last rung."""
     groups = [k for k in f if "rung_0" in f[k]]
     fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 4.2), squeeze=False)
-    for ax, key in zip(axes[0], groups):
+    for ax, key in zip(axes[0], groups, strict=True):
         g = f[key]
         T, e, F = (g["data"][k][()] for k in ("temperature", "strain", "force"))
         rungs = sorted((k for k in g if k.startswith("rung_")), key=lambda k: int(k.split("_")[1]))

@@ -6,6 +6,7 @@ isotropic analysis and the contour figure without coupling.
 """
 
 from __future__ import annotations
+
 from tcpa.errors import InputError
 
 #: The six formulations the paper fits, in its order.

@@ -66,14 +66,14 @@ class Scene(_Table):
     actuation: Actuation = Field(default_factory=Actuation)
 
     @model_validator(mode="after")
-    def _effects_rules(self) -> "Scene":
+    def _effects_rules(self) -> Scene:
         """The rules that span effects (known softening groups, each effect's own rules, every
         rigidity positive over the temperature range): :func:`tcpa.physics.effects.assembly.check_scene`."""
         assembly.check_scene(self)
         return self
 
     @model_validator(mode="after")
-    def _helix_in_range(self) -> "Scene":
+    def _helix_in_range(self) -> Scene:
         """The as-made helix must be one the solver can represent in floating point: refuse,
         naming the fields, helix angles within 1e-6 rad of 0 or pi/2 and coils whose fibre length
         per turn is outside 1e-3 .. 1e6 fibre diameters (their energies under- or overflow)."""
@@ -140,7 +140,7 @@ class Scene(_Table):
     def sha256(self) -> str:
         return hashlib.sha256(self.to_toml().encode()).hexdigest()
 
-    def with_fitted(self, values: dict[str, Any], check: bool = True) -> "Scene":
+    def with_fitted(self, values: dict[str, Any], check: bool = True) -> Scene:
         """A new scene with dotted-path values of existing fields replaced, checked by the rules
         that span effects (the rigidities positive over the range, ...; unless ``check`` is
         off) but not revalidated field by field: the fast path of a fit, whose values stay
@@ -164,7 +164,7 @@ class Scene(_Table):
             raise SceneError(f"{key!r}: no such scene field")
         return getattr(part, name)
 
-    def with_values(self, values: dict[str, Any]) -> "Scene":
+    def with_values(self, values: dict[str, Any]) -> Scene:
         """A new, validated scene with dotted-path values replaced (this scene is unchanged)."""
         data = self.model_dump(mode="python")
         for key, value in values.items():
@@ -195,7 +195,7 @@ def _table_definitions(fields) -> dict[str, dict[str, tuple]]:
         elif plain.setdefault(f.path, f) != f:
             raise RegistryError(f"scene field {f.path!r} is declared twice, differently: {plain[f.path]} and {f}")
     out: dict[str, dict[str, tuple]] = {t: {} for t in _TABLES}
-    for path, f in plain.items():
+    for f in plain.values():
         out[f.table][f.name] = _field_definition(f)
     for path, opts in options.items():
         values = list(dict.fromkeys(o.value for o in opts))
@@ -210,7 +210,7 @@ def _table_definitions(fields) -> dict[str, dict[str, tuple]]:
 _CLASSES: dict[int, type] = {}
 
 
-def scene_class() -> type["Scene"]:
+def scene_class() -> type[Scene]:
     """The scene model of the registered effects (built once per registry version)."""
     v = registry.version()
     cls = _CLASSES.get(v)
@@ -233,7 +233,7 @@ def scene_class() -> type["Scene"]:
     return cls
 
 
-def scene_from_toml(text: str) -> "Scene":
+def scene_from_toml(text: str) -> Scene:
     """A scene from its TOML text (as written by :meth:`Scene.to_toml`)."""
     try:
         data = tomllib.loads(text)

@@ -89,7 +89,7 @@ class Geometry(_Table):
     initial_internal_twist: float = Field(0.0, description="tau_00, the as-made internal twist [rad/m]")
 
     @model_validator(mode="after")
-    def _one_form(self) -> "Geometry":
+    def _one_form(self) -> Geometry:
         forms = {
             "helix_angle + fiber_length_per_coil": (self.helix_angle, self.fiber_length_per_coil),
             "spring_index + pitch_ratio": (self.spring_index, self.pitch_ratio),
@@ -227,7 +227,7 @@ class Specimen(_Table):
     )
 
     @model_validator(mode="after")
-    def _a_ply_is_described(self) -> "Specimen":
+    def _a_ply_is_described(self) -> Specimen:
         for name, (lo, hi) in self.not_recorded.items():
             if not name.startswith("geometry.") or name == "geometry.initial_internal_twist":
                 raise ValueError(
@@ -355,7 +355,7 @@ class Actuation(_Table):
     )
 
     @model_validator(mode="after")
-    def _power_not_negative(self) -> "Actuation":
+    def _power_not_negative(self) -> Actuation:
         """A power input is Joule heating: it cannot go below zero anywhere in its profile."""
         if self.input != "power" or self.profile == "csv":
             return self

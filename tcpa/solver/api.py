@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from tcpa.errors import InputError
 from tcpa.physics.model import Model, build_model
 from tcpa.scene import Scene
 from tcpa.solver import labelled
@@ -26,7 +27,6 @@ from tcpa.solver.grid import Grid, controlled, input_shape, pack_grid, path_axis
 from tcpa.solver.problem import Outputs, Problem, run_kernel
 from tcpa.solver.result import DEFAULT_TOL, EquilibriumResult, empty_result
 from tcpa.solver.status import Status
-from tcpa.errors import InputError
 
 __all__ = ["DEFAULT_TOL", "EquilibriumResult", "equilibrium"]
 
@@ -98,9 +98,7 @@ def equilibrium(
     )
     if 0 in shape:
         return empty_result(shape, sc.fiber_area, tol, p.free)
-    g = prepare_grid(
-        model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, shape, path_axis
-    )
+    g = prepare_grid(model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, shape, path_axis)
     pre = pre_status(model, p, g, gauge_alpha)
     warm = path_axis is not None
     ga = math.nan if gauge_alpha is None else float(gauge_alpha)

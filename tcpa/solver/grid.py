@@ -12,12 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tcpa.errors import InputError
 from tcpa.physics.effects.base import Quantities
 from tcpa.physics.model import Model, build_model, rest_constants
-from tcpa.solver.params import GridParams, pack_grid as _pack_rows
+from tcpa.solver.params import GridParams
+from tcpa.solver.params import pack_grid as _pack_rows
 from tcpa.solver.problem import Batch, Problem
 from tcpa.solver.status import Status
-from tcpa.errors import InputError
 
 __all__ = ["Grid", "controlled", "input_shape", "pack_grid", "path_axis_index", "pre_status", "prepare", "prepare_grid"]
 

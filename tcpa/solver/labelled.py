@@ -108,7 +108,7 @@ def to_dataframe(res):
     dims = res.dims or tuple(f"axis_{i}" for i in range(len(shape)))
     idx = np.indices(shape).reshape(len(shape), -1) if shape else np.zeros((0, 1), dtype=int)
     cols = {}
-    for d, ix in zip(dims, idx):
+    for d, ix in zip(dims, idx, strict=True):
         cols[d] = res.coords[d][ix] if d in res.coords else ix
     for k in VARIABLES:
         if k not in res.coords:

@@ -19,7 +19,7 @@ class Params(NamedTuple):
     rows: np.ndarray
     n: int
 
-    def take(self, idx: np.ndarray) -> "Params":
+    def take(self, idx: np.ndarray) -> Params:
         return Params(self.const, self.var[:, idx], self.rows, len(idx))
 
     @property
@@ -85,7 +85,7 @@ class GridParams(NamedTuple):
         return self.const, self.group, self.group_rows, self.step, self.step_rows, self.var, self.rows
 
     @classmethod
-    def flat(cls, P: Params) -> "GridParams":
+    def flat(cls, P: Params) -> GridParams:
         """Parameters of single points (groups of one step), from :class:`Params`."""
         return cls(P.const, np.empty((0, 1)), _NONE, np.empty((0, 1)), _NONE, P.var, P.rows)
 

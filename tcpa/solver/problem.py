@@ -149,8 +149,11 @@ class Problem:
                 temperature=T,
             )
         core = dict(
-            zip(PACKED_CORE, (rest.alpha_0, rest.l_0, rest.tau_00, rest.link_0, force, torque, link, alpha_fix, Ls, Es),
-                strict=True)  # fmt: skip
+            zip(
+                PACKED_CORE,
+                (rest.alpha_0, rest.l_0, rest.tau_00, rest.link_0, force, torque, link, alpha_fix, Ls, Es),
+                strict=True,
+            )  # fmt: skip
         )
         return {
             n: core[n] if n in core else (row_value(n, ctx, self._readers[n]) if n in self._readers else np.nan)
@@ -189,7 +192,19 @@ class Outputs:
     counts: np.ndarray = field(default_factory=lambda: np.zeros((256, N_STATUS), dtype=np.int64))
 
     #: The per-point fields that :meth:`put` copies.
-    POINT_FIELDS = ("alpha", "l", "tau_i", "torque", "force", "strain", "residual", "status", "min_eig", "neg", "stable")
+    POINT_FIELDS = (
+        "alpha",
+        "l",
+        "tau_i",
+        "torque",
+        "force",
+        "strain",
+        "residual",
+        "status",
+        "min_eig",
+        "neg",
+        "stable",
+    )
 
     @classmethod
     def empty(cls, n: int, with_y: bool) -> Outputs:

@@ -45,7 +45,7 @@ def failures(status) -> dict[str, int]:
 
     s = np.asarray(status).ravel()
     out = {}
-    for code, n in zip(*np.unique(s, return_counts=True)):
+    for code, n in zip(*np.unique(s, return_counts=True), strict=True):
         if int(code) not in CONVERGED_STATUSES:
             out[STATUS_TEXT[Status(int(code))]] = int(n)
     return out

@@ -15,15 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.thermal.control import control
-from tcpa.thermal.loads import Load, resolve
-from tcpa.thermal.response import cycle_energetics, frequency_response, run, step_metrics
-from tcpa.thermal.lumped import lumped_for, surface_area
+from tcpa.errors import InputError
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
 from tcpa.solver import Status
 from tcpa.solver.status import failures
-from tcpa.errors import InputError
+from tcpa.thermal.control import control
+from tcpa.thermal.loads import Load, resolve
+from tcpa.thermal.lumped import lumped_for, surface_area
+from tcpa.thermal.response import cycle_energetics, frequency_response, run, step_metrics
 
 __all__ = ["simulate_actuation"]
 

@@ -13,15 +13,15 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.scene.cases import case_overrides
-from tcpa.parallel.executors import in_process
+from tcpa.errors import InputError
 from tcpa.fitting.fast import fit_fast
 from tcpa.fitting.objective import Objective
 from tcpa.fitting.resample import bootstrap_task, resample_rows
 from tcpa.io.outputs import StageResult
 from tcpa.io.results import Dataset
+from tcpa.parallel.executors import in_process
+from tcpa.scene.cases import case_overrides
 from tcpa.stages.fit_coupling import output_and_data
-from tcpa.errors import InputError
 
 
 def _collect(ex, futures, names, n, progress):

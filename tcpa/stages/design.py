@@ -26,12 +26,12 @@ from tcpa.design.coil import (
     scene_for,
     solve_twist,
 )
+from tcpa.design.work_maps import grid_points
+from tcpa.errors import InputError
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
 from tcpa.solver.status import Status, failures
-from tcpa.design.work_maps import grid_points
 from tcpa.stages.simulate import simulate_isobaric
-from tcpa.errors import InputError
 
 __all__ = ["design", "check"]
 

@@ -23,15 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.scene.cases import ALL_CASES, case_overrides
-from tcpa.io.data import read_tensile_csv
+from tcpa.errors import InputError
 from tcpa.fitting.fast import fit_fast
 from tcpa.fitting.objective import CaseFit, Objective
 from tcpa.fitting.optuna_study import fit_paper, redact, worker_offset
+from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset, file_sha256
+from tcpa.scene.cases import ALL_CASES, case_overrides
 from tcpa.solver.status import failures
-from tcpa.errors import InputError
 
 __all__ = ["fit_coupling", "output_and_data"]
 

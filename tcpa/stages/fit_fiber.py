@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.io.data import read_torsion_csv
-from tcpa.physics.fiber import StraightFiber
 from tcpa.fitting.torsion import NAMES, fitted_names, linear_start, polish
+from tcpa.io.data import read_torsion_csv
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset, Timer
+from tcpa.physics.fiber import StraightFiber
 
 __all__ = ["fit_fiber", "NAMES"]
 
@@ -49,7 +49,7 @@ def fit_fiber(
             status = "free-end rotation has no real root at some temperatures"
         resid_rows = np.where(data.fixed, K_model - data.torque, rot_model - data.rotation)
         rmse = {"torque_Nm": _rmse(resid_rows, data.fixed), "rotation_rad": _rmse(resid_rows, ~data.fixed)}
-    uncertainty = dict(zip(names, map(float, sigma)))
+    uncertainty = dict(zip(names, map(float, sigma), strict=True))
     content = {
         "params": dict(params),
         "uncertainty": uncertainty,

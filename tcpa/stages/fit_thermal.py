@@ -23,14 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.thermal.identify import fit_mechanism, mechanisms, simulate
-from tcpa.thermal.baselines import fit_linear, predict_linear
-from tcpa.thermal.records import RECORDED, read_record
-from tcpa.thermal.lumped import lumped_for, surface_area
-from tcpa.thermal.timeconstants import heating_cooling
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
 from tcpa.solver.status import CONVERGED_STATUSES, failures
+from tcpa.thermal.baselines import fit_linear, predict_linear
+from tcpa.thermal.identify import fit_mechanism, mechanisms, simulate
+from tcpa.thermal.lumped import lumped_for, surface_area
+from tcpa.thermal.records import RECORDED, read_record
+from tcpa.thermal.timeconstants import heating_cooling
 
 __all__ = ["fit_thermal"]
 
@@ -157,7 +157,7 @@ def _reports(final, best, fitted, held, R_0):
     rows, runs = [], {}
     held_preds = [simulate(final, r) for r in held]
     for role, recs, preds in (("fit", fitted, best.predictions), ("predict", held, held_preds)):
-        for r, pred in zip(recs, preds):
+        for r, pred in zip(recs, preds, strict=True):
             q = quantity if quantity in r.values else next(iter(r.values))
             row, groups = _run_report(r, role, pred, linear if q == quantity else None, q, R_0)
             rows.append(row)

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
+from tcpa.errors import InputError
 from tcpa.io.outputs import StageResult, apply_params, output_path
-from tcpa.physics.protocols import isobaric_work, status_counts, stored_energy
 from tcpa.io.results import Dataset, Timer
+from tcpa.physics.protocols import isobaric_work, status_counts, stored_energy
 from tcpa.solver import equilibrium
 from tcpa.solver.status import failures
-from tcpa.errors import InputError
 
 
 def simulate_dma(
@@ -153,7 +153,7 @@ def simulate_isobaric(
         },
         **{k: v for k, v in summary.items() if not isinstance(v, dict)},
     }
-    summary["work_vs_tau00"] = dict(zip(map(float, twists), map(float, wmax)))
+    summary["work_vs_tau00"] = dict(zip(map(float, twists), map(float, wmax), strict=True))
     st = np.concatenate([np.ravel(base["status"]), np.ravel(tw["status"])])
     return StageResult(
         "simulate-isobaric",

@@ -14,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.physics.model import build_model
+from tcpa.errors import InputError
 from tcpa.io.outputs import StageResult, apply_params, output_path
-from tcpa.physics.protocols import status_counts
 from tcpa.io.results import Dataset, Timer
+from tcpa.physics.model import build_model
+from tcpa.physics.protocols import status_counts
 from tcpa.solver import equilibrium
 from tcpa.solver.status import failures
-from tcpa.errors import InputError
 
 __all__ = ["simulate_isometric", "isometric_forces"]
 

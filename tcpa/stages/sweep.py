@@ -15,11 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.parallel.executors import in_process
-from tcpa.io.outputs import StageResult, apply_params, output_path
-from tcpa.io.results import Dataset
-from tcpa.solver.status import failures
-from tcpa.errors import InputError
 from tcpa.design.work_maps import (
     DEFAULT_CHUNK,
     FIELDS,
@@ -32,6 +27,11 @@ from tcpa.design.work_maps import (
     partial_path,
     sweep_chunk,
 )
+from tcpa.errors import InputError
+from tcpa.io.outputs import StageResult, apply_params, output_path
+from tcpa.io.results import Dataset
+from tcpa.parallel.executors import in_process
+from tcpa.solver.status import failures
 
 __all__ = ["sweep", "SweepInterrupted"]
 

@@ -8,11 +8,11 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
 from tcpa.validation.fits import MECHANISMS, READINGS, RealDataset, fit_one, shipped_datasets, table, verdict
-from tcpa.errors import InputError
 
 __all__ = ["validate", "table"]
 

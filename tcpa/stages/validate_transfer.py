@@ -16,12 +16,20 @@ from pathlib import Path
 
 import numpy as np
 
+from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, output_path
 from tcpa.io.results import Dataset
+from tcpa.validation.fits import (
+    MECHANISMS,
+    READINGS,
+    as_ply,
+    fit_one,
+    mechanism_overrides,
+    shipped_datasets,
+    tau00_from_link,
+)
 from tcpa.validation.transfer import LADDER_TARGET_N, isobaric_prediction, transfer
-from tcpa.validation.fits import MECHANISMS, READINGS, as_ply, fit_one, mechanism_overrides, shipped_datasets, tau00_from_link
-from tcpa.errors import InputError
 
 __all__ = ["validate_transfer"]
 

@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from tcpa.io.paths import configs_dir, experiments_dir
-from tcpa.testing.reference import reference_point
 from tcpa.scene import load_scene
 from tcpa.solver import equilibrium
+from tcpa.testing.reference import reference_point
 
 TOLERANCES = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13]
 
@@ -57,10 +57,10 @@ def tolerance_curve(points: int = 200_000, ref_points: int = 100) -> list[dict]:
 
 
 def fit_budget_curve(trials: list[int], case: str = "B2") -> list[dict]:
-    from tcpa.io.data import read_tensile_csv
     from tcpa.fitting.fast import fit_fast
     from tcpa.fitting.objective import Objective
     from tcpa.fitting.optuna_study import fit_paper
+    from tcpa.io.data import read_tensile_csv
 
     dma = load_scene(configs_dir() / "dma.toml")
     path = experiments_dir() / "synthetic-dma-B2.csv"
@@ -127,7 +127,7 @@ def plot(tol_rows, fit_rows, sweep_rows, path: Path) -> Path:
     t = np.array([r["time_s"] for r in tol_rows])
     e = np.array([max(r["max_strain_error"], 1e-17) for r in tol_rows])
     ax[0].semilogy(t, e, "o")
-    for r, ti, ei in zip(tol_rows, t, e):
+    for r, ti, ei in zip(tol_rows, t, e, strict=True):
         ax[0].annotate(
             f"{r['tolerance']:.0e} ({r['mean_iterations']:.2f} it)",
             (ti, ei),

@@ -22,9 +22,10 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -173,11 +174,11 @@ class Outcome:
 def check(case: Case, base: str | Path | None = None, tol: float = CHECK_TOL) -> Outcome:
     """Solve a case and check every promise of the module docstring."""
     import tcpa
-    from tcpa.physics.model import build_model
     from tcpa.io.paths import bundled_scene
-    from tcpa.testing.reference import balance_residual
+    from tcpa.physics.model import build_model
     from tcpa.scene import SceneError
     from tcpa.solver.status import Status
+    from tcpa.testing.reference import balance_residual
 
     out = Outcome()
     t0 = time.perf_counter()

@@ -44,9 +44,9 @@ def torsion_csv(
     for T in temperatures:
         K = p.torque(rotations, L, T)
         K = K * (1 + noise * rng.standard_normal(K.shape))
-        rows += [f"fixed_end,{T:g},{om:.10g},{k:.10g}" for om, k in zip(rotations, K)]
+        rows += [f"fixed_end,{T:g},{om:.10g},{k:.10g}" for om, k in zip(rotations, K, strict=True)]
     rot, ok = p.free_rotation(L, np.asarray(free_temperatures, dtype=float))
-    for T, r_ in zip(free_temperatures, rot):
+    for T, r_ in zip(free_temperatures, rot, strict=True):
         rows.append(f"free_end,{T:g},{r_ * (1 + noise * rng.standard_normal()):.10g},0")
     path = Path(path)
     path.write_text(_header("torsion-test", scene, noise, seed, f"test length {L} m.") + "\n".join(rows) + "\n")
@@ -76,7 +76,7 @@ def tensile_csv(scene, path: str | Path, *, loads=None, noise: float = 0.02, see
             raise RuntimeError(f"synthetic data: the generating scene has failed points at {T} C")
         meas = r.strain if force_ctrl else r.force
         meas = meas * (1 + noise * rng.standard_normal(meas.shape)) + floor * rng.standard_normal(meas.shape)
-        for ld, m in zip(loads, meas):
+        for ld, m in zip(loads, meas, strict=True):
             e, f = (m, ld) if force_ctrl else (ld, m)
             rows.append(f"{T:g},{e:.10g},{f:.10g}")
     path = Path(path)
@@ -167,7 +167,7 @@ def joule_csv(
         f"seed {seed}: mean and standard deviation.",
         "time_s,power_W,force_change_N,force_change_std_N",
     ]
-    lines += [f"{t:.6g},{u:.6g},{m:.8g},{s:.6g}" for t, u, m, s in zip(r["time"], r["input"], mean, std)]
+    lines += [f"{t:.6g},{u:.6g},{m:.8g},{s:.6g}" for t, u, m, s in zip(r["time"], r["input"], mean, std, strict=True)]
     path = Path(path)
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -228,8 +228,8 @@ def thermal_csv(scene, path: str | Path, *, noise_T: float = 0.05, noise_strain:
     """A SYNTHETIC step response of the scene's ``[actuation]`` (input, fibre temperature and
     strain against time) made by the model itself, with Gaussian noise of ``noise_T`` [C] and
     ``noise_strain`` [-]: for the parameter-recovery tests of ``fit-thermal``."""
-    from tcpa.thermal.response import run
     from tcpa.thermal.lumped import lumped_for
+    from tcpa.thermal.response import run
 
     rng = np.random.default_rng(seed)
     r = run(scene)
@@ -244,7 +244,7 @@ def thermal_csv(scene, path: str | Path, *, noise_T: float = 0.05, noise_strain:
     ]
     T = r["temperature"] + rng.normal(0.0, noise_T, r["time"].size)
     e = r["strain"] + rng.normal(0.0, noise_strain, r["time"].size)
-    lines += [f"{a:.6g},{b:.6g},{c:.8g},{d:.8g}" for a, b, c, d in zip(r["time"], r["input"], T, e)]
+    lines += [f"{a:.6g},{b:.6g},{c:.8g},{d:.8g}" for a, b, c, d in zip(r["time"], r["input"], T, e, strict=True)]
     path = Path(path)
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -20,8 +20,8 @@ from tcpa.errors import TcpaWarning
 from tcpa.physics.model import build_model
 from tcpa.solver.status import Status
 from tcpa.thermal.loads import Load, resolve
-from tcpa.thermal.response import temperature_checks
 from tcpa.thermal.lumped import lumped_for
+from tcpa.thermal.response import temperature_checks
 
 #: Points of the static map of the feedforward over the temperature range.
 STATIC_MAP_POINTS = 61
@@ -122,7 +122,7 @@ def _batched(scene, load, on, run, Tm, ym):
         if base_T is None:
             measure = lambda i, T_eff: float(np.interp(T_eff, Tk, yk))  # noqa: E731
         else:
-            measure = lambda i, T_eff: base_y[i] + base_s[i] * (T_eff - base_T[i])  # noqa: E731
+            measure = lambda i, T_eff, y=base_y, s=base_s, T0=base_T: y[i] + s[i] * (T_eff - T0[i])  # noqa: E731
         T, Te, P, y, guard = run(measure)
         m = load.solve(scene, Te, path=False)
         exact, status = np.asarray(m[on], float), m["status"].astype(np.int8)

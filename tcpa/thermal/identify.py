@@ -22,8 +22,8 @@ from itertools import product
 import numpy as np
 from scipy.optimize import least_squares
 
-from tcpa.physics.effects import assembly
 from tcpa.errors import InputError, SceneError
+from tcpa.physics.effects import assembly
 from tcpa.physics.model import build_model
 from tcpa.thermal.response import run
 
@@ -190,7 +190,7 @@ def _coords(free):
 def _starts(scene, names, lo, hi, logged) -> list[np.ndarray]:
     """The scene's values (clipped into the bounds), and for a glass transition two more T_g."""
     x0 = []
-    for n, a, b, lg in zip(names, lo, hi, logged):
+    for n, a, b, lg in zip(names, lo, hi, logged, strict=True):
         v = scene.value(n)
         v = (a + b) / 2 if v is None else (math.log(v) if lg and v > 0 else (a if lg else v))
         x0.append(min(max(v, a + 1e-6 * (b - a)), b - 1e-6 * (b - a)))
@@ -230,7 +230,7 @@ def fit_mechanism(scene, records, mech: Mechanism) -> MechanismFit:
     n_samples = sum(r.time.size for r in records for _ in r.values)
 
     def values(q) -> dict[str, float]:
-        return {n: float(math.exp(v) if lg else v) for n, v, lg in zip(names, q, logged)}
+        return {n: float(math.exp(v) if lg else v) for n, v, lg in zip(names, q, logged, strict=True)}
 
     def resid(q):
         try:
@@ -257,15 +257,15 @@ def fit_mechanism(scene, records, mech: Mechanism) -> MechanismFit:
     p = values(best.x)
     rss = float(np.sum(best.fun**2))
     width = hi - lo
-    pinned = np.array([min(v - a, b - v) < 1e-3 * w for v, a, b, w in zip(best.x, lo, hi, width)])
-    at_bound = [n for n, pin in zip(names, pinned) if pin]
+    pinned = np.array([min(v - a, b - v) < 1e-3 * w for v, a, b, w in zip(best.x, lo, hi, width, strict=True)])
+    at_bound = [n for n, pin in zip(names, pinned, strict=True) if pin]
     sig = _sigmas(best, p, names, logged, pinned, rss)
     final = base.with_values(p)
     preds = [simulate(final, r) for r in records]
     return MechanismFit(
         mech,
         p,
-        dict(zip(names, map(float, sig))),
+        dict(zip(names, map(float, sig), strict=True)),
         at_bound,
         rss,
         int(best.fun.size),

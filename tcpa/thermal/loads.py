@@ -22,8 +22,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from tcpa.physics.effects.base import SceneField, scene_field
 from tcpa.errors import RegistryError, SceneError
+from tcpa.physics.effects.base import SceneField, scene_field
 from tcpa.physics.registry import LOADS
 from tcpa.solver import Status, equilibrium
 

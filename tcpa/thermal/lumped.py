@@ -18,8 +18,8 @@ power from ``T_amb``: ``T(t) = T_amb + P/(h A) (1 - exp(-t/tau))``, ``tau = m c/
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 

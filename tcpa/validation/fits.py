@@ -46,15 +46,14 @@ from typing import Any
 
 import numpy as np
 
-from tcpa.io.data import TensileData
-from tcpa.physics.effects.ply import strand_factors
+from tcpa.errors import InputError
 from tcpa.fitting.fast import fit_fast
 from tcpa.fitting.objective import Objective
+from tcpa.io.data import TensileData
 from tcpa.io.paths import configs_dir, real_data_dir
+from tcpa.physics.effects.ply import strand_factors
 from tcpa.scene import load_scene
 from tcpa.solver.status import Status
-from tcpa.errors import InputError
-
 
 FACTOR = 3.0
 UNTWIST_BOUND = 5.0  # [rad/m per C]
@@ -351,7 +350,7 @@ def verdict(rows: list[dict]) -> dict[str, str]:
         out[reading] = (
             f"{rs[0]['mechanism']} (AIC {rs[0]['aic']:.1f}; next {rs[1]['mechanism']} by "
             f"{d:.1f}: {strength}; Akaike weights "
-            + ", ".join(f"{r['mechanism']} {wi:.2f}" for r, wi in zip(rs, w))
+            + ", ".join(f"{r['mechanism']} {wi:.2f}" for r, wi in zip(rs, w, strict=True))
             + ")"
         )
     return out

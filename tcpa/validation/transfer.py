@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from tcpa.physics.effects.ply import ply_factors
 from tcpa.fitting.fast import fit_fast
+from tcpa.physics.effects.ply import ply_factors
 from tcpa.solver import equilibrium
 from tcpa.solver.status import Status
 from tcpa.validation.fits import (

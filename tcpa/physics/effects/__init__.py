@@ -19,7 +19,7 @@ effect                      kind         MODEL.md
 ``softening_lag``           time         section 13 (heating-rate dependence)
 ==========================  ===========  ===============================================
 
-Effects of other packages register through the entry-point group ``tcpa.physics.effects`` or with
+Effects of other packages register through the entry-point group ``tcpa.effects`` or with
 :func:`register`; a scene switches them on by their own ``enabled`` rule (by default when
 ``[model] extra`` names them).
 """
@@ -28,27 +28,27 @@ import importlib
 import inspect
 import pkgutil
 
-from tcpa.physics.registry import EFFECTS
 from tcpa.physics.effects import fn
 from tcpa.physics.effects.base import (
     Couples,
-    EndLoad,
     Effect,
+    EndLoad,
     Frame,
     HeatLoss,
     Option,
-    SectionEffect,
     ProtocolEffect,
     Quantities,
     RestEffect,
     Rigidity,
     SceneField,
+    SectionEffect,
     StrainEffect,
     TemperatureLaw,
     TermContext,
     TimeEffect,
     scene_field,
 )
+from tcpa.physics.registry import EFFECTS
 
 #: Modules of this package that hold no effect of their own.
 _NOT_EFFECTS = {"assembly", "base", "fn", "strains", "symbolic"}

@@ -7,8 +7,16 @@ from __future__ import annotations
 import numpy as np
 
 from tcpa.errors import SceneError
+from tcpa.physics.effects.base import (
+    Option,
+    Quantities,
+    Rigidity,
+    SceneField,
+    SectionEffect,
+    StrainEffect,
+    TemperatureLaw,
+)
 from tcpa.physics.registry import EFFECTS, LOADS
-from tcpa.physics.effects.base import Option, Quantities, Rigidity, SceneField, SectionEffect, StrainEffect, TemperatureLaw
 
 
 def enabled_effects(scene) -> list:

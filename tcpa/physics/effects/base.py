@@ -43,15 +43,21 @@ Kinds, one base class each (the do-nothing version of every hook is a usable cho
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from tcpa.errors import RegistryError
 from tcpa.physics.effects.strains import strain_map, strains_to_helix
-from tcpa.physics.effects.symbolic import STRAIN_OUTPUTS, X_OUTPUTS, argument_names, load_derivatives, strain_derivatives
-
+from tcpa.physics.effects.symbolic import (
+    STRAIN_OUTPUTS,
+    X_OUTPUTS,
+    argument_names,
+    load_derivatives,
+    strain_derivatives,
+)
 
 # -- scene fields ----------------------------------------------------------------------------
 
@@ -118,13 +124,13 @@ class Quantities(dict):
         except KeyError:
             raise AttributeError(f"no quantity {name!r} (have: {', '.join(self)})") from None
 
-    def copy(self) -> "Quantities":
+    def copy(self) -> Quantities:
         return Quantities(self)
 
-    def take(self, idx) -> "Quantities":
+    def take(self, idx) -> Quantities:
         return Quantities({k: np.asarray(v)[idx] for k, v in self.items()})
 
-    def broadcast(self, n: int) -> "Quantities":
+    def broadcast(self, n: int) -> Quantities:
         """Every quantity as an array of n points (read-only views where it is one value)."""
         return Quantities({k: np.broadcast_to(np.asarray(v, dtype=float), (n,)) for k, v in self.items()})
 

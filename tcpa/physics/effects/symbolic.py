@@ -27,13 +27,14 @@ import json
 import math
 import sys
 import types
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-from tcpa.io.cache import cache_dir, write_atomic
 from tcpa.errors import RegistryError
+from tcpa.io.cache import cache_dir, write_atomic
 
 #: The ten outputs of a strain energy's derivatives (energy, gradient, Hessian in the strains).
 STRAIN_OUTPUTS = ("e", "gk", "gt", "gi", "hkk", "htt", "hii", "hkt", "hki", "hti")
@@ -41,7 +42,7 @@ STRAIN_OUTPUTS = ("e", "gk", "gt", "gi", "hkk", "htt", "hii", "hkt", "hki", "hti
 X_OUTPUTS = ("ga", "gl", "gi", "haa", "hll", "hii", "hal", "hai", "hli")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def argument_names(fn: Callable) -> tuple[str, ...]:
     """The positional parameter names of ``fn``."""
     try:
@@ -98,7 +99,7 @@ class Derivatives:
         if key not in _FUNCTIONS:
             _FUNCTIONS[key] = self._function(_NUMPY_MATH)
         out = _FUNCTIONS[key](*(np.asarray(v, dtype=float) for v in values))
-        return {o: np.asarray(v, dtype=float) for o, v in zip(self.all_outputs, out)}
+        return {o: np.asarray(v, dtype=float) for o, v in zip(self.all_outputs, out, strict=True)}
 
     def to_json(self) -> str:
         return json.dumps(
@@ -106,7 +107,7 @@ class Derivatives:
         )
 
     @classmethod
-    def from_json(cls, text: str) -> "Derivatives":
+    def from_json(cls, text: str) -> Derivatives:
         d = json.loads(text)
         return cls(tuple(d["args"]), tuple(d["outputs"]), tuple(d["all_outputs"]), tuple(d["body"]))
 
@@ -155,11 +156,11 @@ def _generate(names: tuple[str, ...], outputs: tuple[str, ...], exprs: list) -> 
     from sympy.printing.pycode import PythonCodePrinter
 
     exprs = [sp.factor_terms(e) for e in exprs]
-    nonzero = [(o, e) for o, e in zip(outputs, exprs) if e != 0]
+    nonzero = [(o, e) for o, e in zip(outputs, exprs, strict=True) if e != 0]
     printer = PythonCodePrinter({"fully_qualified_modules": True, "standard": "python3"})
     repl, red = sp.cse([e for _, e in nonzero], symbols=sp.numbered_symbols("_x"), optimizations="basic")
     body = [f"{s} = {printer.doprint(v)}" for s, v in repl]
-    body += [f"{o} = {printer.doprint(v)}" for (o, _), v in zip(nonzero, red)]
+    body += [f"{o} = {printer.doprint(v)}" for (o, _), v in zip(nonzero, red, strict=True)]
     return Derivatives(names, tuple(o for o, _ in nonzero), outputs, tuple(body))
 
 

@@ -266,7 +266,9 @@ def _read(name: str) -> str:
 
 def _driver_source() -> str:
     """The driver's text as a kernel holds it: without the stand-in derivatives' import."""
-    return "".join(line for line in _read("driver.py").splitlines(keepends=True) if not line.rstrip().endswith(_STANDIN))
+    return "".join(
+        line for line in _read("driver.py").splitlines(keepends=True) if not line.rstrip().endswith(_STANDIN)
+    )
 
 
 def sources_digest() -> str:

@@ -13,8 +13,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import threading
-from typing import Callable
-
+from collections.abc import Callable
 
 #: Calls of fewer points run in the calling thread alone (starting helpers costs ~0.1 ms, about
 #: a thousand warm-started points).

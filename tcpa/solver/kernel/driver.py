@@ -26,6 +26,7 @@ from tcpa.solver.kernel.numerics.classify import classify, path_status
 from tcpa.solver.kernel.numerics.constants import (
     A0,
     ARMIJO,
+    EDGE,
     HALF_PI,
     L0,
     LINK0,
@@ -40,7 +41,6 @@ from tcpa.solver.kernel.numerics.constants import (
     S_CONVERGED,
     S_LIMIT_POINT,
     S_NO_CONVERGENCE,
-    EDGE,
 )
 from tcpa.solver.kernel.numerics.eigen import inspect_w
 from tcpa.solver.kernel.numerics.jit import INNER, OPTS

@@ -4,16 +4,7 @@ steps' ratios."""
 
 from numba import njit
 
-from tcpa.solver.kernel.numerics.constants import (
-    A0,
-    CARRY_MAX,
-    L0,
-    LINK0,
-    LS,
-    MAX_STEP_RATIO,
-    MAX_WEIGHT,
-    PRED_BLOCK,
-)
+from tcpa.solver.kernel.numerics.constants import A0, CARRY_MAX, L0, LINK0, LS, MAX_STEP_RATIO, MAX_WEIGHT, PRED_BLOCK
 from tcpa.solver.kernel.numerics.jit import INNER
 from tcpa.solver.kernel.numerics.linalg import newton_step
 
