@@ -163,6 +163,30 @@ def params_arg(path: Path | None):
     return fitted_params(path)
 
 
+def run_stage(ctx: typer.Context, stage: str, out: Path | None, overwrite: bool, compute, *, inputs=None):
+    """How a command runs a library stage: the result file (``--out``, else
+    ``runs/<stage>-<time>.h5``) refused before any work if it exists (without ``--overwrite``) or
+    cannot be written; the stage computed (``compute(path)``: the stage writes nothing, the path
+    only places what belongs beside the result, such as a study's journal); its result saved
+    there with this command line and ``inputs`` (name -> file) in its provenance. Expected
+    failures become one line (:func:`guarded`)."""
+    from tcpa.io.outputs import output_path
+
+    def go():
+        path = output_path(result_path(out, stage), overwrite)
+        res = compute(path)
+        res.save(path, overwrite, command=command_line(ctx), inputs=inputs)
+        return res
+
+    return guarded(go)
+
+
+def journal_beside(path: Path) -> str:
+    """The optuna journal file of a study kept beside the result at ``path`` (its folder made)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return str(path.with_suffix(".optuna.journal"))
+
+
 def guarded(fn):
     """The one place where every expected failure of a command becomes ``error: ...``."""
     try:
@@ -249,7 +273,7 @@ def summary(res, table: bool = True) -> None:
             "failures": res.failures,
             "warnings": res.warnings,
             "params": res.params,
-            "summary": res.summary,
+            "summary": res.summary.as_dict() if res.summary else {},
         }
     typer.echo(res.first_line())
     for w in res.warnings:
@@ -258,7 +282,7 @@ def summary(res, table: bool = True) -> None:
         for reason, n in sorted(res.failures.items(), key=lambda kv: -kv[1]):
             typer.echo(f"  {n} {res.unit}: {reason}")
     if table:
-        rows = [{"quantity": k, "value": v} for k, v in res.summary.items() if not isinstance(v, (list, dict))]
+        rows = [{"quantity": k, "value": v} for k, v in res.summary.scalars().items()] if res.summary else []
         print_table(res.stage, rows)
 
 

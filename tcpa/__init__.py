@@ -1,18 +1,20 @@
 """tcpa: mechanics of twisted and coiled polymer actuators (artificial muscles).
 
-Scenes describe a muscle and a test; :func:`equilibrium` solves the uniform-helix model of
-MODEL.md for any loads and temperatures; the stages fit, simulate and sweep, writing HDF5
-results with provenance.
+Scenes describe a muscle and a test (:func:`load_scene`); :func:`equilibrium` solves the
+uniform-helix model of the specification (``docs/specification.md``) for any loads and
+temperatures; the stages fit, simulate and sweep, each returning a :class:`StageResult` that the
+caller writes (HDF5 with provenance) where it wants it.
 """
 
 from tcpa._version import __version__
-from tcpa.errors import DataError, ResultExistsError, ResultFileError, SceneError
+from tcpa.errors import DataError, InputError, ResultExistsError, ResultFileError, SceneError, TcpaError
+from tcpa.io.outputs import StageResult
 from tcpa.io.paths import example_path
 from tcpa.physics.model import Model, build_model, rest_constants
 from tcpa.scene import Scene, load_scene
-from tcpa.solver import DEFAULT_TOL, EquilibriumResult, equilibrium
-from tcpa.solver.status import Status
-from tcpa.stages.simulate import simulate_dma, simulate_isobaric
+from tcpa.solver import DEFAULT_TOL, EquilibriumResult, Status, equilibrium
+from tcpa.stages.simulate_dma import simulate_dma
+from tcpa.stages.simulate_isobaric import simulate_isobaric
 
 #: Stages imported when first used (``tcpa.design``), so ``import tcpa`` stays light (the fits
 #: bring scipy.optimize and scipy.stats, about 0.6 s).
@@ -25,6 +27,7 @@ _LAZY = {
     "fit_thermal": "stages.fit_thermal",
     "design": "stages.design",
     "validate": "stages.validate",
+    "validate_transfer": "stages.validate_transfer",
     "bootstrap": "stages.bootstrap",
 }
 
@@ -38,25 +41,25 @@ def __getattr__(name: str):
 
 
 __all__ = [
-    "fit_fiber",
-    "fit_coupling",
-    "simulate_dma",
-    "simulate_isobaric",
-    "sweep",
-    *_LAZY,
-    "example_path",
-    "__version__",
+    "DEFAULT_TOL",
+    "DataError",
+    "EquilibriumResult",
+    "InputError",
+    "Model",
+    "ResultExistsError",
+    "ResultFileError",
     "Scene",
     "SceneError",
-    "DataError",
-    "ResultFileError",
-    "ResultExistsError",
-    "load_scene",
-    "Model",
-    "build_model",
-    "rest_constants",
-    "equilibrium",
-    "EquilibriumResult",
+    "StageResult",
     "Status",
-    "DEFAULT_TOL",
+    "TcpaError",
+    "__version__",
+    "build_model",
+    "equilibrium",
+    "example_path",
+    "load_scene",
+    "rest_constants",
+    "simulate_dma",
+    "simulate_isobaric",
+    *_LAZY,
 ]

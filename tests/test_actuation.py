@@ -153,9 +153,11 @@ def test_fit_thermal_recovers_synthetic_parameters(tmp_path):
     )
     truth = lumped_for(sc)
     path = thermal_csv(sc, tmp_path / "synthetic-thermal.csv", noise_T=0.05, noise_strain=2e-5, seed=3)
-    res = fit_thermal(sc.with_values({"actuation.h": 12.0, "model.softening_lag": 0.7}), path, tmp_path / "fit.h5")
-    d, du = res.summary["derived"], res.summary["derived_uncertainty"]
-    p, u = res.params, res.summary["uncertainty"]
+    res = fit_thermal(sc.with_values({"actuation.h": 12.0, "model.softening_lag": 0.7}), path).saved(
+        tmp_path / "fit.h5"
+    )
+    d, du = res.summary.derived, res.summary.derived_uncertainty
+    p, u = res.params, res.summary.uncertainty
     got = {"C_th": (d["C_th"], du["C_th"]), "G": (d["G"], du["G"])}
     got["t_r"] = (p["model.softening_lag"], u["model.softening_lag"])
     for name, true in (("C_th", truth.C_th), ("G", truth.G), ("t_r", 2.0)):
@@ -201,10 +203,10 @@ def test_stage_writes_its_result_and_figures(tmp_path):
             "model.softening_lag": 2.0,
         }
     )
-    res = simulate_actuation(sc, tmp_path / "a.h5", frequencies=[0.001, 0.01, 0.1])
+    res = simulate_actuation(sc, frequencies=[0.001, 0.01, 0.1]).saved(tmp_path / "a.h5")
     s = res.summary
-    assert s["failed_steps"] == 0 and s["strain_steady_change"] < 0  # contracts when heated
-    assert s["temperature_time_constant_s"] == pytest.approx(lumped_for(sc).tau, rel=0.01)
+    assert s.failed_steps == 0 and s.metrics["strain_steady_change"] < 0  # contracts when heated
+    assert s.metrics["temperature_time_constant_s"] == pytest.approx(lumped_for(sc).tau, rel=0.01)
     figs = plot_result(res.path)
     assert len(figs) == 2 and all(p.exists() for p in figs)
 

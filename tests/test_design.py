@@ -34,21 +34,21 @@ def test_round_trip_a_random_geometry(dma, tmp_path, seed):
         if bool(e["feasible"]) and float(e["stroke"]) > 0.01:
             break
     target, w0 = float(e["stroke"]), float(e["work_per_length"])
-    r = design(dma, tmp_path / "d.h5", stroke=target, load=load, max_temperature=62.0, **RANGES)
+    r = design(dma, stroke=target, load=load, max_temperature=62.0, **RANGES).saved(tmp_path / "d.h5")
     assert r.status == "ok"
-    p = r.summary["prediction"]
+    p = r.summary.prediction
     assert abs(p["stroke"] - target) <= 0.01 * target
     assert p["work_per_length"] >= w0 * (1 - 1e-9)
     # The absolute work at the same muscle length: F * stroke * L, the same or more.
-    L = r.summary["muscle_length_m"]
+    L = r.summary.muscle_length_m
     assert p["work_J"] >= load * target * L * (1 - 0.01)
 
 
 def test_infeasible_target_says_so_and_names_the_closest(dma, tmp_path):
     # 10 % at 20 N: every coil of the DMA table's fibre straightens under that load.
-    r = design(dma, tmp_path / "d.h5", stroke=0.1, load=20.0, max_temperature=62.0, **RANGES)
+    r = design(dma, stroke=0.1, load=20.0, max_temperature=62.0, **RANGES).saved(tmp_path / "d.h5")
     assert r.status == "infeasible"
-    msg = r.summary["message"]
+    msg = r.summary.message
     assert msg.startswith("no design in the ranges reaches a stroke of 0.1 at 20 N") and "the closest is" in msg
     with h5py.File(r.path) as f:  # never an empty file
         assert f.attrs["status_text"] == msg and f.attrs["closest_stroke"] < 0.1
@@ -106,7 +106,6 @@ def test_design_figures(dma, tmp_path):
 
     r = design(
         dma,
-        tmp_path / "d.h5",
         stroke=0.08,
         load=0.5,
         max_temperature=62.0,
@@ -114,6 +113,6 @@ def test_design_figures(dma, tmp_path):
         pitch_ratio=(1.0, 2.0, 5),
         twist=(0.0, 300.0, 16),
         refine=False,
-    )
+    ).saved(tmp_path / "d.h5")
     figs = plot_result(r.path)
     assert len(figs) == 2 and all(p.exists() for p in figs)

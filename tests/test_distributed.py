@@ -55,13 +55,13 @@ def _direct(dma):
 def test_chunked_sweep_on_two_workers_equals_the_single_process_sweep(tmp_path, dma, kind):
     if kind == "dask":
         pytest.importorskip("distributed")
-    one = sweep(dma, None, tmp_path / "one.h5", **GRID, chunk=10_000)  # one chunk per map, here
-    assert one.summary["chunks"] == 2
+    one = sweep(dma, None, **GRID, chunk=10_000).saved(tmp_path / "one.h5")  # one chunk per map, here
+    assert one.summary.chunks == 2
     with make_executor(workers=2) if kind == "processes" else make_executor(dask_workers=2) as ex:
         assert ex.workers == 2
-        two = sweep(dma, None, tmp_path / "two.h5", **GRID, chunk=4, executor=ex)
-    assert two.summary["chunks"] == 8 + 6  # 30 and 24 geometries in chunks of 4
-    assert two.summary["executor"].startswith("local processes" if kind == "processes" else "dask")
+        two = sweep(dma, None, **GRID, chunk=4, executor=ex).saved(tmp_path / "two.h5")
+    assert two.summary.chunks == 8 + 6  # 30 and 24 geometries in chunks of 4
+    assert two.summary.executor.startswith("local processes" if kind == "processes" else "dask")
     a, b = _maps(one.path), _maps(two.path)
     _assert_same(a, b)
     direct = _direct(dma)
@@ -123,13 +123,12 @@ def test_killed_sweep_keeps_its_chunks_and_resumes(tmp_path, dma):
     fresh = sweep(
         dma,
         None,
-        tmp_path / "fresh.h5",
         spring_index=(1.5, 8.0, 30),
         pitch_ratio=(1.0, 2.0, 30),
         twist=(0.0, 200.0, 30),
         loads=40,
         chunk=10_000,
-    )
+    ).saved(tmp_path / "fresh.h5")
     _assert_same(_maps(out), _maps(fresh.path))
 
 
@@ -139,13 +138,13 @@ def test_bootstrap_is_the_same_on_any_executor(tmp_path, dma):
     rows = resample_rows(d, 0, 3)
     for t in d.states():  # stratified: each state keeps its number of rows
         assert np.sum(d.temperature[rows] == t) == np.sum(d.temperature == t)
-    here = bootstrap(dma, data, tmp_path / "b1.h5", case="B1", resamples=6, seed=0)
+    here = bootstrap(dma, data, case="B1", resamples=6, seed=0).saved(tmp_path / "b1.h5")
     with make_executor(workers=2) as ex:
-        there = bootstrap(dma, data, tmp_path / "b2.h5", case="B1", resamples=6, seed=0, executor=ex)
+        there = bootstrap(dma, data, case="B1", resamples=6, seed=0, executor=ex).saved(tmp_path / "b2.h5")
     with h5py.File(here.path) as a, h5py.File(there.path) as b:
         np.testing.assert_array_equal(a["resample_params"][()], b["resample_params"][()])
         P = a["resample_params"][()]
-    st = here.summary["stats"]["geometry.initial_internal_twist"]
+    st = here.summary.stats["geometry.initial_internal_twist"]
     # The generator's tau_00 is 80 rad/m (SYNTHETIC data); the bootstrap spread is real and
     # small, and the interval holds the full-data estimate.
     assert st["std"] > 0 and st["p2_5"] <= st["full_data"] <= st["p97_5"]
@@ -308,5 +307,5 @@ def test_sweep_on_a_running_dask_cluster_from_the_command_line(tmp_path, dma):
         sched.wait(timeout=60)
     with h5py.File(tmp_path / "remote.h5") as f:
         assert f.attrs["executor"].startswith(f"dask at {addr} (2 workers")
-    one = sweep(dma, None, tmp_path / "one.h5", **GRID, chunk=10_000)
+    one = sweep(dma, None, **GRID, chunk=10_000).saved(tmp_path / "one.h5")
     _assert_same(_maps(tmp_path / "remote.h5"), _maps(one.path))

@@ -139,7 +139,11 @@ def test_python_examples_run(tmp_path, doc):
     for code in _blocks(ROOT / doc, "python"):
         p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
         assert p.returncode == 0, f"{doc}: the Python example failed:\n{code}\n{p.stderr}"
-        assert sorted(tmp_path.rglob("*.h5")) == []  # library calls without a path write nothing
+        # A library call writes nothing; a result is written only where the example saves it.
+        asked = sorted(tmp_path / name for name in re.findall(r"\.saved?\(\"([^\"]+)\"", code))
+        assert sorted(tmp_path.rglob("*.h5")) == asked
+        for f in asked:
+            f.unlink()
 
 
 def _class_lines(code: str) -> list[str]:

@@ -41,16 +41,18 @@ def test_a_dask_worker_killed_mid_sweep_changes_nothing(tmp_path, dma):
     pytest.importorskip("distributed")
     from tcpa.parallel.executors import make_executor
 
-    ref = sweep(dma, None, None, **GRID, chunk=3)
+    ref = sweep(dma, None, **GRID, chunk=3)
     with make_executor(dask_workers=2) as ex:
         kill = KillOnFirstChunk(ex._client)
-        res = sweep(dma, None, tmp_path / "killed.h5", **GRID, chunk=3, executor=ex, progress=kill)
+        res = sweep(
+            dma, None, **GRID, chunk=3, executor=ex, progress=kill, checkpoint=tmp_path / "killed.partial.h5"
+        ).saved(tmp_path / "killed.h5")
     assert kill.killed is not None  # a worker process did die while chunks were left
-    assert res.summary["chunks"] > 20
+    assert res.summary.chunks > 20
     with h5py.File(res.path) as f:
         for g in ("si_twist", "pitch_si"):
             for name, *_ in FIELDS:
-                np.testing.assert_array_equal(f[g][name][()], ref.details[g][name], err_msg=f"{g}/{name}")
+                np.testing.assert_array_equal(f[g][name][()], ref.arrays[g][name], err_msg=f"{g}/{name}")
     assert not (tmp_path / "killed.partial.h5").exists()
 
 

@@ -42,11 +42,11 @@ def runs(joule, tmp_path_factory):
 def fitted(joule, runs):
     """Fitted on the 0.3 W run alone, the three others predicted."""
     held = [runs[P] for P in POWERS if P != FIT_AT]
-    return fit_thermal(joule, runs[FIT_AT], None, predict=held, mechanisms_spec=[GLASS_NATURAL])
+    return fit_thermal(joule, runs[FIT_AT], predict=held, mechanisms_spec=[GLASS_NATURAL])
 
 
 def test_fitted_on_one_power_it_predicts_the_others_better_than_the_linear_baseline(fitted):
-    rows = {r["run"]: r for r in fitted.summary["runs"]}
+    rows = {r["run"]: r for r in fitted.summary.runs}
     held = [r for r in rows.values() if r["role"] == "predict"]
     assert len(held) == 3 and fitted.failed == 0
     for r in held:
@@ -54,20 +54,20 @@ def test_fitted_on_one_power_it_predicts_the_others_better_than_the_linear_basel
     above = [r for r in held if "0.4 W" in r["run"]]
     assert above and above[0]["model_pct_of_peak"] <= 8.0
     # The recovered glass transition: inside its physical bounds and within 3 sigma of the truth.
-    p, u = fitted.params, fitted.summary["uncertainty"]
+    p, u = fitted.params, fitted.summary.uncertainty
     T_g = p["material.glass_transition_temperature"]
     assert 30.0 < T_g < 120.0 and abs(T_g - 70.0) <= 3 * u["material.glass_transition_temperature"]
     assert p["actuation.specific_heat"] == pytest.approx(1700.0, rel=0.01)
 
 
 def test_cooling_is_faster_than_heating_and_the_model_says_by_how_much(fitted):
-    for r in fitted.summary["runs"]:
+    for r in fitted.summary.runs:
         data = r["tau_heat_data_s"] / r["tau_cool_data_s"]
         model = r["tau_heat_model_s"] / r["tau_cool_model_s"]
         linear = r["tau_heat_linear_s"] / r["tau_cool_linear_s"]
         assert model == pytest.approx(data, rel=0.20)
         assert linear == pytest.approx(1.0, rel=0.05)  # one time constant: symmetric by construction
-    at_fit = [r for r in fitted.summary["runs"] if r["role"] == "fit"][0]
+    at_fit = [r for r in fitted.summary.runs if r["role"] == "fit"][0]
     assert at_fit["tau_heat_data_s"] / at_fit["tau_cool_data_s"] > 1.5
 
 
@@ -75,8 +75,8 @@ def test_aic_names_the_mechanism_that_made_the_data(joule, runs):
     no_lag = [
         I.Mechanism(law, conv, False) for law in ("linear", "glass_transition") for conv in ("constant", "natural")
     ]
-    res = fit_thermal(joule, runs[FIT_AT], None, mechanisms_spec=no_lag)
-    ranked = res.summary["mechanisms"]
+    res = fit_thermal(joule, runs[FIT_AT], mechanisms_spec=no_lag)
+    ranked = res.summary.mechanisms
     assert ranked[0]["mechanism"] == GLASS_NATURAL.name and ranked[1]["delta_aic"] > 10
     assert res.params["model.softening_law"] == "glass_transition"
 
@@ -228,7 +228,7 @@ def test_a_run_without_an_off_segment_reports_heating_only(joule, tmp_path):
         {**SYNTHETIC_JOULE, "actuation.t_off": None, "actuation.duration": 60.0, "actuation.steps": 301}
     )
     p = joule_csv(truth, 0.3, tmp_path / "on-only.csv", seed=3)
-    res = fit_thermal(joule, p, None, mechanisms_spec=[GLASS_NATURAL])
-    row = res.summary["runs"][0]
+    res = fit_thermal(joule, p, mechanisms_spec=[GLASS_NATURAL])
+    row = res.summary.runs[0]
     assert math.isfinite(row["tau_heat_data_s"]) and math.isnan(row["tau_cool_data_s"])
     assert row["note"] == "no off segment: heating time constant only"

@@ -223,14 +223,8 @@ def test_generated_scenes_are_sane_and_unit_free(torsion, coupling, bc, axial, f
 def test_stages_survive_hard_scenes(tmp_path, dma):
     # A sweep over geometries that include closing and straight coils records every geometry.
     r = tcpa.sweep(
-        dma,
-        None,
-        tmp_path / "sw.h5",
-        spring_index=(0.2, 30.0, 6),
-        pitch_ratio=(0.05, 20.0, 5),
-        twist=(0.0, 400.0, 4),
-        loads=10,
-    )
+        dma, None, spring_index=(0.2, 30.0, 6), pitch_ratio=(0.05, 20.0, 5), twist=(0.0, 400.0, 4), loads=10
+    ).saved(tmp_path / "sw.h5")
     import h5py
 
     with h5py.File(r.path) as f:

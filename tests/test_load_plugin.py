@@ -51,8 +51,8 @@ def test_a_weight_equals_the_isobaric_load_of_its_force(weight, tmp_path):
     np.testing.assert_allclose(a["strain"], b["strain"], rtol=1e-10, atol=1e-14)
     np.testing.assert_allclose(a["force"], m * G, rtol=1e-12)
     # Through the stage, and closed loop on strain.
-    res = simulate_actuation(sc, tmp_path / "w.h5")
-    assert res.summary["load"] == "weight" and res.summary["failed_steps"] == 0
+    res = simulate_actuation(sc).saved(tmp_path / "w.h5")
+    assert res.summary.load == "weight" and res.summary.failed_steps == 0
     ca = control(sc, 0.11, kp=20.0, ki=2.0)
     cb = control(ref, 0.11, kp=20.0, ki=2.0)
     np.testing.assert_allclose(ca["measured"], cb["measured"], rtol=1e-10, atol=1e-14)

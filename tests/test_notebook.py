@@ -43,13 +43,13 @@ def test_results_read_with_xarray_and_export_as_csv(tmp_path):
     assert dict(ds.sizes) == {"temperature": 2, "force": 5} and ds["strain"].attrs["units"] == "-"
     assert list(ds["status"].attrs["flag_values"]) == [int(s) for s in tcpa.Status]
     res = tcpa.sweep(
-        scene, None, tmp_path / "sw.h5", spring_index=(2, 4, 3), pitch_ratio=(1, 2, 4), twist=(0, 100, 5), loads=10
-    )
+        scene, None, spring_index=(2, 4, 3), pitch_ratio=(1, 2, 4), twist=(0, 100, 5), loads=10
+    ).saved(tmp_path / "sw.h5")
     g = xr.open_dataset(res.path, engine="h5netcdf", group="si_twist")
     assert dict(g.sizes) == {"spring_index": 3, "tau_00": 5}
     np.testing.assert_array_equal(g["spring_index"].values, [2.0, 3.0, 4.0])
-    np.testing.assert_array_equal(g["max_work"].values, res.details["si_twist"]["max_work"])
-    dma = tcpa.simulate_dma(scene, None, tmp_path / "dma.h5")
+    np.testing.assert_array_equal(g["max_work"].values, res.arrays["si_twist"]["max_work"])
+    dma = tcpa.simulate_dma(scene).saved(tmp_path / "dma.h5")
     d = xr.open_dataset(dma.path, engine="h5netcdf")
     assert d["alpha"].dims == ("temperature", "force") and d["strain"].attrs["units"] == "-"
     files = export_csv(dma.path, tmp_path / "csv")

@@ -21,13 +21,13 @@ def results(tmp_path_factory):
     t_csv = synthetic.torsion_csv(tor, tmp / "synthetic-torsion.csv", seed=0)
     d_csv = synthetic.tensile_csv(dma.with_values(SYNTHETIC_DMA_B2), tmp / "synthetic-dma.csv", seed=1)
     return {
-        "fit-fiber": tcpa.fit_fiber(tor, t_csv, tmp / "ff.h5").path,
-        "fit-coupling": tcpa.fit_coupling(dma, d_csv, tmp / "fc.h5", case="all", method="fast").path,
-        "simulate-dma": tcpa.simulate_dma(dma, None, tmp / "dma.h5").path,
-        "simulate-isobaric": tcpa.simulate_isobaric(tcpa.load_scene(CONFIGS / "water.toml"), None, tmp / "iso.h5").path,
+        "fit-fiber": tcpa.fit_fiber(tor, t_csv).save(tmp / "ff.h5"),
+        "fit-coupling": tcpa.fit_coupling(dma, d_csv, case="all", method="fast").save(tmp / "fc.h5"),
+        "simulate-dma": tcpa.simulate_dma(dma).save(tmp / "dma.h5"),
+        "simulate-isobaric": tcpa.simulate_isobaric(tcpa.load_scene(CONFIGS / "water.toml")).save(tmp / "iso.h5"),
         "sweep": tcpa.sweep(
-            dma, None, tmp / "sw.h5", spring_index=(1.5, 8, 6), pitch_ratio=(1, 2, 4), twist=(0, 200, 5), loads=15
-        ).path,
+            dma, None, spring_index=(1.5, 8, 6), pitch_ratio=(1, 2, 4), twist=(0, 200, 5), loads=15
+        ).save(tmp / "sw.h5"),
     }
 
 
@@ -63,7 +63,7 @@ def test_every_stage_draws_its_figures(results, kind, monkeypatch):
 def test_unstable_points_are_drawn_differently(tmp_path, monkeypatch):
     # A free end with coupling: every equilibrium is a saddle within uniform helices.
     water = tcpa.load_scene(CONFIGS / "water.toml")
-    r = tcpa.simulate_dma(water, None, tmp_path / "w.h5")
+    r = tcpa.simulate_dma(water).saved(tmp_path / "w.h5")
     labels = []
     real_save = plots._save
     monkeypatch.setattr(

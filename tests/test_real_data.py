@@ -2,15 +2,17 @@
 effect, and the validation stage recovering a known untwist from SYNTHETIC data."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from conftest import CONFIGS, ROOT
 
 import tcpa
+from tcpa import validation as V
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.paths import real_data_dir
-from tcpa.validation import fits as V
+from tcpa.validation import bounds as VB
 
 
 def test_real_data_ship_with_the_project_and_their_provenance():
@@ -111,7 +113,7 @@ def test_validate_recovers_a_known_untwist_from_synthetic_data(tmp_path):
     ds = V.shipped_datasets()[0]
     sc = ds.scene
     truth = {
-        **V.mechanism_overrides("untwist", "material"),
+        **VB.mechanism_overrides("untwist", "material"),
         "material.untwist_rate": -0.9,
         "material.bending_rigidity": 3.0e-5,
         "material.torsional_rigidity": 2.0e-5,
@@ -126,25 +128,25 @@ def test_validate_recovers_a_known_untwist_from_synthetic_data(tmp_path):
     )
     data = read_tensile_csv(path, sc)
     r = V.fit_one(ds, sc, data, "untwist", "material", starts=16)
-    got = {p["name"]: p["value"] for p in r["params"]}
+    got = r.values
     # Within 10 %: with 0.5 % noise the fitted rate came out at -0.852 (seed 4): the untwist rate
     # trades against the fitted slack and amorphous softening, which are free in this fit too.
     assert got["material.untwist_rate"] == pytest.approx(-0.9, rel=0.10)
-    assert r["rmse_N"] < 0.02 and r["failed_points"] == 0
+    assert r.rmse_N < 0.02 and r.failed_points == 0
     micro = V.fit_one(ds, sc, data, "microstructure", "material", starts=16)
-    assert math.isnan(micro["aic"]) or micro["aic"] >= r["aic"] - 2.0
+    assert math.isnan(micro.aic) or micro.aic >= r.aic - 2.0
 
 
 def test_fits_at_their_bounds_are_said_on_the_first_line():
     from tcpa.io.outputs import StageResult
-    from tcpa.stages.validate import _bound_caveat
+    from tcpa.stages.validate import bound_caveat
 
-    rows = [{"at_bound": ["material.bending_rigidity"]}, {"at_bound": []}, {"at_bound": ["protocol.slack"]}]
-    caveat = _bound_caveat(rows)
+    rows = [SimpleNamespace(at_bound=a) for a in (["material.bending_rigidity"], [], ["protocol.slack"])]
+    caveat = bound_caveat(rows)
     assert caveat.startswith("2 of 3 fits have a parameter at its bound")
     line = StageResult("validate", "ok", total=40, unit="fitted data points", caveat=caveat).first_line()
     assert line == f"validate: done (40 fitted data points); {caveat}"
-    assert _bound_caveat([{"at_bound": []}]) == ""
+    assert bound_caveat([SimpleNamespace(at_bound=[])]) == ""
 
 
 def _lab_scene(tmp_path, drop=(), name="mine.toml", src="monocoil.toml"):
@@ -165,7 +167,7 @@ def test_validate_your_own_specimen_without_a_recorded_link(tmp_path):
     scene = _lab_scene(tmp_path, drop=("link",))
     sc = tcpa.load_scene(scene)
     assert sc.specimen.link is None
-    box = V.bounds(sc, "microstructure", "material")
+    box = VB.bounds(sc, "microstructure", "material")
     assert box["geometry.initial_internal_twist"] == (0.0, pytest.approx(2 / 0.74e-3))
     data = V.shipped_datasets()[0].data_path
     out = tmp_path / "v.h5"
@@ -213,7 +215,7 @@ def test_a_second_real_specimen_ships_with_its_provenance_and_its_unrecorded_geo
     sc = tcpa.load_scene("monocoil-1mm")
     data = read_tensile_csv(d / "monocoil-1mm-isometric.csv", sc)
     assert sorted(np.unique(data.temperature)) == [25.0, 150.0] and data.force.size == 42
-    box = V.bounds(sc, "microstructure", "normal")
+    box = VB.bounds(sc, "microstructure", "normal")
     assert box["geometry.coils_per_length"] == (150.0, 1000.0)
     assert box["geometry.initial_internal_twist"] == (0.0, pytest.approx(2000.0))
 

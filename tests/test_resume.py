@@ -94,7 +94,8 @@ def test_two_local_workers_share_one_study(tmp_path):
     data = synthetic.tensile_csv(tcpa.load_scene(CONFIGS / "dma.toml", SYNTHETIC_DMA_B2), tmp_path / "d.csv", seed=1)
     out = tmp_path / "fit.h5"
     dma = tcpa.load_scene(CONFIGS / "dma.toml")
-    res = tcpa.fit_coupling(dma, data, out, case="B1", method="paper", trials=60, workers=2)
+    journal = str(out.with_suffix(".optuna.journal"))  # where the command line keeps the study
+    res = tcpa.fit_coupling(dma, data, case="B1", method="paper", trials=60, workers=2, storage=journal, shared=False)
     study = _load(out.with_suffix(".optuna.journal"))
     fin = _finished(study)
     # Each worker stops once the study holds the requested trials; one may finish the trial it

@@ -18,16 +18,16 @@ def test_forces_are_the_reference_reactions_at_the_muscle_strain(tmp_path):
     s = 0.03
     sc = tcpa.load_scene(CONFIGS / "monocoil.toml", {"model.slack": True, "protocol.slack": s})
     e = np.linspace(0.0, 0.3, 7)
-    res = simulate_isometric(sc, None, tmp_path / "iso.h5", strains=e)
-    F = res.details["force"]
-    assert (res.details["status"] == 0).all()
+    res = simulate_isometric(sc, None, strains=e).saved(tmp_path / "iso.h5")
+    F = res.arrays["force"]
+    assert (res.arrays["status"] == 0).all()
     for row, T in enumerate((sc.temperatures.low, sc.temperatures.actuation)):
         for j, ej in enumerate(e):
             em = (1 + ej) / (1 + s) - 1  # the muscle's strain at the recorded one
             ref = reference_point(sc, T, em)
             assert F[row, j] == pytest.approx(max(ref["force"], 0.0), rel=1e-7, abs=1e-9)
     # Below the slack the cold muscle carries nothing; heated it contracts and pulls.
-    assert F[0, 0] == 0.0 and res.summary["max_active_force_N"] > 0
+    assert F[0, 0] == 0.0 and res.summary.max_active_force_N > 0
 
 
 def test_the_command_writes_the_result(tmp_path):

@@ -15,12 +15,11 @@ from ..common import (
     SetOpt,
     WorkersOpt,
     app,
-    command_line,
     executor_for,
     finish,
     guarded,
     print_table,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -52,27 +51,20 @@ def bootstrap_cmd(
         executor_for(workers, scheduler, dask_workers) as ex,
         Progress(resamples, "bootstrap fits", enabled=None if not quiet else False) as bar,
     ):
-        res = guarded(
-            lambda: bootstrap(
-                sc,
-                data,
-                result_path(out, "bootstrap"),
-                case=case,
-                resamples=resamples,
-                seed=seed,
-                executor=ex,
-                overwrite=overwrite,
-                command=command_line(ctx),
-                progress=bar,
-            )
+        res = run_stage(
+            ctx,
+            "bootstrap",
+            out,
+            overwrite,
+            lambda _path: bootstrap(sc, data, case=case, resamples=resamples, seed=seed, executor=ex, progress=bar),
         )
     summary(res, table=False)
     typer.echo(
-        f"case {res.summary['case']}, {res.summary['converged']}/{res.summary['resamples']} resamples "
-        f"converged, {res.summary['executor']}"
+        f"case {res.summary.case}, {res.summary.converged}/{res.summary.resamples} resamples "
+        f"converged, {res.summary.executor}"
     )
     print_table(
         "parameters (SYNTHETIC data)" if "synthetic" in data.name.lower() else "parameters",
-        [{"parameter": n, **v} for n, v in res.summary["stats"].items()],
+        [{"parameter": n, **v} for n, v in res.summary.stats.items()],
     )
     finish(res, allow_partial)

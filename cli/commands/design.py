@@ -18,7 +18,7 @@ from ..common import (
     maybe_plot,
     parse_grid,
     print_table,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -48,10 +48,13 @@ def design_cmd(
     from tcpa.stages.design import design
 
     sc = guarded(lambda: scene_arg(scene, set_))
-    res = guarded(
-        lambda: design(
+    res = run_stage(
+        ctx,
+        "design",
+        out,
+        overwrite,
+        lambda _path: design(
             sc,
-            result_path(out, "design"),
             stroke=stroke,
             load=load,
             max_temperature=max_temperature,
@@ -60,34 +63,35 @@ def design_cmd(
             twist=parse_grid(twist),
             muscle_length=muscle_length,
             objective=objective,
-            overwrite=overwrite,
-            command=command_line(ctx),
-        )
+        ),
     )
     s = res.summary
     summary(res, table=False)
     if res.status != "ok":
-        typer.secho(s["message"], fg=typer.colors.YELLOW)
+        typer.secho(s.message, fg=typer.colors.YELLOW)
         typer.echo(f"design: infeasible -> {res.path}")
         raise typer.Exit(1)
     typer.echo(
-        f"{s['feasible_designs']} designs meet a stroke of {s['target_stroke']:.4g} at {s['load_N']:g} N "
-        f"(heated to {s['max_temperature_C']:g} C); Pareto front {s['pareto_size']}; recommended by {s['objective']} "
-        f"in {s['wall_time_s']:.2f} s"
+        f"{s.feasible_designs} designs meet a stroke of {s.target_stroke:.4g} at {s.load_N:g} N "
+        f"(heated to {s.max_temperature_C:g} C); Pareto front {s.pareto_size}; recommended by {s.objective} "
+        f"in {s.wall_time_s:.2f} s"
     )
-    if s["on_edge"]:
+    if s.on_edge:
         typer.secho(
             "the recommended design lies on the edge of the ranges ("
-            + "; ".join(s["on_edge"])
+            + "; ".join(s.on_edge)
             + "): widen them if the making allows",
             fg=typer.colors.YELLOW,
         )
     print_table(
-        "recommended design", [{"quantity": k, "value": v} for k, v in {**s["recommended"], **s["prediction"]}.items()]
+        "recommended design", [{"quantity": k, "value": v} for k, v in {**s.recommended, **s.prediction}.items()]
     )
-    print_table("recipe (SI units: m, turns)", [{"step": k, "value": v} for k, v in s["recipe"].items()])
+    print_table("recipe (SI units: m, turns)", [{"step": k, "value": v} for k, v in s.recipe.items()])
     if check:
-        c = guarded(lambda: check_design(sc, res, res.path.with_name(res.path.stem + "-check.h5"), overwrite=True))
+        c, sim = guarded(lambda: check_design(sc, res))
+        c["path"] = guarded(
+            lambda: sim.save(res.path.with_name(res.path.stem + "-check.h5"), overwrite=True, command=command_line(ctx))
+        )
         ok = c["meets"] and c["status"] == 0
         typer.echo(
             f"design --check: {'ok' if ok else 'FAILED'}: target stroke {c['target_stroke']:.5g}, "

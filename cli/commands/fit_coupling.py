@@ -13,13 +13,13 @@ from ..common import (
     PlotOpt,
     SetOpt,
     app,
-    command_line,
     finish,
     guarded,
+    journal_beside,
     maybe_plot,
     params_rows,
     print_table,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -60,33 +60,38 @@ def fit_coupling_cmd(
 
     sc = guarded(lambda: scene_arg(scene, set_))
     n_cases = 6 if (case or sc.fit.case) == "all" else 1
-    uses_optuna = (method or sc.fit.method) in ("paper", "compare") and workers == 1
+    uses_study = (method or sc.fit.method) in ("paper", "compare")
+    uses_optuna = uses_study and workers == 1
     with Progress(
         (trials or sc.fit.trials) * n_cases,
         "paper protocol trials",
         enabled=None if (uses_optuna and not quiet) else False,
     ) as bar:
-        res = guarded(
-            lambda: fit_coupling(
+        res = run_stage(
+            ctx,
+            "fit-coupling",
+            out,
+            overwrite,
+            lambda path: fit_coupling(
                 sc,
                 data,
-                result_path(out, "fit-coupling"),
                 case=case,
                 method=method,
                 trials=trials,
                 seed=seed,
-                storage=storage,
+                # The paper route's study: --storage, shared with other processes, or a journal
+                # file beside the result (an interrupted fit resumes from it).
+                storage=storage if storage is not None else (journal_beside(path) if uses_study else None),
+                shared=storage is not None,
                 workers=workers,
-                overwrite=overwrite,
                 study=study,
                 worker=worker,
-                command=command_line(ctx),
                 progress=bar if uses_optuna else None,
-            )
+            ),
         )
     summary(res, table=False)
-    unit = res.summary["unit"] if res.summary["unit"] not in ("", "-") else "(strain)"
-    typer.echo(f"best case {res.summary['best_case']}, rmse {res.rmse:.4g} {unit}")
+    unit = res.summary.unit if res.summary.unit not in ("", "-") else "(strain)"
+    typer.echo(f"best case {res.summary.best_case}, rmse {res.rmse:.4g} {unit}")
     print_table(
         "cases",
         [
@@ -98,17 +103,17 @@ def fit_coupling_cmd(
                 "trials": r["trials"],
                 "status": r["status"],
             }
-            for r in res.summary["table"]
+            for r in res.summary.table
         ],
     )
     best = next(
         r
-        for r in res.summary["table"]
-        if r["case"] == res.summary["best_case"]
+        for r in res.summary.table
+        if r["case"] == res.summary.best_case
         and r["params"] == {k: v for k, v in res.params.items() if k in r["params"]}
     )
     print_table(
-        f"fitted parameters of the best case ({res.summary['best_case']}, {best['method']} route)",
+        f"fitted parameters of the best case ({res.summary.best_case}, {best['method']} route)",
         params_rows(best["params"], bounds={}, at_bound=best["at_bound"]) if best["params"] else [],
     )
     maybe_plot(res, plot)

@@ -13,14 +13,12 @@ from ..common import (
     PlotOpt,
     SetOpt,
     app,
-    command_line,
     finish,
     fmt,
-    guarded,
     maybe_plot,
     params_rows,
     print_table,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -40,16 +38,12 @@ def fit_fiber_cmd(
     """Fit the torsion table (C_tot, C_3, zeta_C, zeta_C3, tau_00) to a torsion test."""
     from tcpa.stages.fit_fiber import fit_fiber
 
-    res = guarded(
-        lambda: fit_fiber(
-            scene_arg(scene, set_), data, result_path(out, "fit-fiber"), overwrite=overwrite, command=command_line(ctx)
-        )
-    )
+    res = run_stage(ctx, "fit-fiber", out, overwrite, lambda _path: fit_fiber(scene_arg(scene, set_), data))
     summary(res)
     rows = params_rows(res.params)
     for r in rows:
-        r["1 sigma"] = res.summary["uncertainty"][r["parameter"]]
+        r["1 sigma"] = res.summary.uncertainty[r["parameter"]]
     print_table("fitted parameters", rows)
-    typer.echo(f"rmse: {fmt(res.rmse)}; fitted table: {res.summary['fitted_toml']}")
+    typer.echo(f"rmse: {fmt(res.rmse)}; fitted table: {res.sidecar_path('.toml')}")
     maybe_plot(res, plot)
     finish(res, allow_partial)

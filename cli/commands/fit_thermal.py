@@ -14,12 +14,10 @@ from ..common import (
     PlotOpt,
     SetOpt,
     app,
-    command_line,
     finish,
-    guarded,
     maybe_plot,
     print_table,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -54,35 +52,36 @@ def fit_thermal_cmd(
     from tcpa.scene import field_unit
     from tcpa.stages.fit_thermal import fit_thermal
 
-    res = guarded(
-        lambda: fit_thermal(
+    res = run_stage(
+        ctx,
+        "fit-thermal",
+        out,
+        overwrite,
+        lambda _path: fit_thermal(
             scene_arg(scene, set_),
             data,
-            result_path(out, "fit-thermal"),
             predict=predict or (),
             mechanisms_spec=mechanisms,
-            overwrite=overwrite,
-            command=command_line(ctx),
             progress=lambda msg: typer.echo(msg, err=True),
-        )
+        ),
     )
     summary(res, table=False)
     synthetic = " (SYNTHETIC data)" if any("synthetic" in p.name.lower() for p in data) else ""
     s = res.summary
-    if len(s["mechanisms"]) > 1:
-        print_table("mechanisms, best first (weighted residuals; AIC, BIC)", s["mechanisms"])
+    if len(s.mechanisms) > 1:
+        print_table("mechanisms, best first (weighted residuals; AIC, BIC)", s.mechanisms)
     print_table(
-        f"fitted parameters, {s['best_mechanism']}{synthetic}",
+        f"fitted parameters, {s.best_mechanism}{synthetic}",
         [
             {
                 "parameter": k,
                 "value": v,
                 "unit": field_unit(k),
-                "1 sigma": s["uncertainty"].get(k, float("nan")),
-                "at bound": "yes" if k in s["at_bound"] else "no",
+                "1 sigma": s.uncertainty.get(k, float("nan")),
+                "at bound": "yes" if k in s.at_bound else "no",
             }
             for k, v in res.params.items()
-            if k in s["uncertainty"]
+            if k in s.uncertainty
         ],
     )
     print_table(
@@ -91,21 +90,21 @@ def fit_thermal_cmd(
             {
                 "quantity": k,
                 "value": v,
-                "1 sigma": "fixed" if s["derived_uncertainty"][k] is None else s["derived_uncertainty"][k],
+                "1 sigma": "fixed" if s.derived_uncertainty[k] is None else s.derived_uncertainty[k],
             }
-            for k, v in s["derived"].items()
+            for k, v in s.derived.items()
         ],
     )
     cols = ("run", "role", "model_pct_of_peak", "linear_pct_of_peak", "tau_heat_data_s", "tau_cool_data_s")
     cols += ("tau_heat_model_s", "tau_cool_model_s")
     print_table(
         "runs: RMSE in % of the run's peak; heating and cooling time constants",
-        [{k: r[k] for k in cols if k in r} for r in s["runs"]],
+        [{k: r[k] for k in cols if k in r} for r in s.runs],
     )
-    if s["linear_baseline"]:
-        lb = s["linear_baseline"]
+    if s.linear_baseline:
+        lb = s.linear_baseline
         typer.echo(f"linear baseline: K = {lb['K']:.4g} per W, tau = {lb['tau_s']:.4g} s")
-    for r in s["runs"]:
+    for r in s.runs:
         if r["note"]:
             typer.echo(f"{r['run']}: {r['note']}")
     maybe_plot(res, plot)

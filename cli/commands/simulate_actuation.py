@@ -17,13 +17,11 @@ from ..common import (
     PlotOpt,
     SetOpt,
     app,
-    command_line,
     finish,
-    guarded,
     maybe_plot,
     params_arg,
     parse_range,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -58,7 +56,7 @@ def simulate_actuation_cmd(
     def freqs():
         return parse_range(frequencies)
 
-    def go():
+    def go(_path):
         sc = apply_params(scene_arg(scene, set_), params_arg(params))
         ctl = None
         if control is not None:
@@ -67,16 +65,9 @@ def simulate_actuation_cmd(
             if target is None:
                 raise InputError("--control pid needs --target")
             ctl = dict(target=target, kp=kp, ki=ki, kd=kd, on=on, feedforward=feedforward)
-        return simulate_actuation(
-            sc,
-            result_path(out, "simulate-actuation"),
-            frequencies=freqs(),
-            control_args=ctl,
-            overwrite=overwrite,
-            command=command_line(ctx),
-        )
+        return simulate_actuation(sc, frequencies=freqs(), control_args=ctl)
 
-    res = guarded(go)
+    res = run_stage(ctx, "simulate-actuation", out, overwrite, go, inputs={"params": params} if params else None)
     summary(res)
     maybe_plot(res, plot)
     finish(res, allow_partial)

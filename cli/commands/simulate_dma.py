@@ -13,11 +13,9 @@ from ..common import (
     PlotOpt,
     SetOpt,
     app,
-    command_line,
-    guarded,
     maybe_plot,
     params_arg,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -34,17 +32,15 @@ def simulate_dma_cmd(
     set_: list[str] | None = SetOpt,
 ):
     """Stress-strain at both temperatures, free stroke, blocked force, stiffness ratio."""
-    from tcpa.stages.simulate import simulate_dma
+    from tcpa.stages.simulate_dma import simulate_dma
 
-    res = guarded(
-        lambda: simulate_dma(
-            scene_arg(scene, set_),
-            params_arg(params),
-            result_path(out, "simulate-dma"),
-            overwrite=overwrite,
-            inputs={"params": params} if params else None,
-            command=command_line(ctx),
-        )
+    res = run_stage(
+        ctx,
+        "simulate-dma",
+        out,
+        overwrite,
+        lambda _path: simulate_dma(scene_arg(scene, set_), params_arg(params)),
+        inputs={"params": params} if params else None,
     )
     summary(res)
     maybe_plot(res, plot)

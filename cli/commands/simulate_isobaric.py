@@ -13,12 +13,10 @@ from ..common import (
     PlotOpt,
     SetOpt,
     app,
-    command_line,
-    guarded,
     maybe_plot,
     params_arg,
     parse_range,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -39,19 +37,17 @@ def simulate_isobaric_cmd(
     set_: list[str] | None = SetOpt,
 ):
     """Strain at both temperatures, actuation strain and work per load; work against tau_00."""
-    from tcpa.stages.simulate import simulate_isobaric
+    from tcpa.stages.simulate_isobaric import simulate_isobaric
 
-    res = guarded(
-        lambda: simulate_isobaric(
-            scene_arg(scene, set_),
-            params_arg(params),
-            result_path(out, "simulate-isobaric"),
-            loads=parse_range(loads),
-            twists=parse_range(twists),
-            overwrite=overwrite,
-            inputs={"params": params} if params else None,
-            command=command_line(ctx),
-        )
+    res = run_stage(
+        ctx,
+        "simulate-isobaric",
+        out,
+        overwrite,
+        lambda _path: simulate_isobaric(
+            scene_arg(scene, set_), params_arg(params), loads=parse_range(loads), twists=parse_range(twists)
+        ),
+        inputs={"params": params} if params else None,
     )
     summary(res)
     maybe_plot(res, plot)

@@ -12,11 +12,9 @@ from ..common import (
     ParamsOpt,
     SetOpt,
     app,
-    command_line,
-    guarded,
     params_arg,
     parse_range,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -38,15 +36,12 @@ def simulate_isometric_cmd(
     active force; strains and forces as the test records them (protocol effects, e.g. slack)."""
     from tcpa.stages.simulate_isometric import simulate_isometric
 
-    res = guarded(
-        lambda: simulate_isometric(
-            scene_arg(scene, set_),
-            params_arg(params),
-            result_path(out, "simulate-isometric"),
-            strains=parse_range(strains),
-            overwrite=overwrite,
-            inputs={"params": params} if params else None,
-            command=command_line(ctx),
-        )
+    res = run_stage(
+        ctx,
+        "simulate-isometric",
+        out,
+        overwrite,
+        lambda _path: simulate_isometric(scene_arg(scene, set_), params_arg(params), strains=parse_range(strains)),
+        inputs={"params": params} if params else None,
     )
     summary(res)

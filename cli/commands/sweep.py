@@ -17,14 +17,13 @@ from ..common import (
     SetOpt,
     WorkersOpt,
     app,
-    command_line,
     executor_for,
     fmt,
     guarded,
     maybe_plot,
     params_arg,
     parse_grid,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -53,6 +52,7 @@ def sweep_cmd(
     """The design study: maximum work over (SI, tau_00) and (P/d, SI), in chunks (local processes or Dask).
 
     Chunks stream into <out>.partial.h5; an interrupted sweep continues with --resume."""
+    from tcpa.design.work_maps import partial_path
     from tcpa.parallel.progress import Progress
     from tcpa.stages.sweep import SweepInterrupted, sweep
 
@@ -62,28 +62,31 @@ def sweep_cmd(
             executor_for(workers, scheduler, dask_workers) as ex,
             Progress(0, "sweep chunks", enabled=None if not quiet else False) as bar,
         ):
-            res = guarded(
-                lambda: sweep(
+            res = run_stage(
+                ctx,
+                "sweep",
+                out,
+                overwrite,
+                lambda path: sweep(
                     sc,
                     params_arg(params),
-                    result_path(out, "sweep"),
                     spring_index=parse_grid(si),
                     pitch_ratio=parse_grid(pd),
                     twist=parse_grid(twist),
                     loads=loads,
-                    overwrite=overwrite,
                     executor=ex,
                     chunk=chunk,
+                    checkpoint=partial_path(path),
                     resume=resume,
+                    restart=overwrite,
                     progress=bar,
-                    inputs={"params": params} if params else None,
-                    command=command_line(ctx),
-                )
+                ),
+                inputs={"params": params} if params else None,
             )
     except SweepInterrupted as exc:
         typer.secho(str(exc), fg=typer.colors.YELLOW, err=True)
         raise typer.Exit(130) from None
     summary(res)
-    typer.echo(f"best (SI, tau_00): {fmt(res.summary['best_si_twist'])}")
-    typer.echo(f"best (P/d, SI): {fmt(res.summary['best_pitch_si'])}")
+    typer.echo(f"best (SI, tau_00): {fmt(res.summary.best_si_twist)}")
+    typer.echo(f"best (P/d, SI): {fmt(res.summary.best_pitch_si)}")
     maybe_plot(res, plot)

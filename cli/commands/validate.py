@@ -13,12 +13,10 @@ from ..common import (
     PlotOpt,
     SetOpt,
     app,
-    command_line,
     finish,
-    guarded,
     maybe_plot,
     print_table,
-    result_path,
+    run_stage,
     scene_arg,
     summary,
 )
@@ -51,29 +49,30 @@ def validate_cmd(
 
     if fit_on is not None or predict is not None:
         return _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, plot, allow_partial)
-    res = guarded(
-        lambda: validate(
-            result_path(out, "validate"),
+    res = run_stage(
+        ctx,
+        "validate",
+        out,
+        overwrite,
+        lambda _path: validate(
             datasets=dataset,
             scene=scene_arg(scene, set_) if scene is not None else None,
             data=data,
             starts=starts,
             seed=seed,
-            overwrite=overwrite,
-            command=command_line(ctx),
             progress=None if quiet else typer.echo,
-        )
+        ),
     )
     summary(res, table=False)
     title = "REAL data" if scene is None else f"{data.name if data else ''}"
     print_table(
         f"{title}: best fit per reading and mechanism (RMSE, held-out RMSE and the data's floor in N)",
-        table(res.summary["rows"]),
+        table(res.summary.fits),
     )
-    for r in res.summary["rows"][:1]:
-        if r["tau_00_source"] != "recorded link":
-            typer.echo(f"{r['dataset']}: tau_00 {r['tau_00_source']}: fitted within 0 .. 2/d")
-    for name, v in res.summary["verdicts"].items():
+    for r in res.summary.fits[:1]:
+        if r.tau_00_source != "recorded link":
+            typer.echo(f"{r.dataset}: tau_00 {r.tau_00_source}: fitted within 0 .. 2/d")
+    for name, v in res.summary.verdicts.items():
         for reading, text in v.items():
             typer.echo(f"{name}, {reading} reading: {text}")
     maybe_plot(res, plot)
@@ -85,29 +84,30 @@ def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, 
 
     if fit_on is None or predict is None:
         raise typer.BadParameter("a transfer needs both --fit-on and --predict")
-    res = guarded(
-        lambda: validate_transfer(
-            result_path(out, "validate-transfer"),
+    res = run_stage(
+        ctx,
+        "validate-transfer",
+        out,
+        overwrite,
+        lambda _path: validate_transfer(
             fit_on=fit_on,
             predict=predict,
             limits=tuple(limit) if limit else ("slip", "bonded"),
             starts=min(starts, 16),
             seed=seed,
-            overwrite=overwrite,
-            command=command_line(ctx),
             progress=None if quiet else typer.echo,
-        )
+        ),
     )
     summary(res, table=False)
     s = res.summary
-    print_table("REAL data: transferred prediction (RMSE in N): direct fit, slack only, and the ladder", s["rows"])
-    if s["ply_fits"]:
-        print_table(f"{predict} fitted directly as a ply of fibres", s["ply_fits"])
-    for r in s["results"]:
-        for n in r["notes"]:
-            typer.echo(f"{r['reading']}, {r['limit']}: {n}")
-    if s["isobaric"]:
-        iso = s["isobaric"]
+    print_table("REAL data: transferred prediction (RMSE in N): direct fit, slack only, and the ladder", s.rows)
+    if s.ply_fits:
+        print_table(f"{predict} fitted directly as a ply of fibres", s.ply_fits)
+    for r in s.transfers:
+        for n in r.notes:
+            typer.echo(f"{r.reading}, {r.limit}: {n}")
+    if s.isobaric:
+        iso = s.isobaric
         print_table(
             f"isobaric stroke predicted from the isometric fit of {iso['dataset']} ({iso['fit']}; strain at each load)",
             [
@@ -120,7 +120,7 @@ def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, 
         typer.echo(
             f"the turns touch at strain {iso['solid_strain']:.3g} (no contact in the model). To test it: an "
             f"isobaric test of the same {iso['dataset']} muscle, its length at "
-            f"{res.summary['temperatures'][0]:g} C and {res.summary['temperatures'][1]:g} C under each of these "
+            f"{s.temperatures[0]:g} C and {s.temperatures[1]:g} C under each of these "
             "dead loads (from the same clamp length as the isometric test)"
         )
     maybe_plot(res, plot)

@@ -218,9 +218,7 @@ def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
     dma = load_scene(configs_dir() / "dma.toml")
     data = experiments_dir() / "synthetic-dma-B2.csv"
     method = "compare" if paper_trials else "fast"
-    res = fit_coupling(
-        dma, data, out_dir / "bench-fit.h5", case="all", method=method, trials=max(paper_trials, 1), overwrite=True
-    )
+    res = fit_coupling(dma, data, case="all", method=method, trials=max(paper_trials, 1))
     return [
         {
             "case": r["case"],
@@ -230,7 +228,7 @@ def fit_cost(paper_trials: int, out_dir: Path) -> list[dict]:
             "trials": r["trials"],
             "evaluations": r["evaluations"],
         }
-        for r in res.summary["table"]
+        for r in res.summary.table
     ]
 
 
@@ -271,9 +269,10 @@ def fit_large_cost(
         csv_path = large_csv(Path(tmp) / "synthetic-large.csv", rows, resolution_N, random_loads=random_loads)
         obj = Objective(dma, read_tensile_csv(csv_path, dma), "B1")
         t = time.perf_counter()
-        res = fit_coupling(dma, csv_path, Path(tmp) / "fit.h5", case="B1", method="fast", overwrite=True)
+        res = fit_coupling(dma, csv_path, case="B1", method="fast")
+        res.save(Path(tmp) / "fit.h5")  # end to end: the result written too
         dt = time.perf_counter() - t
-        row = res.summary["table"][0]
+        row = res.summary.table[0]
         # Every row is in the objective: one prediction per row, each from a converged equilibrium.
         counted = int(np.isfinite(np.asarray(res.prediction)).sum())
     return {
@@ -340,28 +339,27 @@ def scaling(quick: bool, out_dir: Path) -> list[dict]:
     with tempfile.TemporaryDirectory(dir=out_dir) as tmp:
         tmp = Path(tmp)
         sweep(
-            dma,
-            None,
-            tmp / "w.h5",
-            **{**grid, "spring_index": (1.5, 8.0, 2), "pitch_ratio": (1.0, 2.0, 2), "twist": (0.0, 200.0, 2)},
-            overwrite=True,
+            dma, None, **{**grid, "spring_index": (1.5, 8.0, 2), "pitch_ratio": (1.0, 2.0, 2), "twist": (0.0, 200.0, 2)}
         )  # compile here
         for name, make in kinds:
             with make() as ex:
                 _warm(ex, 4 * ex.workers)
                 t = time.perf_counter()
-                sweep(dma, None, tmp / "s.h5", **grid, executor=ex, overwrite=True)
+                sweep(dma, None, **grid, executor=ex).save(tmp / "s.h5", overwrite=True)
                 t_sweep = time.perf_counter() - t
                 t = time.perf_counter()
-                bootstrap(dma, data, tmp / "b.h5", case="B1", resamples=resamples, seed=0, executor=ex, overwrite=True)
+                bootstrap(dma, data, case="B1", resamples=resamples, seed=0, executor=ex).save(
+                    tmp / "b.h5", overwrite=True
+                )
                 t_boot = time.perf_counter() - t
             rows.append({"executor": name, "sweep_s": t_sweep, "bootstrap_s": t_boot})
         # The paper's protocol on one journal study: one process, then two on a new study.
         for w in (1, 2):
             t = time.perf_counter()
+            journal = str(tmp / f"f{w}.optuna.journal")  # as the command line keeps it, beside the result
             fit_coupling(
-                dma, data, tmp / f"f{w}.h5", case="B1", method="paper", trials=trials, workers=w, overwrite=True
-            )
+                dma, data, case="B1", method="paper", trials=trials, workers=w, storage=journal, shared=False
+            ).save(tmp / f"f{w}.h5")
             rows.append(
                 {
                     "executor": f"paper fit, {w} worker{'s' if w > 1 else ''} on one study",

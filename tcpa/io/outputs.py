@@ -1,7 +1,15 @@
-"""What every stage shares: the result record, the output-path rules, fitted parameters applied."""
+"""What every stage shares: the result record (:class:`StageResult`) with its typed summary
+(:class:`Summary`), the output-path rules, fitted parameters applied.
+
+A stage function computes and returns a :class:`StageResult`; it takes no output path and no
+provenance of the command that called it. The caller writes the result where it wants it
+(:meth:`StageResult.save`, which adds the command line and the caller's inputs to the
+provenance); the command line checks the output path before the work
+(:func:`output_path`)."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -59,10 +67,35 @@ def check_writable(out: Path) -> None:
         raise PermissionError(f"{out}: the folder {probe} is not writable")
 
 
+class Summary:
+    """The base of a stage's typed summary: a dataclass of named quantities (units in the
+    names), with :meth:`as_dict` for tables and JSON."""
+
+    def as_dict(self) -> dict[str, Any]:
+        """The fields by name, nested dataclasses as dicts."""
+        return {f.name: _plain(getattr(self, f.name)) for f in dataclasses.fields(self)}  # type: ignore[arg-type]
+
+    def scalars(self) -> dict[str, Any]:
+        """The fields that are numbers or text (the rows of a summary table)."""
+        return {k: v for k, v in self.as_dict().items() if isinstance(v, (int, float, str, np.generic))}
+
+
+def _plain(v: Any) -> Any:
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        return {f.name: _plain(getattr(v, f.name)) for f in dataclasses.fields(v)}
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    return v
+
+
 @dataclass
 class StageResult:
     """What a stage returns: fitted ``params`` (dotted scene names), ``prediction`` of the
-    measured quantity per data row (file order), ``rmse``, ``status``, and the HDF5 ``path``.
+    measured quantity per data row (file order), ``rmse``, ``status``, its typed ``summary``
+    (a :class:`Summary` of the stage), the named ``arrays`` it computed, and the HDF5 ``path``
+    once saved.
 
     What failed travels with it: ``failures`` (reason -> count) among ``total`` ``unit`` (steps,
     points, data rows, fits). A ``kind = "single"`` stage computes one trajectory or one fit, so
@@ -72,12 +105,11 @@ class StageResult:
 
     stage: str
     status: str
-    path: Path | None = None
+    summary: Summary | None = None
     params: dict[str, float] = field(default_factory=dict)
     prediction: np.ndarray | None = None
     rmse: float | dict[str, float] = float("nan")
-    summary: dict[str, Any] = field(default_factory=dict)
-    details: dict[str, Any] = field(default_factory=dict)
+    arrays: dict[str, Any] = field(default_factory=dict)
     failures: dict[str, int] = field(default_factory=dict)
     total: int = 0
     unit: str = "points"
@@ -87,30 +119,47 @@ class StageResult:
     #: points of a map without an equilibrium, fitted parameters at their bounds.
     caveat: str = ""
     #: What :meth:`save` writes: the datasets, groups and attributes, and the provenance
-    #: arguments of :func:`tcpa.io.results.write_result` (scene, inputs, seed, wall time, command).
+    #: arguments of :func:`tcpa.io.results.write_result` (scene, inputs, seed, wall time).
     content: dict[str, Any] = field(default_factory=dict, repr=False)
     provenance: dict[str, Any] = field(default_factory=dict, repr=False)
     #: Text files written beside the result (suffix -> text), e.g. a fitted scene.
     sidecars: dict[str, str] = field(default_factory=dict, repr=False)
+    #: Files the result makes obsolete (a sweep's checkpoint): removed by :meth:`save` once the
+    #: result is written, never before.
+    obsolete: list[Path] = field(default_factory=list, repr=False)
+    path: Path | None = None
 
-    def save(self, path: str | Path, overwrite: bool = False) -> Path:
+    def save(
+        self, path: str | Path, overwrite: bool = False, *, command: str | None = None, inputs: dict | None = None
+    ) -> Path:
         """Write the result (HDF5 with provenance, atomically; an existing file only with
-        ``overwrite``) and its sidecar files; returns the path, also kept in ``path``."""
-        self.path = write_result(path, self.stage, self.content, overwrite=overwrite, **self.provenance)
+        ``overwrite``) and its sidecar files; ``command``: the command line that made it,
+        ``inputs``: more input files to name in its provenance. Returns the path, also kept in
+        ``path``."""
+        prov = dict(self.provenance)
+        if command is not None:
+            prov["command"] = command
+        if inputs:
+            prov["inputs"] = {**(prov.get("inputs") or {}), **inputs}
+        self.path = write_result(path, self.stage, self.content, overwrite=overwrite, **prov)
         for suffix, text in self.sidecars.items():
             side = self.path.with_suffix(suffix)
             if not side.exists() or overwrite:
                 tmp = side.with_name(f".{side.name}.tmp")
                 tmp.write_text(text)
                 tmp.replace(side)
+        for f in self.obsolete:
+            Path(f).unlink(missing_ok=True)
         return self.path
 
-    def saved(self, out: str | Path | None, overwrite: bool = False) -> StageResult:
-        """This result, written to ``out`` first unless ``out`` is None (a library call that asks
-        for no file)."""
-        if out is not None:
-            self.save(out, overwrite)
+    def saved(self, path: str | Path, overwrite: bool = False, **provenance) -> StageResult:
+        """This result, written to ``path`` first (:meth:`save`): ``res = stage(...).saved(path)``."""
+        self.save(path, overwrite, **provenance)
         return self
+
+    def sidecar_path(self, suffix: str) -> Path | None:
+        """Where the sidecar of ``suffix`` was written (None before :meth:`save`)."""
+        return self.path.with_suffix(suffix) if self.path is not None and suffix in self.sidecars else None
 
     @property
     def failed(self) -> int:

@@ -11,12 +11,13 @@ sine sweep and its -3 dB bandwidth.
 from __future__ import annotations
 
 import time
-from pathlib import Path
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from tcpa.errors import InputError
-from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.solver import Status
 from tcpa.solver.status import failures
@@ -25,7 +26,33 @@ from tcpa.thermal.loads import Load, resolve
 from tcpa.thermal.lumped import lumped_for, surface_area
 from tcpa.thermal.response import cycle_energetics, frequency_response, run, step_metrics
 
-__all__ = ["simulate_actuation"]
+__all__ = ["ActuationSummary", "simulate_actuation"]
+
+
+@dataclass
+class ActuationSummary(Summary):
+    """The lumped thermal model of the run (time constant [s], heat capacity [J/K], loss
+    conductance [W/K], resistance [ohm], the heat-transfer coefficient [W/(m^2 K)] and where it
+    comes from), the load, the failed steps and the wall time [s]; ``metrics``: what the input
+    gives (a step's time constants, rise times, steady changes and recoveries of the temperature
+    and of what the load records; a periodic input's work and electrical energy; a closed loop's
+    error and guard; a sine sweep's bandwidth), by name with the unit in it."""
+
+    thermal_time_constant_s: float
+    heat_capacity_J_per_K: float
+    loss_conductance_W_per_K: float
+    resistance_ohm: float
+    h_W_per_m2K: float
+    load: str
+    h_source: str
+    failed_steps: int = 0
+    wall_time_s: float = 0.0
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+    def scalars(self) -> dict[str, Any]:
+        out = {k: v for k, v in super().scalars().items()}
+        out.update({k: v for k, v in self.metrics.items() if isinstance(v, (int, float, str, np.generic))})
+        return out
 
 _UNITS = {
     "time": "s",
@@ -42,7 +69,7 @@ _UNITS = {
 }
 
 
-def _open_loop(scene, load: Load, summary: dict) -> tuple[dict, dict]:
+def _open_loop(scene, load: Load, summary: ActuationSummary) -> tuple[dict, dict]:
     a = scene.actuation
     res = run(scene, load=load)
     content = {
@@ -55,45 +82,37 @@ def _open_loop(scene, load: Load, summary: dict) -> tuple[dict, dict]:
         for name in ("temperature", key):
             for k, v in step_metrics(res["time"], res[name], a.t_on, a.t_off).items():
                 if np.isfinite(v):
-                    summary[f"{name}_{k}"] = v
+                    summary.metrics[f"{name}_{k}"] = v
                 else:
                     undefined.append(f"{name}_{k}")
         if undefined:  # said, not left as NaN: a recovery needs an off phase, a time a crossing
             why = "the input never turns off" if a.t_off is None else "not reached within the run"
-            summary["metrics_not_defined"] = f"{', '.join(undefined)} ({why})"
-    summary.update(cycle_energetics(scene, res, load))
-    summary["electrical_energy_J"] = float(np.sum(res["power"][:-1] * np.diff(res["time"])))
-    summary["failed_steps"] = int(np.sum(~np.isin(res["status"], [Status.CONVERGED, Status.FOLD])))
+            summary.metrics["metrics_not_defined"] = f"{', '.join(undefined)} ({why})"
+    summary.metrics.update(cycle_energetics(scene, res, load))
+    summary.metrics["electrical_energy_J"] = float(np.sum(res["power"][:-1] * np.diff(res["time"])))
+    summary.failed_steps = int(np.sum(~np.isin(res["status"], [Status.CONVERGED, Status.FOLD])))
     return res, content
 
 
 def simulate_actuation(
-    scene,
-    out: str | Path | None = None,
-    *,
-    frequencies=None,
-    control_args: dict | None = None,
-    load: Load | None = None,
-    overwrite: bool = False,
-    command: str | None = None,
+    scene, *, frequencies=None, control_args: dict | None = None, load: Load | None = None
 ) -> StageResult:
     """The time response of the muscle (open loop, or closed loop with ``control_args``), against
     ``load`` (default: the one ``actuation.load`` names)."""
     if scene.geometry is None:
         raise InputError("simulate-actuation needs a coiled muscle: the scene has no [geometry] table")
     load = resolve(scene, load)
-    out = output_path(out, overwrite)
     a = scene.actuation
     t0 = time.perf_counter()
     lump = lumped_for(scene)
-    summary: dict = {
-        "thermal_time_constant_s": lump.tau,
-        "heat_capacity_J_per_K": lump.C_th,
-        "loss_conductance_W_per_K": lump.G,
-        "resistance_ohm": lump.R_0,
-        "h_W_per_m2K": lump.G / surface_area(scene),
-        "load": load.name,
-        "h_source": (
+    summary = ActuationSummary(
+        thermal_time_constant_s=lump.tau,
+        heat_capacity_J_per_K=lump.C_th,
+        loss_conductance_W_per_K=lump.G,
+        resistance_ohm=lump.R_0,
+        h_W_per_m2K=lump.G / surface_area(scene),
+        load=load.name,
+        h_source=(
             f"natural convection at every step's temperature (x {a.h_scale:g})"
             if a.convection == "natural"
             else "given"
@@ -101,14 +120,14 @@ def simulate_actuation(
             else "natural convection (Churchill-Chu, coil outer diameter)"
         )
         + (f", radiation (emissivity {a.emissivity:g})" if a.emissivity > 0 else ""),
-    }
+    )
     if control_args:
         res = control(scene, load=load, **control_args)
         content = {
             k: Dataset(res[k], _UNITS[k])
             for k in ("time", "target", "measured", "temperature", "temperature_eff", "power", "current", "status")
         }
-        summary.update(
+        summary.metrics.update(
             rms_error=res["rms_error"],
             guard_steps=res["guard_steps"],
             max_temperature_C=res["max_temperature_C"],
@@ -124,20 +143,19 @@ def simulate_actuation(
             "frequency": Dataset(fr["frequency_Hz"], "Hz"),
             "amplitude": Dataset(fr["amplitude"], _UNITS[fr["recorded"]]),
         }
-        summary["bandwidth_3dB_Hz"] = fr["bandwidth_3dB_Hz"]
-    summary["wall_time_s"] = time.perf_counter() - t0
-    content.update({k: v for k, v in summary.items() if isinstance(v, (int, float, str))})
+        summary.metrics["bandwidth_3dB_Hz"] = fr["bandwidth_3dB_Hz"]
+    summary.wall_time_s = time.perf_counter() - t0
+    content.update({k: v for k, v in summary.scalars().items() if isinstance(v, (int, float, str))})
     bad = failures(res["status"])
     return StageResult(
         "simulate-actuation",
         "ok" if not bad else "some steps failed",
-        None,
-        summary=summary,
-        details=res,
+        summary,
+        arrays=res,
         failures=bad,
         total=int(np.size(res["status"])),
         unit="steps",
         warnings=list(res.get("warnings", [])),
         content=content,
-        provenance=dict(scene=scene, wall_time_s=summary["wall_time_s"], command=command),
-    ).saved(out, overwrite)
+        provenance=dict(scene=scene, wall_time_s=summary.wall_time_s),
+    )

@@ -9,6 +9,7 @@ depend on where they ran.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,11 +18,27 @@ from tcpa.errors import InputError
 from tcpa.fitting.fast import fit_fast
 from tcpa.fitting.objective import Objective
 from tcpa.fitting.resample import bootstrap_task, resample_rows
-from tcpa.io.outputs import StageResult
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.parallel.executors import in_process
 from tcpa.scene.cases import case_overrides
-from tcpa.stages.fit_coupling import output_and_data
+from tcpa.stages.fit_coupling import two_state_data
+
+__all__ = ["BootstrapSummary", "bootstrap"]
+
+
+@dataclass
+class BootstrapSummary(Summary):
+    """The case, the resamples asked for and those whose fit converged, where they ran, the wall
+    time [s], and per parameter its full-data value, mean, standard deviation and 2.5 / 97.5 %
+    percentiles."""
+
+    case: str
+    resamples: int
+    converged: int
+    executor: str
+    wall_time_s: float
+    stats: dict[str, dict[str, float]]
 
 
 def _collect(ex, futures, names, n, progress):
@@ -53,14 +70,11 @@ def _stats(full_value: float, values: np.ndarray) -> dict:
 def bootstrap(
     scene,
     data_path: str | Path,
-    out: str | Path | None = None,
     *,
     case: str | None = None,
     resamples: int = 100,
     seed: int | None = None,
     executor=None,
-    overwrite: bool = False,
-    command: str | None = None,
     progress=None,
 ) -> StageResult:
     """Bootstrap distribution of the fast-route fit of one case: per-parameter mean, standard
@@ -73,7 +87,7 @@ def bootstrap(
     if int(resamples) < 2:
         raise InputError(f"resamples = {resamples}: need at least 2")
     seed = scene.fit.seed if seed is None else int(seed)
-    out, data = output_and_data(scene, data_path, out, overwrite, "bootstrap")
+    data = two_state_data(scene, data_path, "bootstrap")
     full = fit_fast(Objective(scene, data, case), seed=seed, starts=scene.fit.starts)
     names = list(full.params)
     ex = executor or in_process()
@@ -106,26 +120,17 @@ def bootstrap(
     return StageResult(
         "bootstrap",
         "ok" if not n_bad else f"{n_bad} resample fits did not converge",
-        None,
+        BootstrapSummary(case, int(resamples), int(ok.sum()), ex.describe(), time.perf_counter() - t0, stats),
         dict(full.params),
         failures={"resample fits that did not converge": n_bad} if n_bad else {},
         total=int(resamples),
         unit="resample fits",
-        summary={
-            "case": case,
-            "resamples": int(resamples),
-            "converged": int(ok.sum()),
-            "executor": ex.describe(),
-            "wall_time_s": time.perf_counter() - t0,
-            "stats": stats,
-        },
         content=content,
         provenance=dict(
             scene=scene,
             inputs={"tensile": data_path},
             seed=seed,
             wall_time_s=time.perf_counter() - t0,
-            command=command,
             attrs={"best_case": case},
         ),
-    ).saved(out, overwrite)
+    )

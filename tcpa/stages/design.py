@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 import time
-from pathlib import Path
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -28,12 +29,38 @@ from tcpa.design.coil import (
 )
 from tcpa.design.work_maps import grid_points
 from tcpa.errors import InputError
-from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.solver.status import Status, failures
-from tcpa.stages.simulate import simulate_isobaric
+from tcpa.stages.simulate_isobaric import simulate_isobaric
 
-__all__ = ["design", "check"]
+__all__ = ["DesignSummary", "check", "design"]
+
+
+@dataclass
+class DesignSummary(Summary):
+    """The task (stroke, load [N], highest temperature [C], muscle length [m], objective), the
+    designs that meet it on the grid (SI x P/d x tau_00 counts), and: ``status`` "ok" with the
+    recommended design, its predicted performance, its recipe, the ranges it lies on the edge
+    of, the Pareto front's size and the wall time [s]; or "infeasible" with a message and the
+    closest design."""
+
+    target_stroke: float
+    load_N: float
+    max_temperature_C: float
+    muscle_length_m: float
+    objective: str
+    feasible_designs: int
+    grid: list[int]
+    status: str = ""
+    message: str = ""
+    closest: dict[str, Any] = field(default_factory=dict)
+    recommended: dict[str, float] = field(default_factory=dict)
+    prediction: dict[str, float] = field(default_factory=dict)
+    recipe: dict[str, Any] = field(default_factory=dict)
+    on_edge: list[str] = field(default_factory=list)
+    pareto_size: int = 0
+    wall_time_s: float = 0.0
 
 
 def _task(scene, stroke, load, max_temperature, objective, muscle_length):
@@ -97,29 +124,27 @@ def _grid_content(SIg, PDg, TWg, tau, ev, S, meets, front) -> dict:
     }
 
 
-def _infeasible(out, sc, scene, load, stroke, tmax, grids, summary, content, t0, overwrite, command) -> StageResult:
-    """No design meets the target: say so, with the closest one, and write the result anyway."""
+def _infeasible(sc, scene, load, stroke, tmax, grids, summary, content, t0) -> StageResult:
+    """No design meets the target: say so, with the closest one (the result is still one)."""
     closest, msg = closest_design(sc, load, stroke, tmax, *grids)
-    summary.update(status="infeasible", message=msg, closest=closest)
+    summary.status, summary.message, summary.closest = "infeasible", msg, closest
     content.update(status_text=msg, **{f"closest_{k}": v for k, v in closest.items()})
     st = np.ravel(content["status"].data)
     return StageResult(
         "design",
         "infeasible",
-        None,
-        summary=summary,
+        summary,
         failures=failures(st),
         total=st.size,
         unit="designs",
         kind="map",
         content=content,
-        provenance=dict(scene=scene, wall_time_s=time.perf_counter() - t0, command=command),
-    ).saved(out, overwrite)
+        provenance=dict(scene=scene, wall_time_s=time.perf_counter() - t0),
+    )
 
 
 def design(
     scene,
-    out: str | Path | None = None,
     *,
     stroke=None,
     load=None,
@@ -130,13 +155,10 @@ def design(
     muscle_length=None,
     objective=None,
     refine: bool = True,
-    overwrite: bool = False,
-    command: str | None = None,
 ) -> StageResult:
     """Designs that meet the target, their Pareto front, the recommended one and its recipe."""
     stroke, load, tmax, objective, L = _task(scene, stroke, load, max_temperature, objective, muscle_length)
     dz = scene.design
-    out = output_path(out, overwrite)
     sc = scene_for(scene, tmax)
     SIg, PDg, TWg = (
         grid_points(getattr(dz, n) if v is None else v, f"design.{n} (--{o})")
@@ -153,19 +175,24 @@ def design(
     meets = np.isfinite(tau) & ev["feasible"] & (np.abs(ev["stroke"] - stroke) <= 0.01 * stroke)
     F, S = objective_values(ev, L, ev["alpha_0"], tau)
     front = pareto_mask(np.where(meets.ravel()[:, None], F.reshape(-1, len(OBJECTIVES)), np.nan)).reshape(SI2.shape)
-    summary: dict = dict(target_stroke=stroke, load_N=load, max_temperature_C=tmax, muscle_length_m=L)
-    summary.update(objective=objective, feasible_designs=int(meets.sum()), grid=list(SI2.shape) + [TWg.size])
+    summary = DesignSummary(
+        target_stroke=stroke,
+        load_N=load,
+        max_temperature_C=tmax,
+        muscle_length_m=L,
+        objective=objective,
+        feasible_designs=int(meets.sum()),
+        grid=[*SI2.shape, TWg.size],
+    )
     content = _grid_content(SIg, PDg, TWg, tau, ev, S, meets, front)
     if not meets.any():
-        return _infeasible(
-            out, sc, scene, load, stroke, tmax, (SIg, PDg, TWg), summary, content, t0, overwrite, command
-        )
+        return _infeasible(sc, scene, load, stroke, tmax, (SIg, PDg, TWg), summary, content, t0)
     rec, pred, rcp = _recommend(
         sc, scene, load, stroke, L, OBJECTIVES.index(objective), SI2, PD2, tau, F, front, meets, (SIg, PDg, TWg), refine
     )
     edges = on_edge(rec, SIg, PDg, TWg)
-    summary.update(status="ok", recommended=rec, prediction=pred, recipe=rcp, on_edge=edges)
-    summary.update(pareto_size=int(front.sum()), wall_time_s=time.perf_counter() - t0)
+    summary.status, summary.recommended, summary.prediction, summary.recipe = "ok", rec, pred, rcp
+    summary.on_edge, summary.pareto_size, summary.wall_time_s = edges, int(front.sum()), time.perf_counter() - t0
     content.update(
         recommended={**rec, **{f"predicted_{k}": v for k, v in pred.items()}},
         recipe=dict(rcp),
@@ -181,24 +208,23 @@ def design(
     return StageResult(
         "design",
         "ok",
-        None,
+        summary,
         params={names[k]: v for k, v in rec.items()},
-        summary=summary,
         failures=failures(st),
         total=st.size,
         unit="designs",
         kind="map",
         content=content,
-        provenance=dict(scene=scene, wall_time_s=time.perf_counter() - t0, command=command),
-    ).saved(out, overwrite)
+        provenance=dict(scene=scene, wall_time_s=time.perf_counter() - t0),
+    )
 
 
-def check(scene, res: StageResult, out: str | Path | None = None, overwrite: bool = False) -> dict:
-    """Re-simulate the recommended design with simulate-isobaric: target against prediction (the
-    simulation's result written to ``out`` if given)."""
+def check(scene, res: StageResult) -> tuple[dict, StageResult]:
+    """Re-simulate the recommended design with simulate-isobaric: target against prediction, and
+    the simulation's result."""
     s = res.summary
-    rcp = s["recipe"]
-    rec = s["recommended"]
+    rcp = s.recipe
+    rec = s.recommended
     sc = scene.with_values(
         {
             "geometry.spring_index": rec["spring_index"],
@@ -209,23 +235,20 @@ def check(scene, res: StageResult, out: str | Path | None = None, overwrite: boo
             "geometry.coils_per_length": None,
             "geometry.initial_internal_twist": rec["tau_00"],
             "geometry.fiber_length": rcp["fiber_length_m"],
-            "temperatures.actuation": s["max_temperature_C"],
+            "temperatures.actuation": s.max_temperature_C,
             "boundary.axial": "force",
         }
     )
-    sim = simulate_isobaric(
-        sc, None, out, loads=np.array([s["load_N"]]), twists=np.array([rec["tau_00"]]), overwrite=overwrite
-    )
+    sim = simulate_isobaric(sc, None, loads=np.array([s.load_N]), twists=np.array([rec["tau_00"]]))
     got = float(sim.content["actuation_strain"].data[0])
     work = float(sim.content["work"].data[0])
     st = int(sim.content["status"].data[0])
     return {
-        "target_stroke": s["target_stroke"],
+        "target_stroke": s.target_stroke,
         "simulated_stroke": got,
-        "design_stroke": s["prediction"]["stroke"],
+        "design_stroke": s.prediction["stroke"],
         "simulated_work_J": work,
-        "design_work_J": s["prediction"]["work_J"],
+        "design_work_J": s.prediction["work_J"],
         "status": st,
-        "meets": bool(st == Status.CONVERGED and got >= 0.99 * s["target_stroke"]),
-        "path": str(sim.path) if sim.path is not None else None,
-    }
+        "meets": bool(st == Status.CONVERGED and got >= 0.99 * s.target_stroke),
+    }, sim

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,22 +29,33 @@ from tcpa.fitting.fast import fit_fast
 from tcpa.fitting.objective import CaseFit, Objective
 from tcpa.fitting.optuna_study import fit_paper, redact, worker_offset
 from tcpa.io.data import read_tensile_csv
-from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset, file_sha256
 from tcpa.scene.cases import ALL_CASES, case_overrides
 from tcpa.solver.status import failures
 
-__all__ = ["fit_coupling", "output_and_data"]
+__all__ = ["CouplingSummary", "fit_coupling", "two_state_data"]
 
 
-def output_and_data(scene, data_path, out, overwrite: bool, stage: str):
-    """The result path (refused if it exists and ``overwrite`` is off) and the tensile data,
-    which must hold two temperatures."""
-    out = output_path(out, overwrite)
+@dataclass
+class CouplingSummary(Summary):
+    """The best case of the fit, one row per case and route (its objective, RMSE, parameters),
+    what was measured (strain under force control, force under displacement control) and its
+    unit, and the wall time [s]."""
+
+    best_case: str
+    table: list[dict]
+    measured: str
+    unit: str
+    wall_time_s: float
+
+
+def two_state_data(scene, data_path, stage: str):
+    """The tensile data, which must hold two temperatures."""
     data = read_tensile_csv(data_path, scene)
     if len(data.states()) < 2:
         raise InputError(f"{data_path}: {stage} needs data at two temperatures (found {data.states()})")
-    return out, data
+    return data
 
 
 def _fit_cases(
@@ -116,21 +128,17 @@ def _case_groups(fits, unit) -> tuple[dict, list[dict]]:
     return groups, table
 
 
-def _study_storage(storage, method, out, workers, seed, worker):
-    """(storage, local, sampler seed) of the paper route: a journal file beside the result by
-    default (in memory when no file is asked for); on a shared storage every process samples
-    with its own seed (same seed, same proposals)."""
-    local = storage is None
+def _study_storage(storage, method, workers, seed, worker, local):
+    """(storage, sampler seed) of the paper route: ``storage`` (in memory when none is given); on
+    a shared storage every process samples with its own seed (same seed, same proposals)."""
     if storage is None and method != "fast":
-        if out is None and workers > 1:
+        if workers > 1:
             raise InputError(
-                "fit-coupling --workers > 1 needs a shared study: give --storage, or an output path "
-                "(the journal file goes beside it)"
+                "fit-coupling --workers > 1 needs a shared study: give a storage (the command line puts a "
+                "journal file beside the result)"
             )
-        storage = str(out.with_suffix(".optuna.journal")) if out is not None else "memory"
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-    return storage, local, seed if local else seed + (worker if worker is not None else worker_offset())
+        storage = "memory"
+    return storage, seed if local else seed + (worker if worker is not None else worker_offset())
 
 
 def _settings(scene, case, method, trials, seed):
@@ -157,16 +165,14 @@ def _data_group(data) -> dict:
 def fit_coupling(
     scene,
     data_path: str | Path,
-    out: str | Path | None = None,
     *,
     case: str | None = None,
     method: str | None = None,
     trials: int | None = None,
     seed: int | None = None,
     storage: str | None = None,
+    shared: bool | None = None,
     workers: int = 1,
-    overwrite: bool = False,
-    command: str | None = None,
     progress=None,
     study: str | None = None,
     worker: int | None = None,
@@ -174,16 +180,19 @@ def fit_coupling(
     """Fit one case, or ``case="all"`` (A1 A2 B1 B2 C1 C2); ``method`` = paper | fast | compare.
 
     The paper's route runs on an optuna study named ``<study>-<case>`` (default
-    ``fit-coupling-<case>``) in ``storage``: a journal file beside the result by default, or any
-    optuna URL (``sqlite:///f.db``, ``postgresql+psycopg2://user@host/db``, ``mysql+pymysql://...``).
-    Processes on other machines that run the same command on the same storage join the study;
-    together they stop at ``trials`` finished trials. ``worker`` (an index per process) seeds the
-    sampler of this process on a shared storage (default: from host name and process id).
+    ``fit-coupling-<case>``) in ``storage``: in memory by default, a journal file (the command line
+    puts one beside the result), or any optuna URL (``sqlite:///f.db``,
+    ``postgresql+psycopg2://user@host/db``, ``mysql+pymysql://...``). Processes on other machines
+    that run the same command on the same storage join the study; together they stop at
+    ``trials`` finished trials. ``shared`` (default: a storage was given) says the storage is
+    shared with other processes: ``worker`` (an index per process) then seeds the sampler of this
+    process (default: from host name and process id).
     """
     t_start = time.perf_counter()
     case, method, trials, seed, cases = _settings(scene, case, method, trials, seed)
-    out, data = output_and_data(scene, data_path, out, overwrite, "fit-coupling")
-    storage, local, sampler_seed = _study_storage(storage, method, out, workers, seed, worker)
+    data = two_state_data(scene, data_path, "fit-coupling")
+    local = storage is None if shared is None else not shared
+    storage, sampler_seed = _study_storage(storage, method, workers, seed, worker, local)
     fits = _fit_cases(
         scene, data, data_path, cases, method, trials, seed, storage, sampler_seed, workers, local, study, progress
     )
@@ -207,16 +216,15 @@ def fit_coupling(
     wall = time.perf_counter() - t_start
     params = dict(best.params)
     params.update(case_overrides(best_case))
-    summary = {"best_case": best_case, "table": table, "wall_time_s": wall, "measured": data.measured, "unit": unit}
+    summary = CouplingSummary(best_case, table, data.measured, unit, wall)
     bad = {f"data points of the best fit ({best_case}) {k}": v for k, v in failures(best.point_status).items()}
     return StageResult(
         "fit-coupling",
         best.status,
-        None,
+        summary,
         params,
         best.prediction,
         rmse,
-        summary=summary,
         failures=bad,
         total=int(np.size(best.point_status)),
         unit="data points",
@@ -229,7 +237,6 @@ def fit_coupling(
             inputs={"tensile": data_path},
             seed=seed,
             wall_time_s=wall,
-            command=command,
             attrs={"rmse": rmse, "rmse_units": unit, "method": method, "case": case},
         ),
-    ).saved(out, overwrite)
+    )

@@ -7,28 +7,35 @@ rotation (free end) of the fitted fibre (:class:`tcpa.physics.fiber.StraightFibe
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from tcpa.fitting.torsion import NAMES, fitted_names, linear_start, polish
 from tcpa.io.data import read_torsion_csv
-from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset, Timer
 from tcpa.physics.fiber import StraightFiber
 
-__all__ = ["fit_fiber", "NAMES"]
+__all__ = ["NAMES", "FiberSummary", "fit_fiber"]
+
+
+@dataclass
+class FiberSummary(Summary):
+    """The fit's 1-sigma uncertainty of each fitted parameter (dotted name -> value in its unit)
+    and its wall time [s]. The fitted scene is the result's ``.toml`` sidecar."""
+
+    uncertainty: dict[str, float]
+    wall_time_s: float
 
 
 def _rmse(resid_rows, rows) -> float:
     return float(np.sqrt(np.mean(resid_rows[rows] ** 2))) if rows.any() else float("nan")
 
 
-def fit_fiber(
-    scene, data_path: str | Path, out: str | Path | None = None, *, overwrite=False, command: str | None = None
-) -> StageResult:
+def fit_fiber(scene, data_path: str | Path) -> StageResult:
     """Fit C_tot, C_3, zeta_C, zeta_C3 and tau_00 (Lambda given) to a torsion CSV."""
-    out = output_path(out, overwrite)  # refused before the work if it exists
     with Timer() as timer:
         data = read_torsion_csv(data_path, scene)
         L = scene.torsion_test.length
@@ -72,20 +79,17 @@ def fit_fiber(
     if status != "converged" and not status.startswith("free-end"):
         bad[f"fit: {status}"] = 1
     toml = "# Fitted by tcpa fit-fiber from " + str(Path(data_path)) + "\n" + fitted_scene.to_toml()
-    res = StageResult(
+    return StageResult(
         "fit-fiber",
         status,
-        None,
+        FiberSummary(uncertainty, timer.elapsed),
         params,
         pred,
         rmse,
         failures=bad,
         total=int(data.torque.size),
         unit="data rows",
-        summary={"uncertainty": uncertainty, "wall_time_s": timer.elapsed},
         content=content,
         sidecars={".toml": toml},
-        provenance=dict(scene=scene, inputs={"torsion": data_path}, wall_time_s=timer.elapsed, command=command),
-    ).saved(out, overwrite)
-    res.summary["fitted_toml"] = str(res.path.with_suffix(".toml")) if res.path is not None else None
-    return res
+        provenance=dict(scene=scene, inputs={"torsion": data_path}, wall_time_s=timer.elapsed),
+    )

@@ -19,11 +19,12 @@ from __future__ import annotations
 import math
 import re
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.solver.status import CONVERGED_STATUSES, failures
 from tcpa.thermal.baselines import fit_linear, predict_linear
@@ -32,7 +33,26 @@ from tcpa.thermal.lumped import lumped_for, surface_area
 from tcpa.thermal.records import RECORDED, read_record
 from tcpa.thermal.timeconstants import heating_cooling
 
-__all__ = ["fit_thermal"]
+__all__ = ["ThermalSummary", "fit_thermal"]
+
+
+@dataclass
+class ThermalSummary(Summary):
+    """The identification: the fitted parameters' 1-sigma uncertainties, the derived thermal
+    quantities (heat capacity, loss conductance, time constant, h) and theirs, one row per
+    mechanism (best first), the best mechanism, one row per run (fitted and held out: RMSE of
+    the model and the baseline, time constants), the linear baseline's fit, the parameters at a
+    bound, and whether every sample converged."""
+
+    uncertainty: dict[str, float]
+    derived: dict[str, float]
+    derived_uncertainty: dict[str, float | None]
+    mechanisms: list[dict]
+    best_mechanism: str
+    runs: list[dict]
+    linear_baseline: dict[str, float]
+    at_bound: list[str]
+    all_converged: bool
 
 _UNITS = {q: u for q, u, _ in RECORDED.values()}
 
@@ -179,18 +199,14 @@ def _caveat(best, rows) -> str:
 def fit_thermal(
     scene,
     data,
-    out: str | Path | None = None,
     *,
     predict=(),
     mechanisms_spec="scene",
-    overwrite: bool = False,
-    command: str | None = None,
     progress=None,
 ) -> StageResult:
     """Fit the muscle to the runs ``data`` (a path or several) and predict the runs ``predict``;
     ``mechanisms_spec``: ``"scene"`` (the scene's own law and heat loss), ``"all"``, or a list of
     :class:`tcpa.thermal.identify.Mechanism`."""
-    out = output_path(out, overwrite)
     t0 = time.perf_counter()
     paths = [data] if isinstance(data, (str, Path)) else list(data)
     fitted = [read_record(p, scene) for p in paths]
@@ -222,28 +238,27 @@ def fit_thermal(
     }
     status_all = np.concatenate([p["status"] for p in best.predictions + held_preds])
     bad = _failures(best, held_preds)
-    summary = {
-        "uncertainty": dict(best.uncertainty),
-        "derived": derived,
-        "derived_uncertainty": derived_sigma,
-        "mechanisms": _mechanism_rows(fits),
-        "best_mechanism": best.mechanism.name,
-        "runs": rows,
-        "linear_baseline": content["linear_baseline"],
-        "at_bound": best.at_bound,
-        "all_converged": bool(np.isin(status_all, CONVERGED_STATUSES).all()),
-    }
+    summary = ThermalSummary(
+        uncertainty=dict(best.uncertainty),
+        derived=derived,
+        derived_uncertainty=derived_sigma,
+        mechanisms=_mechanism_rows(fits),
+        best_mechanism=best.mechanism.name,
+        runs=rows,
+        linear_baseline=content["linear_baseline"],
+        at_bound=best.at_bound,
+        all_converged=bool(np.isin(status_all, CONVERGED_STATUSES).all()),
+    )
     inputs = {f"fit_{i}": p for i, p in enumerate(paths)} | {f"predict_{i}": p for i, p in enumerate(predict)}
     return StageResult(
         "fit-thermal",
         "converged" if best.success else f"not converged: {best.message}",
-        None,
+        summary,
         params={**numbers, **options},
-        summary=summary,
         failures=bad,
         total=int(status_all.size),
         unit="samples",
         caveat=_caveat(best, rows),
         content=content,
-        provenance=dict(scene=scene, inputs=inputs, wall_time_s=time.perf_counter() - t0, command=command),
-    ).saved(out, overwrite)
+        provenance=dict(scene=scene, inputs=inputs, wall_time_s=time.perf_counter() - t0),
+    )

@@ -10,19 +10,33 @@ force (heated minus passive) and each point's status.
 
 from __future__ import annotations
 
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 
 from tcpa.errors import InputError
-from tcpa.io.outputs import StageResult, apply_params, output_path
+from tcpa.io.outputs import StageResult, Summary, apply_params
 from tcpa.io.results import Dataset, Timer
 from tcpa.physics.model import build_model
 from tcpa.physics.protocols import status_counts
 from tcpa.solver import equilibrium
 from tcpa.solver.status import failures
 
-__all__ = ["simulate_isometric", "isometric_forces"]
+__all__ = ["IsometricSummary", "isometric_forces", "simulate_isometric"]
+
+
+@dataclass
+class IsometricSummary(Summary):
+    """What the isometric test gives: the held strains, the largest active force (heated minus
+    passive) [N] and the strain where it is, the forces at the largest strain [N], and the points
+    per status."""
+
+    points: int
+    max_active_force_N: float
+    strain_at_max_active_force: float
+    force_low_at_max_strain_N: float
+    force_act_at_max_strain_N: float
+    status_counts: dict[str, int]
 
 
 def isometric_forces(scene, strains) -> dict:
@@ -41,16 +55,11 @@ def isometric_forces(scene, strains) -> dict:
 def simulate_isometric(
     scene,
     params: dict | None = None,
-    out: str | Path | None = None,
     *,
     strains=None,
-    overwrite: bool = False,
-    command: str | None = None,
-    inputs=None,
 ) -> StageResult:
     """Force against strain, passive and heated, at held lengths (``strains``: recorded strains
     [-]; default a ramp from 0 to ``protocol.max_strain`` in ``protocol.points``)."""
-    out = output_path(out, overwrite)
     with Timer() as timer:
         sc = apply_params(scene, params)
         pr = sc.protocol
@@ -61,14 +70,14 @@ def simulate_isometric(
     F = res["force"]
     active = F[1] - F[0]
     ok = np.isfinite(active)
-    summary = {
-        "points": int(e.size),
-        "max_active_force_N": float(np.max(active[ok])) if ok.any() else float("nan"),
-        "strain_at_max_active_force": float(e[ok][np.argmax(active[ok])]) if ok.any() else float("nan"),
-        "force_low_at_max_strain_N": float(F[0, -1]),
-        "force_act_at_max_strain_N": float(F[1, -1]),
-        "status_counts": status_counts(res["status"]),
-    }
+    summary = IsometricSummary(
+        points=int(e.size),
+        max_active_force_N=float(np.max(active[ok])) if ok.any() else float("nan"),
+        strain_at_max_active_force=float(e[ok][np.argmax(active[ok])]) if ok.any() else float("nan"),
+        force_low_at_max_strain_N=float(F[0, -1]),
+        force_act_at_max_strain_N=float(F[1, -1]),
+        status_counts=status_counts(res["status"]),
+    )
     content = {
         "temperature": Dataset(res["temperature"], "C"),
         "strain": Dataset(e, "-"),
@@ -76,20 +85,19 @@ def simulate_isometric(
         "active_force": Dataset(active, "N"),
         "status": Dataset(res["status"], ""),
         "stable": Dataset(res["stable"], ""),
-        **{k: v for k, v in summary.items() if not isinstance(v, dict)},
+        **summary.scalars(),
     }
     status = "ok" if np.isfinite(F).all() else "some points failed"
     return StageResult(
         "simulate-isometric",
         status,
-        None,
+        summary,
         dict(params or {}),
-        summary=summary,
-        details=res,
+        arrays=res,
         failures=failures(res["status"]),
         total=int(np.size(res["status"])),
         unit="points",
         kind="map",
         content=content,
-        provenance=dict(scene=sc, inputs=inputs, wall_time_s=timer.elapsed, command=command),
-    ).saved(out, overwrite)
+        provenance=dict(scene=sc, wall_time_s=timer.elapsed),
+    )

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import resource
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -24,16 +25,33 @@ from tcpa.design.work_maps import (
     fingerprint,
     grid_points,
     open_partial,
-    partial_path,
     sweep_chunk,
 )
 from tcpa.errors import InputError
-from tcpa.io.outputs import StageResult, apply_params, output_path
+from tcpa.io.outputs import StageResult, Summary, apply_params
 from tcpa.io.results import Dataset
 from tcpa.parallel.executors import in_process
 from tcpa.solver.status import failures
 
-__all__ = ["sweep", "SweepInterrupted"]
+__all__ = ["SweepInterrupted", "SweepSummary", "sweep"]
+
+
+@dataclass
+class SweepSummary(Summary):
+    """What the sweep cost and found: the solver's time [s] and the peak memory [MB], the
+    equilibria solved and the load points without one, where and in how many chunks it ran (and
+    how many were resumed), the geometries without a result, and the best design of each map."""
+
+    solver_time_s: float
+    peak_rss_MB: float
+    equilibria: int
+    failed_points: int
+    executor: str
+    chunks: int
+    chunks_resumed: int
+    geometries_without_result: int
+    best_si_twist: dict
+    best_pitch_si: dict
 
 
 def _loads(sw, loads, max_force) -> np.ndarray:
@@ -114,28 +132,28 @@ def _content(SI, PD, TW, R, maps, sw) -> dict:
 def sweep(
     scene,
     params: dict | None = None,
-    out: str | Path | None = None,
     *,
     spring_index=None,
     pitch_ratio=None,
     twist=None,
     loads: int | None = None,
     max_force: float | None = None,
-    overwrite=False,
-    command: str | None = None,
-    inputs=None,
     executor=None,
     chunk: int | None = None,
+    checkpoint: str | Path | None = None,
     resume: bool = False,
+    restart: bool = False,
     progress=None,
 ) -> StageResult:
     """Both design maps; grids from ``[sweep]`` unless given as (low, high, count).
 
     The geometry grid runs in chunks of ``chunk`` geometries through ``executor``
-    (:mod:`tcpa.parallel.executors`; default: this process). Chunks stream into ``<out>.partial.h5`` as
-    they finish, so an interrupted sweep keeps them and ``resume=True`` computes only the rest;
-    the result file is written (atomically) once every chunk is in, and the partial file removed.
-    The numbers do not depend on the executor or the chunking.
+    (:mod:`tcpa.parallel.executors`; default: this process). Chunks stream into ``checkpoint``
+    (an HDF5 file; the command line uses ``<out>.partial.h5``; none: memory) as they finish, so
+    an interrupted sweep keeps them and ``resume=True`` computes only the rest; an existing
+    checkpoint is refused unless ``resume`` or ``restart`` (start over) is asked for. Saving the
+    result removes the checkpoint (:attr:`StageResult.obsolete`). The numbers do not depend on
+    the executor or the chunking.
     """
     t0 = time.perf_counter()
     sc = apply_params(scene, params)
@@ -145,9 +163,8 @@ def sweep(
     TW = grid_points(sw.twist if twist is None else twist, "twist (--twist)")
     R = _loads(sw, loads, max_force)
     chunk, shapes, flat, chunks = _chunking(sw, SI, PD, TW, chunk)
-    out = output_path(out, overwrite)
-    part = partial_path(out) if out is not None else None  # no file asked for: the chunks stay in memory
-    f = open_partial(part, fingerprint(sc, (SI, PD, TW), R, chunk), shapes, chunks, resume, overwrite)
+    part = Path(checkpoint) if checkpoint is not None else None  # none: the chunks stay in memory
+    f = open_partial(part, fingerprint(sc, (SI, PD, TW), R, chunk), shapes, chunks, resume, restart)
     ex = executor or in_process()
     try:
         resumed, solver_time = _run_chunks(f, chunks, flat, sc.to_toml(), R, ex, progress, part)
@@ -161,21 +178,20 @@ def sweep(
     run = dict(solver_time_s=solver_time, peak_rss_MB=peak_mb, equilibria=n_eq, failed_points=failed)
     run.update(executor=ex.describe(), chunks=len(chunks), chunks_resumed=resumed)
     content = {**_content(SI, PD, TW, R, maps, sw), "chunk_geometries": chunk, **run}
-    summary = {
+    summary = SweepSummary(
         **run,
-        "geometries_without_result": int(np.sum(np.isnan(m1["max_work"])) + np.sum(np.isnan(m2["max_work"]))),
-        "best_si_twist": argmax_info(m1["max_work"], SI, TW, "spring_index", "tau_00"),
-        "best_pitch_si": argmax_info(m2["max_work"], PD, SI, "pitch_ratio", "spring_index"),
-    }
-    details = {"si_twist": m1, "pitch_si": m2, "SI": SI, "PD": PD, "TW": TW}
+        geometries_without_result=int(np.sum(np.isnan(m1["max_work"])) + np.sum(np.isnan(m2["max_work"]))),
+        best_si_twist=argmax_info(m1["max_work"], SI, TW, "spring_index", "tau_00"),
+        best_pitch_si=argmax_info(m2["max_work"], PD, SI, "pitch_ratio", "spring_index"),
+    )
+    arrays = {"si_twist": m1, "pitch_si": m2, "SI": SI, "PD": PD, "TW": TW}
     st = np.concatenate([np.ravel(m1["status"]), np.ravel(m2["status"])])
-    res = StageResult(
+    return StageResult(
         "sweep",
         "ok",
-        None,
+        summary,
         dict(params or {}),
-        summary=summary,
-        details=details,
+        arrays=arrays,
         failures={f"geometries where every load failed ({k})": v for k, v in failures(st).items()},
         total=st.size,
         unit="geometries",
@@ -184,8 +200,6 @@ def sweep(
         if failed
         else "",
         content=content,
-        provenance=dict(scene=sc, inputs=inputs, wall_time_s=time.perf_counter() - t0, command=command),
-    ).saved(out, overwrite)
-    if part is not None:
-        part.unlink(missing_ok=True)  # only once the result is written: until then it holds the chunks
-    return res
+        provenance=dict(scene=sc, wall_time_s=time.perf_counter() - t0),
+        obsolete=[part] if part is not None else [],  # removed once the result is written
+    )

@@ -1,44 +1,54 @@
 """validate: every shipped real dataset, under each reading and each actuation mechanism.
 
-The readings, mechanisms, physical bounds and scores are those of :mod:`tcpa.validation.fits`.
+The readings, mechanisms, physical bounds and scores are those of :mod:`tcpa.validation`.
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
-from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
-from tcpa.validation.fits import MECHANISMS, READINGS, RealDataset, fit_one, shipped_datasets, table, verdict
+from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets, table, verdict
 
-__all__ = ["validate", "table"]
+__all__ = ["ValidateSummary", "bound_caveat", "table", "validate"]
 
 
-def _bound_caveat(rows) -> str:
+@dataclass
+class ValidateSummary(Summary):
+    """Every fit (one per dataset, reading and mechanism), the verdict per dataset and reading
+    (which mechanism the data support, by AIC), and the wall time [s]."""
+
+    fits: list[ValidationFit]
+    verdicts: dict[str, dict[str, str]]
+    wall_time_s: float
+
+
+def bound_caveat(fits: list[ValidationFit]) -> str:
     """Fits with a parameter at its bound, said: a finding about the data or the model."""
-    n = sum(1 for r in rows if r["at_bound"])
+    n = sum(1 for r in fits if r.at_bound)
     return (
-        f"{n} of {len(rows)} fits have a parameter at its bound (see at_bound): a finding, not a success" if n else ""
+        f"{n} of {len(fits)} fits have a parameter at its bound (see at_bound): a finding, not a success" if n else ""
     )
 
 
-def _fit_group(r: dict) -> dict:
+def _fit_group(r: ValidationFit) -> dict:
     """One fit's group of the result file."""
     return {
-        "prediction": Dataset(r["prediction"], "N"),
-        "status": Dataset(r["status"], ""),
-        "params": {**{p["name"]: p["value"] for p in r["params"]}, **r["slopes"]},
-        "at_bound": ",".join(r["at_bound"]),
-        **{k: r[k] for k in ("rmse_N", "heldout_rmse_N", "floor_N", "tau_00_source", "aic", "bic", "n", "k")},
-        **{f"rmse_N_at_{t}C": v for t, v in r["rmse_per_T"].items()},
+        "prediction": Dataset(r.prediction, "N"),
+        "status": Dataset(r.status, ""),
+        "params": {**r.values, **r.slopes},
+        "at_bound": ",".join(r.at_bound),
+        **{k: getattr(r, k) for k in ("rmse_N", "heldout_rmse_N", "floor_N", "tau_00_source", "aic", "bic", "n", "k")},
+        **{f"rmse_N_at_{t}C": v for t, v in r.rmse_per_T.items()},
     }
 
 
 def validate(
-    out: str | Path | None = None,
     *,
     datasets=None,
     scene=None,
@@ -47,14 +57,11 @@ def validate(
     readings=READINGS,
     starts: int = 32,
     seed: int = 0,
-    overwrite: bool = False,
-    command: str | None = None,
     data_dir: Path | None = None,
     progress=None,
 ) -> StageResult:
     """Fit every shipped real dataset (or those named in ``datasets``), or the user's ``data``
     with its ``scene``, under each reading and mechanism; one result."""
-    out = output_path(out, overwrite)
     if (scene is None) != (data is None):
         raise InputError("validate SCENE --data CSV: give both the scene of the specimen and its data")
     if scene is not None:
@@ -83,34 +90,30 @@ def validate(
                 rows.append(r)
                 g[f"{reading}/{mech}"] = _fit_group(r)
                 if progress is not None:
-                    progress(f"{ds.name} {reading} {mech}: RMSE {r['rmse_N']:.4g} N")
-        v = verdict([r for r in rows if r["dataset"] == ds.name])
+                    progress(f"{ds.name} {reading} {mech}: RMSE {r.rmse_N:.4g} N")
+        v = verdict([r for r in rows if r.dataset == ds.name])
         g["verdict"] = {k: s for k, s in v.items()}
         content[ds.name] = g
-    verdicts = {d.name: verdict([r for r in rows if r["dataset"] == d.name]) for d in chosen}
-    status = "ok" if all(r["failed_points"] == 0 for r in rows) else "some fits have failed points"
+    verdicts = {d.name: verdict([r for r in rows if r.dataset == d.name]) for d in chosen}
+    status = "ok" if all(r.failed_points == 0 for r in rows) else "some fits have failed points"
     bad = {
-        f"points without equilibrium in the fit of {r['dataset']}, {r['reading']} reading, {r['mechanism']}": r[
-            "failed_points"
-        ]
+        f"points without equilibrium in the fit of {r.dataset}, {r.reading} reading, {r.mechanism}": r.failed_points
         for r in rows
-        if r["failed_points"]
+        if r.failed_points
     }
     return StageResult(
         "validate",
         status,
-        None,
-        summary={"rows": rows, "verdicts": verdicts, "wall_time_s": time.perf_counter() - t0},
+        ValidateSummary(rows, verdicts, time.perf_counter() - t0),
         failures=bad,
-        total=sum(r["n"] for r in rows),
+        total=sum(r.n for r in rows),
         unit="fitted data points",
-        caveat=_bound_caveat(rows),
+        caveat=bound_caveat(rows),
         content=content,
         provenance=dict(
             inputs=inputs,
             wall_time_s=time.perf_counter() - t0,
-            command=command,
             seed=seed,
             scene=scene if len(chosen) == 1 else None,
         ),
-    ).saved(out, overwrite)
+    )

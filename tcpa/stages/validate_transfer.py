@@ -12,73 +12,82 @@ from __future__ import annotations
 
 import math
 import time
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 
 from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
-from tcpa.io.outputs import StageResult, output_path
+from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
-from tcpa.validation.fits import (
-    MECHANISMS,
-    READINGS,
-    as_ply,
-    fit_one,
-    mechanism_overrides,
-    shipped_datasets,
-    tau00_from_link,
-)
-from tcpa.validation.transfer import LADDER_TARGET_N, isobaric_prediction, transfer
+from tcpa.validation import MECHANISMS, READINGS, ValidationFit, fit_one, shipped_datasets
+from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
+from tcpa.validation.ply import as_ply
+from tcpa.validation.transfer import LADDER_TARGET_N, Transfer, isobaric_prediction, transfer
 
-__all__ = ["validate_transfer"]
+__all__ = ["TransferSummary", "transfer_caveat", "validate_transfer"]
 
 
-def _winner(ds, data, reading, starts, seed) -> tuple[str, dict]:
+@dataclass
+class TransferSummary(Summary):
+    """One table row per transfer (reading x slip limit), the target fitted as a ply of fibres,
+    the source's winning mechanism per reading, the isobaric stroke the monocoil's fit predicts,
+    every transfer in full, and the monocoil's test temperatures [C]."""
+
+    rows: list[dict]
+    ply_fits: list[dict]
+    winners: dict[str, str]
+    isobaric: dict
+    transfers: list[Transfer]
+    temperatures: tuple[float, float]
+
+
+def _winner(ds, data, reading, starts, seed) -> tuple[str, ValidationFit]:
     """The mechanism with the lowest AIC on ``ds`` in this reading, and its fit."""
     fits = {m: fit_one(ds, ds.scene, data, m, reading, starts=starts, seed=seed) for m in MECHANISMS}
-    best = min(fits, key=lambda m: fits[m]["aic"] if math.isfinite(fits[m]["aic"]) else math.inf)
+    best = min(fits, key=lambda m: fits[m].aic if math.isfinite(fits[m].aic) else math.inf)
     return best, fits[best]
 
 
-def _row(r) -> dict:
-    first, last = r["rungs"][0], r["rungs"][-1]
+def _row(r: Transfer) -> dict:
+    first, last = r.rungs[0].score, r.rungs[-1]
     row = {
-        "transfer": f"{r['source']} -> {r['target']}",
-        "reading": r["reading"],
-        "mechanism": r["mechanism"],
-        "limit": r["limit"],
-        "source_N": r["source_rmse_N"],
-        "direct_N": r["direct"]["rmse_N"],
+        "transfer": f"{r.source} -> {r.target}",
+        "reading": r.reading,
+        "mechanism": r.mechanism,
+        "limit": r.limit,
+        "source_N": r.source_rmse_N,
+        "direct_N": r.direct.rmse_N,
     }
-    row.update({f"direct_{t}C": v for t, v in r["direct"]["rmse_per_T"].items()})
-    row["slack_only_N"] = first["rmse_N"]
-    row.update({f"slack_only_{t}C": v for t, v in first["rmse_per_T"].items()})
-    row.update({"final_N": last["rmse_N"], "freed": ", ".join(n.split(".")[-1] for n in last["freed"]) or "-"})
-    row["met"] = "yes" if r["met"] else "no"
+    row.update({f"direct_{t}C": v for t, v in r.direct.rmse_per_T.items()})
+    row["slack_only_N"] = first.rmse_N
+    row.update({f"slack_only_{t}C": v for t, v in first.rmse_per_T.items()})
+    row.update({"final_N": last.score.rmse_N, "freed": ", ".join(n.split(".")[-1] for n in last.freed) or "-"})
+    row["met"] = "yes" if r.met else "no"
     return row
 
 
-def _group(r, data) -> dict:
+def _group(r: Transfer, data) -> dict:
     g = {
         "data": {
             "temperature": Dataset(data.temperature, "C"),
             "strain": Dataset(data.strain, "-"),
             "force": Dataset(data.force, "N"),
         },
-        "direct_prediction": Dataset(r["direct"]["prediction"], "N"),
-        "fibre": dict(r["fibre"]),
-        "notes": "; ".join(r["notes"]),
-        "direct_rmse_N": r["direct"]["rmse_N"],
+        "direct_prediction": Dataset(r.direct.prediction, "N"),
+        "fibre": dict(r.fibre),
+        "notes": "; ".join(r.notes),
+        "direct_rmse_N": r.direct.rmse_N,
     }
-    for i, rung in enumerate(r["rungs"]):
+    for i, rung in enumerate(r.rungs):
+        s = rung.score
         g[f"rung_{i}"] = {
-            "prediction": Dataset(rung["prediction"], "N"),
-            "status": Dataset(rung["status"], ""),
-            "freed": ",".join(rung["freed"]),
-            "rmse_N": rung["rmse_N"],
-            "params": dict(rung["params"]),
-            **{f"rmse_N_at_{t}C": v for t, v in rung["rmse_per_T"].items()},
+            "prediction": Dataset(s.prediction, "N"),
+            "status": Dataset(s.status, ""),
+            "freed": ",".join(rung.freed),
+            "rmse_N": s.rmse_N,
+            "params": dict(s.params),
+            **{f"rmse_N_at_{t}C": v for t, v in s.rmse_per_T.items()},
         }
     return g
 
@@ -96,8 +105,8 @@ def _ply_fits(target, data, winners, limits, starts, seed) -> list[dict]:
                     "reading": reading,
                     "mechanism": mech,
                     "limit": limit,
-                    "rmse_N": f["rmse_N"],
-                    "at_bound": ", ".join(f["at_bound"]) or "-",
+                    "rmse_N": f.rmse_N,
+                    "at_bound": ", ".join(f.at_bound) or "-",
                 }
             )
     return rows
@@ -119,9 +128,9 @@ def _isobaric(src, dst, src_data, dst_data, starts, seed, src_winners: dict) -> 
     mono_data = src_data if mono is src else dst_data
     known = src_winners if mono is src else {}
     fits = [(r, *(known[r] if r in known else _winner(mono, mono_data, r, starts, seed))) for r in READINGS]
-    reading, mech, f = min(fits, key=lambda x: x[2]["aic"] if math.isfinite(x[2]["aic"]) else math.inf)
-    values = {p["name"]: p["value"] for p in f["params"] if not p["name"].startswith("softening.")}
-    over = {**mechanism_overrides(mech, reading), **values, **f["slopes"]}
+    reading, mech, f = min(fits, key=lambda x: x[2].aic if math.isfinite(x[2].aic) else math.inf)
+    values = {k: v for k, v in f.values.items() if not k.startswith("softening.")}
+    over = {**mechanism_overrides(mech, reading), **values, **f.slopes}
     if tau00_from_link(mono.scene) is not None:
         over["geometry.initial_internal_twist"] = tau00_from_link(mono.scene)
     loads = np.linspace(0.05, float(np.nanmax(mono_data.force)) / 2, 8)
@@ -131,18 +140,18 @@ def _isobaric(src, dst, src_data, dst_data, starts, seed, src_winners: dict) -> 
     return iso
 
 
-def _caveat(results, won) -> str:
+def transfer_caveat(results: list[Transfer], won: dict[str, tuple[str, ValidationFit]]) -> str:
     """What the first line says beside "done": transfers that miss with the slack alone,
     transferred slopes limited to stay in the material's range, and source fits with a
     parameter at its bound (each a finding, not a success)."""
     n, parts = len(results), []
-    miss = sum(1 for r in results if not r["rungs"][0]["rmse_N"] <= LADDER_TARGET_N)
+    miss = sum(1 for r in results if not r.rungs[0].score.rmse_N <= LADDER_TARGET_N)
     if miss:
         parts.append(f"{miss} of {n} transfers not within {LADDER_TARGET_N:g} N with the slack alone (see freed)")
-    limited = sum(1 for r in results if any("limited to a 95 % loss" in note for note in r["notes"]))
+    limited = sum(1 for r in results if any("limited to a 95 % loss" in note for note in r.notes))
     if limited:
         parts.append(f"{limited} of {n} with a transferred slope limited to stay in the material's range (see notes)")
-    bound = [reading for reading, (_, f) in won.items() if f["at_bound"]]
+    bound = [reading for reading, (_, f) in won.items() if f.at_bound]
     if bound:
         parts.append(f"the source fit has a parameter at its bound in the {' and '.join(bound)} reading (a finding)")
     return "; ".join(parts)
@@ -161,7 +170,6 @@ def _chosen(fit_on: str, predict: str, limits) -> tuple:
 
 
 def validate_transfer(
-    out: str | Path | None = None,
     *,
     fit_on: str,
     predict: str,
@@ -169,12 +177,9 @@ def validate_transfer(
     readings=READINGS,
     starts: int = 16,
     seed: int = 0,
-    overwrite: bool = False,
-    command: str | None = None,
     progress=None,
 ) -> StageResult:
     """Fit the shipped dataset ``fit_on`` and predict ``predict`` from its fibre (module docstring)."""
-    out = output_path(out, overwrite)
     t0 = time.perf_counter()
     src, dst = _chosen(fit_on, predict, limits)
     src_data, dst_data = read_tensile_csv(src.data_path, src.scene), read_tensile_csv(dst.data_path, dst.scene)
@@ -206,33 +211,24 @@ def validate_transfer(
     iso = _isobaric(src, dst, src_data, dst_data, starts, seed, won)
     if iso:
         content["isobaric_prediction"] = iso
-    statuses = np.concatenate([r["rungs"][0]["status"] for r in results])
+    statuses = np.concatenate([r.rungs[0].score.status for r in results])
     bad = {}
-    n_bad = int(np.sum(~np.isfinite(np.concatenate([r["rungs"][0]["prediction"] for r in results]))))
+    n_bad = int(np.sum(~np.isfinite(np.concatenate([r.rungs[0].score.prediction for r in results]))))
     if n_bad:
         bad["predicted points without an equilibrium"] = n_bad
     content["winners"] = dict(winners)
     return StageResult(
         "validate-transfer",
         "done",
-        None,
-        summary={
-            "rows": rows,
-            "ply_fits": ply_rows,
-            "winners": winners,
-            "isobaric": iso,
-            "results": results,
-            "temperatures": _temperatures(src, dst),
-        },
+        TransferSummary(rows, ply_rows, winners, iso, results, _temperatures(src, dst)),
         failures=bad,
         total=int(statuses.size),
         unit="predicted data points",
-        caveat=_caveat(results, won),
+        caveat=transfer_caveat(results, won),
         content=content,
         provenance=dict(
             inputs={"source": src.data_path, "target": dst.data_path},
             wall_time_s=time.perf_counter() - t0,
-            command=command,
             seed=seed,
         ),
-    ).saved(out, overwrite)
+    )

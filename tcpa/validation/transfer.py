@@ -3,11 +3,11 @@
 
 The source is fitted as ``validate`` fits it (a reading, a mechanism, physical bounds). Its
 fitted rod rigidities and slopes are turned into the fibre's by the strand factors of its
-specimen (:mod:`tcpa.physics.effects.ply`; one for a monocoil). The target is the same fibre made into
+specimen (:mod:`tcpa.validation.ply`; one for a monocoil). The target is the same fibre made into
 its specimen: ``model.ply`` slip or bonded, its own geometry and recorded link. It is predicted
 with only the test's own parameters free: the slack, tau_00 where no link is recorded, and
 the geometry its specimen did not record. A fibre of another diameter is the same material:
-its rigidities scale as d^4 (:func:`to_diameter`).
+its rigidities scale as d^4 (:func:`tcpa.validation.ply.to_diameter`).
 
 The *ladder* then frees one more fibre parameter at a time, in a stated order (the untwist
 rate, the amorphous softening, the bending softening, the torsional rigidity, the bending
@@ -22,24 +22,26 @@ twist); the untwist rate is the fibre's and carries over unchanged.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from tcpa.fitting.fast import fit_fast
-from tcpa.physics.effects.ply import ply_factors
 from tcpa.solver import equilibrium
-from tcpa.solver.status import Status
-from tcpa.validation.fits import (
+from tcpa.validation.bounds import (
     LOSS_B,
     LOSS_C,
     SLACK_BOUNDS,
-    _Objective,
+    LossObjective,
     bounds,
-    fit_one,
     mechanism_overrides,
     snarl_twist,
     tau00_from_link,
 )
+from tcpa.validation.ply import fibre_values, rod_factors, to_diameter
+from tcpa.validation.scoring import Score, ValidationFit, fit_one, score
+
+__all__ = ["LADDER", "LADDER_TARGET_N", "Rung", "Transfer", "isobaric_prediction", "ladder", "predict", "transfer"]
 
 #: The order in which the ladder frees fibre parameters.
 LADDER = (
@@ -54,57 +56,38 @@ LADDER = (
 LADDER_TARGET_N = 0.5
 
 
-def _factors(scene, limit: str) -> tuple[float, float]:
-    return ply_factors(scene, limit) if scene.specimen.fibers > 1 else (1.0, 1.0)
+@dataclass
+class Rung:
+    """One rung of the ladder: the fibre parameters ``freed`` on the target, and its score."""
+
+    freed: list[str]
+    score: Score
 
 
-def fibre_values(source_scene, fit: dict, limit: str) -> dict[str, float]:
-    """The fibre's rigidities, slopes, untwist rate and coupling from a source fit (its rod's
-    values over its strand factors)."""
-    k_B, k_C = _factors(source_scene, limit)
-    p = {q["name"]: q["value"] for q in fit["params"]}
-    m = source_scene.material
-    B = p.get("material.bending_rigidity", m.bending_rigidity)
-    C = p.get("material.torsional_rigidity", m.torsional_rigidity)
-    out = {
-        "material.bending_rigidity": B / k_B,
-        "material.torsional_rigidity": C / k_C,
-        "material.bending_rigidity_slope": fit["slopes"].get("material.bending_rigidity_slope", 0.0) / k_B,
-        "material.amorphous_rigidity_slope": fit["slopes"].get("material.amorphous_rigidity_slope", 0.0) / k_C,
-    }
-    if "material.untwist_rate" in p:
-        out["material.untwist_rate"] = p["material.untwist_rate"]
-    if "coupling.B_C1" in p:
-        out["coupling.B_C1"] = p["coupling.B_C1"] / math.sqrt(k_B * k_C)
-    return out
+@dataclass
+class Transfer:
+    """A source fitted and a target predicted from its fibre under a slip ``limit``: the fibre's
+    values, the notes on what was scaled or limited, the source's RMSE, the target's direct fit,
+    the ladder's rungs, what the last rung freed and whether it met :data:`LADDER_TARGET_N`."""
 
+    source: str
+    target: str
+    mechanism: str
+    reading: str
+    limit: str
+    fibre: dict[str, float]
+    notes: list[str]
+    source_rmse_N: float
+    direct: ValidationFit
+    rungs: list[Rung]
 
-#: Fibre values that scale with the fibre's cross-section as d^4 (rigidities [N m^2] and their
-#: slopes; the coupling): the same material drawn to another diameter.
-_D4 = (
-    "material.bending_rigidity",
-    "material.torsional_rigidity",
-    "material.bending_rigidity_slope",
-    "material.amorphous_rigidity_slope",
-    "coupling.B_C1",
-)
+    @property
+    def freed(self) -> list[str]:
+        return self.rungs[-1].freed
 
-
-def to_diameter(fibre: dict, source_scene, target_scene) -> tuple[dict, list[str]]:
-    """The fibre values of the same material at the target's fibre diameter: rigidities, slopes
-    and coupling times ``(d_target / d_source)^4`` (E I and G J of a round fibre); the untwist
-    rate is carried unchanged. The note says the factor when it is not 1."""
-    d_s = source_scene.specimen.one_fiber_diameter(source_scene.material)
-    d_t = target_scene.specimen.one_fiber_diameter(target_scene.material)
-    if d_s == d_t:
-        return dict(fibre), []
-    f = (d_t / d_s) ** 4
-    out = {k: (v * f if k in _D4 else v) for k, v in fibre.items()}
-    note = (
-        f"fibre diameter {d_s * 1e3:g} mm -> {d_t * 1e3:g} mm: rigidities, slopes and B_C1 scaled by "
-        f"(d_t/d_s)^4 = {f:.4g}; the untwist rate carried unchanged"
-    )
-    return out, [note]
+    @property
+    def met(self) -> bool:
+        return self.rungs[-1].score.rmse_N <= LADDER_TARGET_N
 
 
 def _within_range(scene, fibre: dict) -> tuple[dict, list[str]]:
@@ -131,7 +114,7 @@ def target_scene(scene, fibre: dict, mechanism: str, reading: str, limit: str):
     fibre, notes = _within_range(scene, fibre)
     over.update(fibre)
     if "coupling.B_C1" in fibre:
-        k_B, k_C = _factors(scene, limit)
+        k_B, k_C = rod_factors(scene, limit)
         over["coupling.B_C1"] = fibre["coupling.B_C1"] * math.sqrt(k_B * k_C)  # not a rigidity the section scales
     if scene.specimen.fibers > 1:
         over["model.ply"] = limit
@@ -155,42 +138,25 @@ def _free(target, names: list[str], mechanism: str, reading: str) -> dict[str, t
     return free
 
 
-def _score(obj, fit, data) -> dict:
-    pred, st = obj.predict(fit.params)
-    ok = np.isfinite(pred) & np.isin(st, [Status.CONVERGED, Status.FOLD])
-    res = pred - data.values
-    per_T = {
-        f"{t:g}": math.sqrt(float(np.mean(res[data.temperature == t] ** 2)))
-        if ok[data.temperature == t].all()
-        else math.nan
-        for t in np.unique(data.temperature)
-    }
-    rmse = math.sqrt(float(np.mean(res**2))) if ok.all() else math.nan
-    return {"rmse_N": rmse, "rmse_per_T": per_T, "prediction": pred, "status": st, "params": dict(fit.params)}
-
-
-def predict(target, data, mechanism: str, reading: str, names=(), *, starts: int = 16, seed: int = 0) -> dict:
+def predict(target, data, mechanism: str, reading: str, names=(), *, starts: int = 16, seed: int = 0) -> Score:
     """The target's prediction with only the test's parameters (and ``names``) fitted."""
     free = _free(target, list(names), mechanism, reading)
-    obj = _Objective(target, data, free)
-    return _score(obj, fit_fast(obj, seed=seed, starts=starts), data)
+    obj = LossObjective(target, data, free)
+    return score(obj, fit_fast(obj, seed=seed, starts=starts).params, data)
 
 
-def ladder(target, data, mechanism: str, reading: str, *, starts: int = 16, seed: int = 0) -> list[dict]:
+def ladder(target, data, mechanism: str, reading: str, *, starts: int = 16, seed: int = 0) -> list[Rung]:
     """Free one more parameter at a time (:data:`LADDER`, those the mechanism and reading have)
     until the prediction is within :data:`LADDER_TARGET_N`; every rung's score."""
     box = bounds(target, mechanism, reading)
     order = [n for n in LADDER if n in box]
     rungs, freed = [], []
-    first = predict(target, data, mechanism, reading, starts=starts, seed=seed)
-    rungs.append({"freed": [], **first})
+    rungs.append(Rung([], predict(target, data, mechanism, reading, starts=starts, seed=seed)))
     for n in order:
-        if rungs[-1]["rmse_N"] <= LADDER_TARGET_N:
+        if rungs[-1].score.rmse_N <= LADDER_TARGET_N:
             break
         freed.append(n)
-        rungs.append(
-            {"freed": list(freed), **predict(target, data, mechanism, reading, freed, starts=starts, seed=seed)}
-        )
+        rungs.append(Rung(list(freed), predict(target, data, mechanism, reading, freed, starts=starts, seed=seed)))
     return rungs
 
 
@@ -205,35 +171,26 @@ def transfer(
     *,
     starts=16,
     seed=0,
-    src_fit: dict | None = None,
-    direct: dict | None = None,
-) -> dict:
+    src_fit: ValidationFit | None = None,
+    direct: ValidationFit | None = None,
+) -> Transfer:
     """Fit ``source`` (a RealDataset), predict ``target`` from its fibre under ``limit``; the
     direct fit of the target beside it, and the ladder. ``src_fit`` and ``direct``: those fits
-    when the caller has them already (:func:`tcpa.validation.fits.fit_one` of this mechanism and
+    when the caller has them already (:func:`tcpa.validation.scoring.fit_one` of this mechanism and
     reading; they do not depend on the limit)."""
     if src_fit is None:
         src_fit = fit_one(source, source.scene, src_data, mechanism, reading, starts=starts, seed=seed)
-    fibre, scaled = to_diameter(fibre_values(source.scene, src_fit, limit), source.scene, target.scene)
+    fibre, scaled = to_diameter(
+        fibre_values(source.scene, src_fit.values, src_fit.slopes, limit), source.scene, target.scene
+    )
     tgt, notes = target_scene(target.scene, fibre, mechanism, reading, limit)
     notes = scaled + notes
     if direct is None:
         direct = fit_one(target, target.scene, dst_data, mechanism, reading, starts=starts, seed=seed)
     rungs = ladder(tgt, dst_data, mechanism, reading, starts=starts, seed=seed)
-    return {
-        "source": source.name,
-        "target": target.name,
-        "mechanism": mechanism,
-        "reading": reading,
-        "limit": limit,
-        "fibre": fibre,
-        "notes": notes,
-        "source_rmse_N": src_fit["rmse_N"],
-        "direct": direct,
-        "rungs": rungs,
-        "freed": rungs[-1]["freed"],
-        "met": rungs[-1]["rmse_N"] <= LADDER_TARGET_N,
-    }
+    return Transfer(
+        source.name, target.name, mechanism, reading, limit, fibre, notes, src_fit.rmse_N, direct, rungs
+    )
 
 
 def solid_strain(scene) -> float:
