@@ -11,7 +11,7 @@ import tcpa
 from tcpa.physics.protocols import isobaric_work
 from tcpa.stages.fit_thermal import fit_thermal
 from tcpa.thermal.control import control
-from tcpa.thermal.lumped import Lumped, lumped_for, one_relaxation_time, ramp_fraction
+from tcpa.thermal.lumped import Lumped, lumped_for, ramp_fraction
 from tcpa.thermal.response import linearise, run, step_metrics
 
 BASE = {"temperatures.actuation": 78.0, "actuation.max_temperature": 75.0, "actuation.h": 20.0}
@@ -78,10 +78,19 @@ def test_lag_reaches_the_ramp_fraction_of_model_md():
     assert np.array_equal(tcpa.build_model(base).effective_temperature(T, t), T)
 
 
-def test_one_relaxation_time_for_both_tables():
-    r = one_relaxation_time()
-    assert 1.0 < r["t_r_s"] < 5.0
-    assert r["fraction_b"] / r["fraction_a"] == pytest.approx(-0.29 / -1.27, rel=1e-9)
+def test_one_relaxation_time_explains_both_tables():
+    # The specification's hypothesis (section 13): the DMA table (0.15 C/s over 25-62 C, -1.27 %/C
+    # of C_tot) and the water table (about 41 C/s over 25-77 C, -0.29 %/C) soften alike at
+    # equilibrium if one relaxation time of about 2 s gives the ratio of their apparent slopes.
+    from scipy.optimize import brentq
+
+    def ratio(log_tr):
+        t_r = math.exp(log_tr)
+        return ramp_fraction(41.0, t_r, 52.0) / ramp_fraction(0.15, t_r, 37.0) - (-0.29 / -1.27)
+
+    t_r = math.exp(brentq(ratio, math.log(1e-6), math.log(1e6)))
+    assert 1.0 < t_r < 5.0
+    assert ramp_fraction(41.0, t_r, 52.0) / ramp_fraction(0.15, t_r, 37.0) == pytest.approx(0.29 / 1.27, rel=1e-9)
 
 
 def test_linearised_mechanics_is_the_first_order_model():

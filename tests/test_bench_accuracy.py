@@ -21,8 +21,11 @@ def test_benchmark_quick_runs(tmp_path):
     for row in res["throughput"]:
         assert row["converged_warm"] > 0.8 * row["points"] and row["converged_cold"] > 0.8 * row["points"]
         assert row["max_strain_diff_warm_cold"] < 1e-8  # warm starts land on the same equilibria
-        # The scipy loops solve the same points to the same helix (an independent computation).
+        # The scipy loop (the same generated derivatives, another solver) lands on the same helix;
+        # the reference solver, whose equations are written apart from the effects' energies (an
+        # independent computation), agrees too.
         assert row["max_alpha_diff_scipy_warm"] < 1e-8 and row["max_alpha_diff_scipy_cold"] < 1e-8
+        assert row["max_alpha_diff_reference"] < 1e-8
     # The batched closed loop is the step-by-step one (its own passes, not a fallback).
     loop = res["closed_loop"]
     assert loop["method"] == "batched" and loop["max_difference"] < 1e-10

@@ -75,7 +75,7 @@ def test_extra_softening_bending_equals_a_stiffer_softer_bending_rigidity(plugin
         },
     )
     m = build_model(sc)
-    assert "extra_bending" in m.effect_names and "extra_bending" in m.term_names
+    assert "extra_bending" in [e.name for e in m.effects] and "extra_bending" in [e.name for e in m.strain_effects]
     assert "B_x" in m.kernel.layout.names and "extra_bending" in sc.model.softening
     T = np.array([[25.0], [62.0]])
     kw = dict(force=np.linspace(0.0, 1.5, 7)) if axial == "force" else dict(strain=np.linspace(0.0, 0.15, 7))
@@ -109,7 +109,7 @@ def test_the_plugin_rigidity_is_checked_over_the_temperature_range(plugin):
 
 def test_a_plugin_that_no_scene_names_changes_nothing(plugin):
     sc = tcpa.load_scene(CONFIGS / "dma.toml")
-    assert "extra_bending" not in build_model(sc).effect_names
+    assert "extra_bending" not in [e.name for e in build_model(sc).effects]
 
 
 def test_an_unregistered_effect_is_a_scene_error():

@@ -133,7 +133,7 @@ class TestEndTorqueWork(TermContract):
 
 def test_assembly_names_exactly_the_chosen_terms():
     def names(**o):
-        return build_model(tcpa.load_scene(CONFIGS / "dma.toml", o)).term_names
+        return [e.name for e in build_model(tcpa.load_scene(CONFIGS / "dma.toml", o)).strain_effects]
 
     assert names(**{"model.torsion": "A", "model.coupling": 0}) == ["bending", "torsion_one_phase"]
     assert names(**{"model.torsion": "B", "model.coupling": 1}) == ["bending", "torsion_two_phase", "coupling_linear"]
@@ -156,7 +156,7 @@ def test_an_effect_that_is_off_is_not_evaluated():
     sc = tcpa.load_scene(CONFIGS / "dma.toml")
     m = build_model(sc)
     p = Problem(m)
-    assert m.term_names == ["bending", "torsion_two_phase", "coupling_linear"]
+    assert [e.name for e in m.strain_effects] == ["bending", "torsion_two_phase", "coupling_linear"]
     _, b, _, _ = prepare(m, np.array([62.0, 62.0]), np.array([0.0, 1.0]), None, None, None, None)
     ref = solve_flat(p, b, p.start(b), 1e-12, 50)
     assert (ref.status == 0).all()

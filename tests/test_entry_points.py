@@ -61,7 +61,8 @@ def test_a_fresh_process_finds_effects_and_loads_by_entry_point(tmp_path):
                              "actuation.steps": 50, "actuation.duration": 5.0}})
         m = tcpa.build_model(sc)
         r = run(sc)
-        print(json.dumps({{"effects": m.effect_names, "loads": LOADS.names(), "ok": bool((r["status"] == 0).all()),
+        names = [e.name for e in m.effects]
+        print(json.dumps({{"effects": names, "loads": LOADS.names(), "ok": bool((r["status"] == 0).all()),
                            "force": float(r["force"][0])}}))
     """)
     p = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=600)
@@ -78,7 +79,7 @@ def test_a_broken_entry_point_is_reported_not_fatal(tmp_path):
     script = (
         "import warnings, tcpa\nwarnings.simplefilter('always')\n"
         f"sc = tcpa.load_scene({str(CONFIGS / 'dma.toml')!r})\n"
-        "print(sorted(tcpa.build_model(sc).effect_names))"
+        "print(sorted(e.name for e in tcpa.build_model(sc).effects))"
     )
     p = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]

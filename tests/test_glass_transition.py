@@ -32,9 +32,11 @@ def _glassy(X_ref, r, T_ref=25.0):
 
 
 def test_the_law_is_only_evaluated_when_the_scene_names_it():
-    assert "glass_transition_softening" in build_model(_scene()).effect_names
+    assert "glass_transition_softening" in [e.name for e in build_model(_scene()).effects]
     lin = build_model(tcpa.load_scene(CONFIGS / "dma.toml"))
-    assert "glass_transition_softening" not in lin.effect_names and "temperature_softening" in lin.effect_names
+    assert "glass_transition_softening" not in [e.name for e in lin.effects] and "temperature_softening" in [
+        e.name for e in lin.effects
+    ]
 
 
 def test_closed_form_facts():

@@ -236,10 +236,10 @@ def test_stages_survive_hard_scenes(tmp_path, dma):
 def test_a_helix_near_pi_over_2_is_judged_on_its_own_terms():
     """A generated scene (tcpa fuzz, seed 1, case 2191) whose equilibrium lies 2e-4 rad from a
     straight rod under a large load: there the force equation's load term is R l cos(alpha), and
-    a scale of |R| l (the earlier measure) is 1/cos(alpha) too lenient. Judged on the equation's
-    own terms, the returned helix satisfies the reference equations to the solver's tolerance."""
+    a scale of |R| l would be 1/cos(alpha) too lenient. Judged on the equation's own terms, the
+    returned helix satisfies the reference equations to the solver's tolerance."""
     from tcpa.io.paths import bundled_scene
-    from tcpa.testing.reference import balance_residual, balance_terms
+    from tcpa.testing.reference import balance_residual
     from tcpa.testing.scenegen import RngDraw, generate
 
     case = generate(RngDraw(np.random.default_rng([1, 2191])))
@@ -254,7 +254,3 @@ def test_a_helix_near_pi_over_2_is_judged_on_its_own_terms():
     assert np.ravel(r.status)[0] == Status.CONVERGED and math.pi / 2 - a < 1e-3
     res = balance_residual(m, T, a, l, ti, force=F, torque=K)
     assert res <= r.tol and float(np.ravel(r.residual)[0]) == pytest.approx(res, rel=1e-3, abs=1e-13)
-    # The earlier scale, (B + C_tot)/l_0 + |R| l + |K|, dwarfs the angle equation's own terms here.
-    value, terms = balance_terms(m, T, a, l, ti, force=F, torque=K)["angle"]
-    old_scale = m.rigidity_scale / m.rest.l_0 + abs(F) * l + abs(K)
-    assert old_scale > 100 * (terms + m.rigidity_scale / m.rest.l_0)

@@ -24,9 +24,9 @@ def _scene(over):
 
 def test_heat_loss_effects_run_only_when_called_for():
     assert lumped_for(_scene({})).loss is None
-    names = build_model(_scene(NATURAL)).effect_names
+    names = [e.name for e in build_model(_scene(NATURAL)).effects]
     assert "natural_convection" in names and "radiation" in names
-    assert "radiation" not in build_model(_scene({"actuation.convection": "natural"})).effect_names
+    assert "radiation" not in [e.name for e in build_model(_scene({"actuation.convection": "natural"})).effects]
 
 
 def test_conductance_is_the_sum_of_its_closed_forms():

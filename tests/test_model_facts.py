@@ -146,7 +146,11 @@ def test_free_end_rotation_untwists_when_heated():
     assert np.all(np.diff(rot) < 0)  # toward untwist (tau_00 > 0)
     np.testing.assert_allclose(p.torque(rot, L, Ts), 0.0, atol=1e-15)
     # The drop of C_am at 62 C that the paper reports (67 %).
-    assert p.amorphous_drop(62.0) == pytest.approx(0.67, abs=0.005)
+    # The drop of C_am at 62 C that the paper reports (67 %), by the linear law of the
+    # specification (section 5): C_am(T) = (1 - Lambda) C_tot + zeta_C (T - T_ref).
+    m = sc.material
+    C_am_ref = (1.0 - m.crystallinity) * m.torsional_rigidity
+    assert -m.amorphous_rigidity_slope * (62.0 - m.T_ref) / C_am_ref == pytest.approx(0.67, abs=0.005)
 
 
 def test_expansion_comparator_rises_with_temperature():
@@ -164,7 +168,7 @@ def test_free_end_rest_hessian_determinant_is_minus_bc1_squared_c_tot(dma):
 
     ctx = TermContext(rig=m.rigidities(np.array([25.0])), rest=m.rest, scene=sc)
     q = np.array([[m.rest.kappa_p], [m.rest.tau_00 + m.rest.tau_p], [m.rest.tau_00]])
-    Hq = sum(t.in_strains(q, ctx)[2] for t in m.terms)[..., 0]
+    Hq = sum(t.in_strains(q, ctx)[2] for t in m.strain_effects)[..., 0]
     P = np.array([[1, 0, 0], [0, 1, 1], [0, 0, 1.0]])  # (kappa, tau_s, tau_i) -> (kappa, tau, tau_i)
     H = P.T @ Hq @ P
     assert np.linalg.det(H) == pytest.approx(-(7e-5**2) * 5.5e-5, rel=1e-9)

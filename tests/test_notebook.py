@@ -42,9 +42,9 @@ def test_results_read_with_xarray_and_export_as_csv(tmp_path):
     ds = r.to_xarray()
     assert dict(ds.sizes) == {"temperature": 2, "force": 5} and ds["strain"].attrs["units"] == "-"
     assert list(ds["status"].attrs["flag_values"]) == [int(s) for s in tcpa.Status]
-    res = tcpa.sweep(
-        scene, None, spring_index=(2, 4, 3), pitch_ratio=(1, 2, 4), twist=(0, 100, 5), loads=10
-    ).saved(tmp_path / "sw.h5")
+    res = tcpa.sweep(scene, None, spring_index=(2, 4, 3), pitch_ratio=(1, 2, 4), twist=(0, 100, 5), loads=10).saved(
+        tmp_path / "sw.h5"
+    )
     g = xr.open_dataset(res.path, engine="h5netcdf", group="si_twist")
     assert dict(g.sizes) == {"spring_index": 3, "tau_00": 5}
     np.testing.assert_array_equal(g["spring_index"].values, [2.0, 3.0, 4.0])

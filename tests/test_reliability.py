@@ -216,17 +216,7 @@ def test_empty_grids_are_errors(tmp_path, args, needle):
     assert not out.exists()
 
 
-# -- 9. the package metadata ----------------------------------------------------------------------
-
-
-def test_license_is_an_spdx_string():
-    import tomllib
-
-    meta = tomllib.loads((CONFIGS.parent / "pyproject.toml").read_text())
-    assert meta["project"]["license"] == "MIT"
-
-
-# -- 10. default names are unique ------------------------------------------------------------------
+# -- 9. default names are unique ------------------------------------------------------------------
 
 
 def test_default_names_do_not_collide(tmp_path, monkeypatch):
@@ -248,11 +238,6 @@ def test_library_fits_without_an_output_write_nothing_and_save_on_request(tmp_pa
     assert saved.exists() and tcpa.io.results.fitted_params(saved)["coupling.B_C1"] == pytest.approx(
         a.params["coupling.B_C1"]
     )
-
-
-def test_two_default_result_names_in_one_second_differ():
-    # What the command line writes when no --out is given: runs/<stage>-<date>-<time>[-k].h5.
-    assert default_output("fit-coupling") != default_output("fit-coupling")
 
 
 def test_a_result_that_appears_meanwhile_is_kept(tmp_path):

@@ -96,10 +96,10 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
     (temperatures 25-62 C by path, forces 0-2 N along each path), end to end through
     :func:`tcpa.solver.equilibrium`: warm-started along the paths, and every point independent
     (from rest). Against them, like for like, the strong per-point scipy loop of
-    :mod:`tcpa.baseline` (analytic Jacobian, model built once) warm-started along whole paths and
+    :mod:`tcpa.benchmark.baseline` (analytic Jacobian, model built once) warm-started along whole paths and
     cold, each on about ``ref_points`` of the same points; and the weak loop
-    (:func:`tcpa.reference.reference_point`: numerical Jacobian, model built per call, cold) as a
-    labelled row."""
+    (:func:`tcpa.testing.reference.reference_point`: numerical Jacobian, model built per call,
+    cold) as a labelled row, and the independent check of the helices."""
     from tcpa.benchmark.baseline import ScipyLoop
 
     dma = load_scene(configs_dir() / "dma.toml")
@@ -123,11 +123,15 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
         t0 = time.perf_counter()
         a_c, ok_c = loop.run(loop.params(Tf[ci], Ff[ci]), 1, warm=False)
         t_loop_cold = time.perf_counter() - t0
-        # The weak loop, as before: reference_point per point from rest.
+        # The weak loop: reference_point per point from rest. Its equations are written by hand,
+        # apart from the effects' energies (tcpa.testing.reference): the independent check of the
+        # kernel's helices (the strong loop shares the kernel's generated derivatives).
         weak = ci[: max(1, ci.size // 4)]
         t0 = time.perf_counter()
-        ok_weak = sum(reference_point(sc, float(Tf[i]), float(Ff[i]))["success"] for i in weak)
+        refs = [reference_point(sc, float(Tf[i]), float(Ff[i])) for i in weak]
         t_weak = time.perf_counter() - t0
+        ok_weak = sum(r["success"] for r in refs)
+        a_ref = np.array([r["alpha"] if r["success"] else np.nan for r in refs])
         n = paths * steps
         rate_warm = int(warm.converged.sum()) / t_warm
         rate_cold = int(cold.converged.sum()) / t_cold
@@ -160,6 +164,7 @@ def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
                 "mean_iterations_cold": float(cold.iterations.mean()),
                 "max_alpha_diff_scipy_warm": float(np.nanmax(np.abs(a_w - warm.alpha.ravel()[wi]))),
                 "max_alpha_diff_scipy_cold": float(np.nanmax(np.abs(a_c - cold.alpha.ravel()[ci]))),
+                "max_alpha_diff_reference": float(np.nanmax(np.abs(a_ref - cold.alpha.ravel()[weak]))),
                 "max_strain_diff_warm_cold": float(np.nanmax(np.abs(warm.strain - cold.strain))),
             }
         )

@@ -91,11 +91,6 @@ class StraightFiber:
         w = w.reshape(np.shape(T))
         return w, np.isfinite(w)
 
-    def amorphous_drop(self, temperature) -> float:
-        """Fractional drop of the amorphous rigidity at ``temperature`` (the paper's 67 % at 62 C)."""
-        rig = rigidities_at(self.scene, self.effects, temperature, self.ref)
-        return 1.0 - float(rig["C_am"]) / float(self.ref["C_am"])
-
 
 def _nearest_root(a, b, c):
     """The root of a w^2 + b w + c nearest zero (cancellation-free), and where one exists."""

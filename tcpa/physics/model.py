@@ -57,17 +57,6 @@ class Model:
         """The elastic (strain) effects, in assembly order."""
         return self._of(StrainEffect)
 
-    terms = strain_effects
-
-    @property
-    def term_names(self) -> list[str]:
-        return [t.name for t in self.strain_effects]
-
-    @property
-    def effect_names(self) -> list[str]:
-        """Every effect this model uses, by name (recorded in each result's provenance)."""
-        return [e.name for e in self.effects]
-
     @property
     def locks_internal_twist(self) -> bool:
         """Is the internal twist locked at tau_00 (a frame effect, MODEL.md section 12)?"""

@@ -30,7 +30,3 @@ def case_overrides(case: str) -> dict:
 def case_of(scene) -> str:
     """The formulation code of a scene."""
     return f"{scene.model.torsion}{scene.model.coupling}"
-
-
-def coupling_order(case: str) -> int:
-    return int(check_case(case)[1])

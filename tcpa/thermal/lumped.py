@@ -152,28 +152,3 @@ def ramp_fraction(rate: float, t_r: float, span: float) -> float:
     at ``rate`` [C/s] over ``span`` [C]: ``f = 1 - x (1 - exp(-1/x))``, ``x = rate t_r / span``."""
     x = rate * t_r / span
     return 1.0 if x == 0 else 1.0 - x * (1.0 - math.exp(-1.0 / x))
-
-
-def one_relaxation_time(
-    slope_a: float = -1.27,
-    rate_a: float = 0.15,
-    span_a: float = 37.0,
-    slope_b: float = -0.29,
-    rate_b: float = 41.0,
-    span_b: float = 52.0,
-) -> dict:
-    """Whether one relaxation time explains two tables: the t_r for which the apparent slopes'
-    ratio slope_b/slope_a equals f(b)/f(a) (both fibres softening alike at equilibrium), and the
-    equilibrium slope it implies. Defaults: the paper's DMA table (0.15 C/s, 25-62 C, -1.27 %/C of
-    C_tot) and water table (about 41 C/s, 25-77 C, -0.29 %/C)."""
-    from scipy.optimize import brentq
-
-    target = slope_b / slope_a
-
-    def g(log_tr):
-        tr = math.exp(log_tr)
-        return ramp_fraction(rate_b, tr, span_b) / ramp_fraction(rate_a, tr, span_a) - target
-
-    t_r = math.exp(brentq(g, math.log(1e-6), math.log(1e6)))
-    fa, fb = ramp_fraction(rate_a, t_r, span_a), ramp_fraction(rate_b, t_r, span_b)
-    return dict(t_r_s=t_r, fraction_a=fa, fraction_b=fb, equilibrium_slope_pct_per_C=slope_a / fa, ratio=target)
