@@ -341,7 +341,7 @@ def parse_range(text: str | None):
 
 def maybe_plot(res, plot: bool) -> None:
     if plot and res.path is not None:
-        from tcpa.plot.figures import plot_result
+        from tcpa.plot import plot_result
 
         for p in plot_result(res.path):
             typer.echo(f"figure: {p}")

@@ -198,7 +198,7 @@ def test_bandwidth_of_a_power_sine_is_the_thermal_corner():
 
 
 def test_stage_writes_its_result_and_figures(tmp_path):
-    from tcpa.plot.figures import plot_result
+    from tcpa.plot import plot_result
     from tcpa.stages.actuation import simulate_actuation
 
     # The on-phase lasts 7 thermal time constants: the metrics take its end as the steady state.

@@ -102,7 +102,7 @@ def test_design_command_with_check(tmp_path):
 
 
 def test_design_figures(dma, tmp_path):
-    from tcpa.plot.figures import plot_result
+    from tcpa.plot import plot_result
 
     r = design(
         dma,

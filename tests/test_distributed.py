@@ -151,7 +151,7 @@ def test_bootstrap_is_the_same_on_any_executor(tmp_path, dma):
     assert abs(st["mean"] - 80.0) < 5 * st["std"] + 1.0
     assert np.unique(P[:, 0]).size == 6  # six different resamples, six different fits
     assert fitted_params(here.path)["model.torsion"] == "B"
-    from tcpa.plot.figures import plot_result
+    from tcpa.plot import plot_result
 
     (png,) = plot_result(here.path)
     assert png.stat().st_size > 10_000

@@ -93,7 +93,7 @@ def test_the_fit_applies_to_simulate_actuation(fitted, joule, runs, tmp_path):
     with h5py.File(path) as f:
         g = [f["runs"][n] for n in f["runs"] if n.endswith("0_4W")][0]
         np.testing.assert_allclose(sim["force"] - sim["force"][0], g["model_force_change"][()], rtol=1e-10, atol=1e-12)
-    from tcpa.plot.figures import plot_result
+    from tcpa.plot import plot_result
 
     figures = plot_result(path)  # each run with data band, model and baseline; time constants
     assert [p.name for p in figures] == ["fit-runs.png", "fit-time-constants.png"]

@@ -8,7 +8,8 @@ import pytest  # noqa: E402
 from conftest import CONFIGS  # noqa: E402
 
 import tcpa  # noqa: E402
-from tcpa.plot import figures as plots  # noqa: E402
+from tcpa.paper.figures import figure_existence, figure_isotropic  # noqa: E402
+from tcpa.plot import plot_result, style  # noqa: E402
 from tcpa.testing import synthetic
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2  # noqa: E402
 
@@ -37,14 +38,14 @@ EXPECTED = {"fit-fiber": 3, "fit-coupling": 2, "simulate-dma": 1, "simulate-isob
 @pytest.mark.parametrize("kind", list(EXPECTED))
 def test_every_stage_draws_its_figures(results, kind, monkeypatch):
     seen = []
-    real_save = plots._save
+    real_save = style.save
 
     def spy(fig, path):
         seen.append([(ax.get_xlabel(), ax.get_ylabel(), [ln.get_label() for ln in ax.get_lines()]) for ax in fig.axes])
         return real_save(fig, path)
 
-    monkeypatch.setattr(plots, "_save", spy)
-    paths = plots.plot_result(results[kind])
+    monkeypatch.setattr(style, "save", spy)
+    paths = plot_result(results[kind])
     assert len(paths) == EXPECTED[kind]
     for p in paths:
         assert p.exists() and p.stat().st_size > 5000 and p.suffix == ".png"
@@ -65,17 +66,17 @@ def test_unstable_points_are_drawn_differently(tmp_path, monkeypatch):
     water = tcpa.load_scene(CONFIGS / "water.toml")
     r = tcpa.simulate_dma(water).saved(tmp_path / "w.h5")
     labels = []
-    real_save = plots._save
+    real_save = style.save
     monkeypatch.setattr(
-        plots,
-        "_save",
+        style,
+        "save",
         lambda fig, p: labels.extend(ln.get_label() for ax in fig.axes for ln in ax.get_lines()) or real_save(fig, p),
     )
-    plots.plot_result(r.path)
+    plot_result(r.path)
     assert "unstable equilibrium" in labels
 
 
 def test_isotropic_and_existence_figures(tmp_path):
     dma = tcpa.load_scene(CONFIGS / "dma.toml")
-    paths = plots.figure_isotropic(dma, tmp_path) + [plots.figure_existence(dma, tmp_path, n=21)]
+    paths = figure_isotropic(dma, tmp_path) + [figure_existence(dma, tmp_path, n=21)]
     assert all(p.exists() for p in paths) and plt.get_fignums() == []

@@ -93,7 +93,7 @@ def test_the_ladder_frees_in_its_order_until_it_meets_the_target(shipped):
 
 
 def test_validate_transfer_writes_its_result_and_figure(tmp_path, shipped):
-    from tcpa.plot.figures import plot_result
+    from tcpa.plot import plot_result
     from tcpa.stages.validate_transfer import validate_transfer
 
     src, dst = shipped["mono"][0].name, shipped["sup"][0].name

@@ -12,7 +12,7 @@ from ..common import app, guarded
 @app.command("plot")
 def plot_cmd(file: Path):
     """Write the figures of a result file (PNG, next to it)."""
-    from tcpa.plot.figures import plot_result
+    from tcpa.plot import plot_result
 
     for p in guarded(lambda: plot_result(file)):
         typer.echo(f"figure: {p}")

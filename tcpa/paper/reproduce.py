@@ -40,7 +40,8 @@ def _saved(res: StageResult, path: Path) -> StageResult:
     return res
 
 def _figures(run: Path, cfg: Path, stage_results) -> list[Path]:
-    from tcpa.plot.figures import figure_existence, figure_isotropic, plot_result
+    from tcpa.paper.figures import figure_existence, figure_isotropic
+    from tcpa.plot import plot_result
 
     figs = figure_isotropic(load_scene(cfg / "dma.toml"), run)
     figs.append(figure_existence(load_scene(cfg / "dma.toml"), run))
