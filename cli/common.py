@@ -1,6 +1,6 @@
 """What every ``tcpa`` command shares: the typer app, the common options, and the helpers that
 turn an expected failure into one line, print tables and parse ranges. Each command lives in a
-module of :mod:`tcpa_cli.commands` and registers itself on :data:`app`."""
+module of :mod:`tcpa_cli.commands` and registers itself on :data:`~tcpa_cli.common.app`."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ import typer
 
 from tcpa.errors import InputError, TcpaError, TcpaWarning
 
+#: The typer app every command registers on.
 app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
@@ -334,7 +335,7 @@ def parse_range(text: str | None):
             return np.array([float(x) for x in text.split(",")])
         except ValueError:
             raise InputError(f"{text!r}: expected {RANGE_HELP}") from None
-    from tcpa.design.work_maps import grid_points
+    from tcpa.coils.work_maps import grid_points
 
     return grid_points(parse_grid(text), text)
 

@@ -1,10 +1,10 @@
 """tcpa: mechanics of twisted and coiled polymer actuators (artificial muscles).
 
-Scenes describe a muscle and a test (:func:`load_scene`); :func:`equilibrium` solves the
-uniform-helix model of the specification (``docs/specification.md``) for any loads and
-temperatures; the stages fit, simulate and sweep, each returning a :class:`StageResult` that the
-caller writes (HDF5 with provenance) where it wants it.
-"""
+Scenes describe a muscle and a test (:func:`~tcpa.scene.scene.load_scene`);
+:func:`~tcpa.solver.api.equilibrium` solves the uniform-helix model of the specification
+(``docs/specification.md``) for any loads and temperatures; the stages fit, simulate and sweep,
+each returning a :class:`~tcpa.io.outputs.StageResult` that the caller writes (HDF5 with
+provenance) where it wants it."""
 
 from tcpa._version import __version__
 from tcpa.errors import DataError, InputError, ResultExistsError, ResultFileError, SceneError, TcpaError

@@ -66,7 +66,7 @@ def test_slow_ramp_without_lag_is_the_static_isobaric_test():
         assert r["strain"][k] == pytest.approx(st, abs=1e-8)
 
 
-def test_lag_reaches_the_ramp_fraction_of_model_md():
+def test_lag_reaches_the_ramp_fraction_of_specification():
     """A ramp at r over dT: the rigidities follow T_eff, and at the end of the ramp the fraction of
     the equilibrium softening reached, (T_eff - T_0)/dT, is f = 1 - x (1 - exp(-1/x)), x = r t_r/dT."""
     t = np.linspace(0.0, 20.0, 201)

@@ -50,7 +50,7 @@ def test_scipy_loop_warm_2000_points(benchmark, scene):
 
 
 def test_paper_sweep_500k_equilibria(benchmark, dma):
-    from tcpa.design.work_maps import max_work_map
+    from tcpa.coils.work_maps import max_work_map
 
     SI, TW, R = np.linspace(1.5, 8.0, 50), np.linspace(0.0, 200.0, 50), np.geomspace(2e-3, 2.0, 100)
     max_work_map(dma, SI[:2, None], 1.1, TW[None, :2], R)

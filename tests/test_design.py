@@ -10,7 +10,7 @@ from tcpa_cli.main import app
 from typer.testing import CliRunner
 
 import tcpa
-from tcpa.design.coil import evaluate, pareto_mask, recipe
+from tcpa.coils.coil import evaluate, pareto_mask, recipe
 from tcpa.stages.design import design
 
 RANGES = dict(spring_index=(1.5, 8.0, 14), pitch_ratio=(1.0, 2.0, 11), twist=(0.0, 300.0, 31))

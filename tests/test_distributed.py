@@ -19,7 +19,7 @@ import pytest
 from conftest import CONFIGS, ROOT
 
 import tcpa
-from tcpa.design.work_maps import FIELDS, max_work_map, partial_path
+from tcpa.coils.work_maps import FIELDS, max_work_map, partial_path
 from tcpa.fitting.resample import resample_rows
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.results import fitted_params

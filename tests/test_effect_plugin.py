@@ -21,7 +21,7 @@ class ExtraBending(StrainEffect):
     """U = 1/2 B_x(T) (kappa - kappa_p)^2: a second bending rigidity with its own softening."""
 
     name = "extra_bending"
-    model_md = "section 2, U_B with B -> B_x"
+    specification = "section 2, U_B with B -> B_x"
     fields = (scene_field("material.extra_bending_rigidity", float, 0.0, "N m^2", "extra bending rigidity", ge=0),)
     rigidities = (
         Rigidity(

@@ -185,7 +185,7 @@ def test_an_effect_that_is_off_is_not_evaluated():
     assert not np.isfinite(o.residual).any() and not (o.status == 0).any()
 
 
-def test_rest_constants_follow_model_md_section_4():
+def test_rest_constants_follow_specification_section_4():
     sc = tcpa.load_scene(CONFIGS / "dma.toml", {"model.torsion": "C"})
     r = build_model(sc).rest
     a0, l0, t00 = 0.27, 1.4e-3, 50.0

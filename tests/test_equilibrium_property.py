@@ -1,5 +1,5 @@
-"""Property tests over generated scenes (tcpa.scenegen): every point reported converged is an
-equilibrium by the independent equations of tcpa.reference, every status is valid, and nothing
+"""Property tests over generated scenes (tcpa.testing.scenegen): every point reported converged is an
+equilibrium by the independent equations of tcpa.testing.reference, every status is valid, and nothing
 raises but a refused scene. CI runs a few hundred Hypothesis examples; --runslow runs 10,000
 seeded scenes (the same generator as ``tcpa fuzz``)."""
 
@@ -79,7 +79,7 @@ def test_straight_rest_unloaded_is_the_straight_rod_not_a_converged_helix():
 
 def test_residual_is_in_physical_units_and_matches_the_reference():
     """The reported residual is the largest balance equation over the moment scale, the same
-    quantity tcpa.reference computes (to round-off), for each boundary condition."""
+    quantity tcpa.testing.reference computes (to round-off), for each boundary condition."""
     base = tcpa.load_scene(CONFIGS / "dma.toml")
     for axial in ("force", "displacement"):
         for end in ("free", "clamped"):

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from conftest import CONFIGS
 
-from tcpa.design.work_maps import FIELDS
+from tcpa.coils.work_maps import FIELDS
 from tcpa.stages.sweep import sweep
 
 GRID = dict(spring_index=(1.5, 8.0, 8), pitch_ratio=(1.0, 2.0, 5), twist=(0.0, 200.0, 6), loads=30)

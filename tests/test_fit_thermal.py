@@ -1,5 +1,5 @@
 """fit-thermal on what a lab records: force (or displacement) under power steps without a
-temperature. SYNTHETIC runs made here by the model with the mechanisms of MODEL.md section 14
+temperature. SYNTHETIC runs made here by the model with the mechanisms of the specification, section 14
 (tcpa.testing.synthetic.SYNTHETIC_JOULE: glass transition at 70 C, natural convection with radiation)
 are fitted on one power and the others predicted; the first-order linear baseline beside it;
 heating and cooling time constants; bad input."""

@@ -1,4 +1,4 @@
-"""The glass-transition temperature law (MODEL.md section 14) against its closed form and the
+"""The glass-transition temperature law (the specification, section 14) against its closed form and the
 facts the specification lists."""
 
 import math

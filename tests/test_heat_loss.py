@@ -1,4 +1,4 @@
-"""Heat loss that follows the temperature (MODEL.md section 14): natural convection evaluated at
+"""Heat loss that follows the temperature (the specification, section 14): natural convection evaluated at
 every step and radiation, against their closed forms, the steady state they imply, and an
 independent ODE integration (second order in the step)."""
 

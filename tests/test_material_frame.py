@@ -1,4 +1,4 @@
-"""The material-frame reading (MODEL.md section 12): internal twist locked at tau_00; what the
+"""The material-frame reading (the specification, section 12): internal twist locked at tau_00; what the
 coupling terms reduce to; the 2.5x stiffness against the paper's reading; the Cosserat check."""
 
 import importlib.util

@@ -1,4 +1,4 @@
-"""The closed forms and numerical facts of MODEL.md sections 8, 9 and 11 (claims 2, 3)."""
+"""The closed forms and numerical facts of the specification, sections 8, 9 and 11 (claims 2, 3)."""
 
 import math
 
@@ -60,7 +60,7 @@ def test_thompson_relation_free_ends(alpha):
     assert r.alpha == pytest.approx(alpha, abs=1e-8)
     assert r.l == pytest.approx(B * (1 + math.sin(alpha)) / K, rel=1e-8)
     assert r.tau_i + math.sin(r.alpha) / r.l == pytest.approx(K / C, rel=1e-8)
-    # MODEL.md section 8: the Thompson helix is a saddle.
+    # the specification, section 8: the Thompson helix is a saddle.
     assert not r.stable and r.min_eigenvalue < 0
 
 

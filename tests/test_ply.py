@@ -1,4 +1,4 @@
-"""A ply of fibres as one coiled rod (MODEL.md section 15): the strand model's limits against
+"""A ply of fibres as one coiled rod (the specification, section 15): the strand model's limits against
 independent computations, the ply softening as its fibres do, and a ply scene equal to the
 one-rod scene of the rigidities it implies."""
 

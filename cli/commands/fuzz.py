@@ -17,7 +17,7 @@ def fuzz_cmd(
     quiet: bool = typer.Option(False, "--quiet"),
 ):
     """Check the solver over generated scenes: every converged point is an equilibrium by the
-    independent equations of tcpa.reference; counts per status, violations, exceptions."""
+    independent equations of tcpa.testing.reference; counts per status, violations, exceptions."""
     import json as _json
 
     from tcpa.parallel.progress import Progress

@@ -43,7 +43,7 @@ def reproduce_cmd(
         typer.echo(f"  {r.first_line()}")
     typer.echo(f"report: {res['report']}")
     print_table(
-        "claims of the paper (MODEL.md section 11)",
+        "claims of the paper (the specification, section 11)",
         [
             {"reading": r["reading"], "claim": r["claim"], "computed": r["computed"], "reproduced": r["reproduced"]}
             for r in res["claims"]

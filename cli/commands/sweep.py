@@ -52,7 +52,7 @@ def sweep_cmd(
     """The design study: maximum work over (SI, tau_00) and (P/d, SI), in chunks (local processes or Dask).
 
     Chunks stream into <out>.partial.h5; an interrupted sweep continues with --resume."""
-    from tcpa.design.work_maps import partial_path
+    from tcpa.coils.work_maps import partial_path
     from tcpa.parallel.progress import Progress
     from tcpa.stages.sweep import SweepInterrupted, sweep
 

@@ -1,7 +1,7 @@
 """The per-point scipy loop a competent user writes: the like-for-like baseline of ``tcpa benchmark``.
 
 For one scene, built once: ``scipy.optimize.root`` (``hybr``) on the balance equations of
-MODEL.md section 3 written as the gradient of the total potential energy in the free
+the specification, section 3 written as the gradient of the total potential energy in the free
 coordinates, with their analytic Jacobian (the Hessian), in plain Python scalars. The strain
 energy and its derivatives come from the effects' own ``formula`` functions (plain Python), the
 chain rule to the helix (alpha, l, tau_i) and to the solver's coordinates
@@ -10,7 +10,7 @@ chain rule to the helix (alpha, l, tau_i) and to the solver's coordinates
 - warm: along each load path, each point started from the previous point's solution;
 - cold: every point from the as-made rest helix.
 
-This is the strong loop; :func:`tcpa.reference.reference_point` (numerical Jacobian, model built
+This is the strong loop; :func:`tcpa.testing.reference.reference_point` (numerical Jacobian, model built
 per call, cold) is the weak one, kept in the benchmark as a labelled row.
 """
 
@@ -65,7 +65,7 @@ class ScipyLoop:
 
     def _grad_hess(self, z, fx):
         """Scaled gradient and Hessian of the energy in the free coordinates z (the balance
-        equations of MODEL.md section 3 and their Jacobian)."""
+        equations of the specification, section 3 and their Jacobian)."""
         pr = self.problem
         y, Ls, iE, R, K, t00, rows = fx
         y = list(y)

@@ -34,7 +34,7 @@ __all__ = ["SCENES", "run_benchmark", "solver_throughput"]
 
 
 def sweep_cost(n_geom: int, n_loads: int) -> dict:
-    from tcpa.design.work_maps import max_work_map
+    from tcpa.coils.work_maps import max_work_map
 
     dma = load_scene(configs_dir() / "dma.toml")
     SI = np.linspace(1.5, 8.0, n_geom)
@@ -135,7 +135,7 @@ def fit_large_cost(
 
 def _warm(ex, n_tasks: int) -> None:
     """Start the executor's workers and load the compiled kernel in each (outside the timing)."""
-    from tcpa.design.work_maps import sweep_chunk
+    from tcpa.coils.work_maps import sweep_chunk
 
     toml = load_scene(configs_dir() / "dma.toml").to_toml()
     one = np.array([3.0])

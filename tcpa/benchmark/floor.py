@@ -11,7 +11,7 @@ from tcpa.solver.problem import Outputs, Problem
 
 
 def floor_evaluations(scene: Scene | Model, temperature, force=None, strain=None) -> tuple[float, Outputs]:
-    """The per-point floor of :func:`tcpa.solver.equilibrium`: the kernel's ``floor`` on the same
+    """The per-point floor of :func:`~tcpa.solver.api.equilibrium`: the kernel's ``floor`` on the same
     points, one evaluation of the balance equations and their Jacobian and one 3x3 Newton solve
     per point from the as-made rest, no Newton logic. Returns (wall time [s], the outputs:
     ``alpha``, ``l`` and ``tau_i`` hold the scaled start plus the step, ``residual`` the balance

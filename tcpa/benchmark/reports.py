@@ -59,7 +59,7 @@ def benchmark_report(
     command=None,
     cold_start: bool = True,
 ):
-    """Throughput, sweep and fit cost (:func:`tcpa.bench.run_benchmark`) to benchmark.{h5,json}."""
+    """Throughput, sweep and fit cost (:func:`tcpa.benchmark.bench.run_benchmark`) to benchmark.{h5,json}."""
     from tcpa.benchmark.bench import run_benchmark
 
     def content(res):
@@ -98,7 +98,7 @@ def benchmark_report(
 
 
 def accuracy_report(out: Path, *, quick: bool = False, overwrite: bool = False, command=None):
-    """Error against time (:func:`tcpa.accuracy.run_accuracy`) to accuracy.h5 (and its CSVs, PNG)."""
+    """Error against time (:func:`tcpa.testing.accuracy.run_accuracy`) to accuracy.h5 (and its CSVs, PNG)."""
     from tcpa.testing.accuracy import run_accuracy
 
     return timed_report(
@@ -124,7 +124,7 @@ def cosserat_report(
     overwrite: bool = False,
     command=None,
 ):
-    """The Cosserat-rod comparison (:func:`tcpa.cosserat.check`, needs tcpa[cosserat]) to
+    """The Cosserat-rod comparison (:func:`tcpa.testing.cosserat.check`, needs tcpa[cosserat]) to
     cosserat-check.{h5,csv}."""
     try:
         import elastica  # noqa: F401

@@ -1,7 +1,7 @@
 """The solver's throughput: converged solves per second on load paths of the benchmark scenes,
 warm-started and independent, against the per-point floor, the per-point scipy loop a user would
 write (:mod:`tcpa.benchmark.baseline`) and the hand-written reference solver; timed in turn in
-one run (:func:`interleaved`), so the ratios hold on a shared machine."""
+one run (:func:`~tcpa.benchmark.throughput.interleaved`), so the ratios hold on a shared machine."""
 
 from __future__ import annotations
 
@@ -76,7 +76,7 @@ def _kernel_times(sc, T, F) -> tuple:
 def solver_throughput(paths: int, steps: int, ref_points: int) -> list[dict]:
     """Converged solves per second on ``paths`` x ``steps`` points of each scene of SCENES
     (temperatures 25-62 C by path, forces 0-2 N along each path), end to end through
-    :func:`tcpa.solver.equilibrium`: warm-started along the paths, and every point independent
+    :func:`~tcpa.solver.api.equilibrium`: warm-started along the paths, and every point independent
     (from rest). Against them, like for like, the strong per-point scipy loop of
     :mod:`tcpa.benchmark.baseline` (analytic Jacobian, model built once) warm-started along whole paths and
     cold, each on about ``ref_points`` of the same points; and the weak loop

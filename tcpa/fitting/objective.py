@@ -64,7 +64,7 @@ def path_stages(scene, temperature, tol: float | None = None, **load):
        no point is plainly converged: the path marks it a limit point or a fold); the points
        they give plainly converged are final;
     2. every other point solved on its own from rest, with the continuation fallback where
-       Newton fails (:func:`~tcpa.solver.equilibrium`; a point's outcome does not depend on the
+       Newton fails (:func:`~tcpa.solver.api.equilibrium`; a point's outcome does not depend on the
        others in its call), in chunks of doubling size.
 
     A caller that needs only a bound (a fit ranking its starts) stops early: far from the data
@@ -309,6 +309,11 @@ class Objective:
 
 @dataclass
 class CaseFit:
+    """One formulation fitted by one route: the fitted ``params`` (dotted names), the objective
+    and each state's mean squared error, the prediction and status per data row, the wall time
+    [s], the objective evaluations (and optuna trials, pruned trials), the parameters at a bound,
+    and the fit's status."""
+
     case: str
     method: str
     params: dict[str, float]

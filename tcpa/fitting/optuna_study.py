@@ -76,7 +76,7 @@ def optimize(make_study, fn, trials: int, callbacks=(), what: str = "study") -> 
     """``study.optimize`` up to ``trials`` finished trials, surviving a storage that goes away
     and comes back (a database restart): on a storage error the study is loaded again and the
     optimisation continues, with backoff, for up to ``$TCPA_STORAGE_RETRY_S`` seconds; then one
-    :class:`StorageUnavailable` says so (the finished trials stay in the storage, and the same
+    :class:`~tcpa.errors.StorageUnavailable` says so (the finished trials stay in the storage, and the same
     command continues the study)."""
     optuna = _optuna()
     from sqlalchemy.exc import SQLAlchemyError

@@ -1,4 +1,4 @@
-"""Fitting the torsion table to a torsion test of the straight fibre (MODEL.md section 9).
+"""Fitting the torsion table to a torsion test of the straight fibre (the specification, section 9).
 
 Under the linear temperature law the torque of the two-phase (+ cubic) fibre is linear in five
 combinations of its parameters,

@@ -1,5 +1,6 @@
-"""What every stage shares: the result record (:class:`StageResult`) with its typed summary
-(:class:`Summary`), the output-path rules, fitted parameters applied.
+"""What every stage shares: the result record (:class:`~tcpa.io.outputs.StageResult`) with its
+typed summary (:class:`~tcpa.io.outputs.Summary`), the output-path rules, fitted parameters
+applied.
 
 A stage function computes and returns a :class:`StageResult`; it takes no output path and no
 provenance of the command that called it. The caller writes the result where it wants it
@@ -69,7 +70,7 @@ def check_writable(out: Path) -> None:
 
 class Summary:
     """The base of a stage's typed summary: a dataclass of named quantities (units in the
-    names), with :meth:`as_dict` for tables and JSON."""
+    names), with :meth:`~tcpa.io.outputs.Summary.as_dict` for tables and JSON."""
 
     def as_dict(self) -> dict[str, Any]:
         """The fields by name, nested dataclasses as dicts."""

@@ -276,7 +276,7 @@ def current_umask() -> int:
 
 def publish(tmp: str | Path, path: Path, overwrite: bool) -> None:
     """Move a finished temporary file to ``path`` atomically. Without ``overwrite`` a file that
-    appeared at ``path`` meanwhile (another process) is kept and :class:`ResultExistsError` raised."""
+    appeared at ``path`` meanwhile (another process) is kept and :class:`~tcpa.errors.ResultExistsError` raised."""
     if overwrite:
         os.replace(tmp, path)
         return

@@ -39,6 +39,7 @@ def _saved(res: StageResult, path: Path) -> StageResult:
     res.save(path, overwrite=True)
     return res
 
+
 def _figures(run: Path, cfg: Path, stage_results) -> list[Path]:
     from tcpa.paper.figures import figure_existence, figure_isotropic
     from tcpa.plot import plot_result
@@ -73,7 +74,7 @@ def _report(run: Path, claims, ff, fc, real, figures, full: bool, wall: float, v
         "",
         f"Wall time: {wall:.1f} s.",
         "",
-        "## Claims of the paper (MODEL.md section 11), under both bending-frame readings",
+        "## Claims of the paper (the specification, section 11), under both bending-frame readings",
         "",
         "| reading | claim | computed | reproduced |",
         "|---|---|---|---|",
@@ -187,7 +188,7 @@ def _stages(run: Path, cfg: Path, exp: Path, full: bool, say) -> dict:
 
 
 def _claims(run: Path, cfg: Path, st: dict, full: bool, say) -> list[dict]:
-    """The claims of MODEL.md section 11 under both readings of the rest curvature."""
+    """The claims of the specification, section 11 under both readings of the rest curvature."""
     claims = [
         claim_moduli(cfg),
         claim_existence(cfg),
@@ -199,7 +200,7 @@ def _claims(run: Path, cfg: Path, st: dict, full: bool, say) -> list[dict]:
     claims += [claim_work_twist(st["isobaric"].summary), *claim_design(st["sweep"])]
     for c in claims:
         c["reading"] = "normal"
-    # The same model predictions under the material-frame reading (MODEL.md section 12).
+    # The same model predictions under the material-frame reading (the specification, section 12).
     say("claims under the material-frame reading ...")
     mat = {"model.bending_frame": "material"}
     si_m = _saved(simulate_isobaric(load_scene(cfg / "water.toml", mat)), run / "simulate-isobaric-material.h5")
@@ -224,7 +225,7 @@ def _write_claims(run: Path, claims: list[dict]) -> Path:
         wr.writeheader()
         wr.writerows(claims)
     lines = [
-        "# Claims of the paper (MODEL.md section 11)",
+        "# Claims of the paper (the specification, section 11)",
         "",
         "| reading | claim | computed | reproduced |",
         "|---|---|---|---|",

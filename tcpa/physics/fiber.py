@@ -1,4 +1,4 @@
-"""The straight twisted-annealed fibre in torsion (MODEL.md section 9), from the scene's effects.
+"""The straight twisted-annealed fibre in torsion (the specification, section 9), from the scene's effects.
 
 No coil: ``kappa = 0``, ``tau_p = 0``, ``tau = tau_i = Omega/L + tau_00``, rest at ``T_ref``. The
 reaction torque at an end rotation ``Omega`` [rad] over a test length ``L`` [m] is the torsional

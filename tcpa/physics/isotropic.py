@@ -22,7 +22,7 @@ def isotropic_scene(scene):
 
 def thompson_clamped(scene, alpha: float = 0.4, force: float = 0.5):
     """The isotropic rod clamped at the linking rate of Thompson's helix with helix angle
-    ``alpha`` [rad] under ``force`` [N] (MODEL.md section 9). Returns (scene, K [N m], l [m])."""
+    ``alpha`` [rad] under ``force`` [N] (the specification, section 9). Returns (scene, K [N m], l [m])."""
     sc = isotropic_scene(scene)
     B, C = sc.material.bending_rigidity, sc.material.torsional_rigidity
     K = math.sqrt(B * force) * (1 + math.sin(alpha))

@@ -2,7 +2,7 @@
 
 :class:`Model` holds the scene's effects (from the registry, :mod:`tcpa.physics.effects`) and asks them:
 the rigidities at a temperature (the strain effects declare them, the temperature law softens
-them), the rest constants (derived once at the reference temperature, MODEL.md section 4, and
+them), the rest constants (derived once at the reference temperature, the specification, section 4, and
 changed with temperature by the rest effects), the free coordinates (frame effects), how a test
 records a prediction (protocol effects) and how the rigidities follow the temperature in time
 (time effects). Nothing outside the effects reads a scene's model switches.
@@ -28,7 +28,7 @@ from tcpa.physics.effects.base import (
 )
 from tcpa.scene import Scene
 
-#: Rest constants of the as-made helix itself (MODEL.md section 4); the effects add theirs.
+#: Rest constants of the as-made helix itself (the specification, section 4); the effects add theirs.
 GEOMETRIC_REST = ("alpha_0", "l_0", "tau_00", "link_0", "kappa_p", "tau_p", "tau_r")
 
 
@@ -59,7 +59,7 @@ class Model:
 
     @property
     def locks_internal_twist(self) -> bool:
-        """Is the internal twist locked at tau_00 (a frame effect, MODEL.md section 12)?"""
+        """Is the internal twist locked at tau_00 (a frame effect, the specification, section 12)?"""
         return any(e.locks_internal_twist for e in self._of(Frame))
 
     material_frame = locks_internal_twist
@@ -186,7 +186,7 @@ class Model:
 def rest_constants(
     scene: Scene, alpha_0=None, l_0=None, tau_00=None, effects: list | None = None, ref: Quantities | None = None
 ) -> Quantities:
-    """The rest constants of MODEL.md section 4 at the reference temperature.
+    """The rest constants of the specification, section 4 at the reference temperature.
 
     The as-made helix gives ``alpha_0`` [rad], ``l_0`` [m], ``tau_00`` [rad/m], the linking rate
     ``link_0``, the curvature ``kappa_p``, the torsion ``tau_p`` and the total twist

@@ -1,4 +1,4 @@
-"""What the test protocols compute from equilibria (MODEL.md section 10): the isobaric test's
+"""What the test protocols compute from equilibria (the specification, section 10): the isobaric test's
 strains, actuation strain and work per load, and the stored energy of the rest state. Shared by
 the simulate, sweep and design stages."""
 

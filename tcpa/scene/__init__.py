@@ -1,7 +1,7 @@
 """Scenes: the material table, geometry, model effects, boundary conditions, test protocols.
 
-A scene is read from a TOML file with :func:`load_scene` (a file, or a bundled scene by name);
-:mod:`.tables` holds the tables every scene has, :mod:`.scene` the :class:`Scene` built with the
+A scene is read from a TOML file with :func:`~tcpa.scene.scene.load_scene` (a file, or a bundled scene by name);
+:mod:`.tables` holds the tables every scene has, :mod:`.scene` the :class:`~tcpa.scene.scene.Scene` built with the
 fields of the registered effects, its loading and overrides; :mod:`.cases` the paper's six
 formulations by code.
 """

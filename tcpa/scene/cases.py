@@ -1,4 +1,4 @@
-"""The paper's formulations by code: a torsion letter and a coupling digit (MODEL.md section 2).
+"""The paper's formulations by code: a torsion letter and a coupling digit (the specification, section 2).
 
 ``A``: one phase; ``B``: two phases; ``C``: two phases plus the cubic term. ``0``: no coupling;
 ``1``: first order; ``2``: first and second order. The paper fits A1 ... C2; A0, B0, C0 serve the

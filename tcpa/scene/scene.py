@@ -1,4 +1,4 @@
-"""Scenes: a muscle and a test, read from TOML (:func:`load_scene`) and validated.
+"""Scenes: a muscle and a test, read from TOML (:func:`~tcpa.scene.scene.load_scene`) and validated.
 
 A scene holds the tables of :mod:`tcpa.scene.tables`; :func:`scene_class` builds them with the
 fields of the registered effects (rebuilt when an effect is registered). Every effect is named
@@ -289,7 +289,7 @@ def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Sce
 
     ``overrides`` maps dotted names to values, e.g. ``{"model.torsion": "A",
     "coupling.B_C1": -1e-5}``; the CLI takes the same as repeated ``--set name=value``.
-    Raises :class:`SceneError` naming the field, the value and the reason.
+    Raises :class:`~tcpa.errors.SceneError` naming the field, the value and the reason.
     """
     path = scene_file(path)
     text = read_text(path, "scene", SceneError)

@@ -1,14 +1,15 @@
 """The equilibrium solver of the uniform helix.
 
-:func:`equilibrium` solves every point of broadcast loads and temperatures and returns an
-:class:`EquilibriumResult` with per-point convergence, stability and :class:`Status`.
+:func:`~tcpa.solver.api.equilibrium` solves every point of broadcast loads and temperatures and
+returns an :class:`~tcpa.solver.result.EquilibriumResult` with per-point convergence, stability
+and :class:`~tcpa.solver.status.Status`.
 
 ============================  =================================================================
 module                        what it holds
 ============================  =================================================================
-:mod:`.api`                   :func:`equilibrium`
-:mod:`.result`                :class:`EquilibriumResult`
-:mod:`.status`                :class:`Status`, the per-point outcome codes
+:mod:`.api`                   :func:`~tcpa.solver.api.equilibrium`
+:mod:`.result`                :class:`~tcpa.solver.result.EquilibriumResult`
+:mod:`.status`                :class:`~tcpa.solver.status.Status`, the per-point outcome codes
 :mod:`.problem`               the low-level problem: :class:`~.problem.Problem`, batches, one
                               call of the kernel
 :mod:`.grid`                  the inputs as groups x steps, statuses decided before the solve

@@ -1,4 +1,4 @@
-"""Equilibria of the uniform helix: :func:`equilibrium`, a vectorised damped Newton solver
+"""Equilibria of the uniform helix: :func:`~tcpa.solver.api.equilibrium`, a vectorised damped Newton solver
 with stability and status.
 
 Newton steps use the gradient divided by the energy scale ``(B + C_tot) / l_0^2`` (the sum of

@@ -1,4 +1,4 @@
-"""The inputs of :func:`tcpa.solver.equilibrium` as a grid of groups x steps, and the statuses
+"""The inputs of :func:`~tcpa.solver.api.equilibrium` as a grid of groups x steps, and the statuses
 decided before any solve.
 
 The broadcast inputs are laid out as G groups of S steps (the step axis, the path axis if any,

@@ -1,5 +1,5 @@
 """Named dimensions, coordinates and units for arrays of equilibria: what turns an
-:class:`~tcpa.solver.EquilibriumResult` into an ``xarray.Dataset`` or a tidy ``pandas.DataFrame``,
+:class:`~tcpa.solver.result.EquilibriumResult` into an ``xarray.Dataset`` or a tidy ``pandas.DataFrame``,
 and the CF attributes of a status array (``flag_values``, ``flag_meanings``).
 
 A dimension of the broadcast inputs is named after the first input that varies along it

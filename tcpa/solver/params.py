@@ -1,5 +1,6 @@
-"""The kernel's parameters of a batch of points, split into rows equal at every point and rows
-that vary (see :class:`Params`), packed by name in a kernel's layout (:mod:`tcpa.solver.kernel.build`)."""
+"""The kernel's parameters of a batch of points, split into rows equal at every point and rows that
+vary (see :class:`~tcpa.solver.params.Params`), packed by name in a kernel's layout
+(:mod:`tcpa.solver.kernel.build`)."""
 
 from __future__ import annotations
 

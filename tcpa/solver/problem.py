@@ -1,7 +1,7 @@
 """The low-level problem of the solver: one model under one boundary condition, a flat batch of
 points, and the compiled kernel called on them.
 
-This is the documented layer below :func:`tcpa.solver.equilibrium` that tools and tests build
+This is the documented layer below :func:`~tcpa.solver.api.equilibrium` that tools and tests build
 on: :class:`Problem` (the coordinates, the kernel's parameters and derivatives), :class:`Batch`
 (the loads and rest states of points), :class:`Outputs` (what the kernel writes per point) and
 :func:`run_kernel` / :func:`solve_flat` (one call of the kernel).

@@ -1,4 +1,4 @@
-"""The result of :func:`tcpa.solver.equilibrium`: equilibria at every point of the broadcast
+"""The result of :func:`~tcpa.solver.api.equilibrium`: equilibria at every point of the broadcast
 inputs, with per-point convergence, stability and status."""
 
 from __future__ import annotations

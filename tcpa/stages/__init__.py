@@ -11,8 +11,8 @@ bootstrap              :func:`.bootstrap.bootstrap`                         :mod
 simulate-dma           :func:`.simulate_dma.simulate_dma`                   :mod:`tcpa.physics.protocols`
 simulate-isobaric      :func:`.simulate_isobaric.simulate_isobaric`         :mod:`tcpa.physics.protocols`
 simulate-isometric     :func:`.simulate_isometric.simulate_isometric`       :mod:`tcpa.physics.protocols`
-sweep                  :func:`.sweep.sweep`                                 :mod:`tcpa.design.work_maps`
-design                 :func:`.design.design`                               :mod:`tcpa.design.coil`
+sweep                  :func:`.sweep.sweep`                                 :mod:`tcpa.coils.work_maps`
+design                 :func:`.design.design`                               :mod:`tcpa.coils.coil`
 validate               :func:`.validate.validate`                           :mod:`tcpa.validation`
 validate-transfer      :func:`.validate_transfer.validate_transfer`         :mod:`tcpa.validation.transfer`
 simulate-actuation     :func:`.actuation.simulate_actuation`                :mod:`tcpa.thermal`

@@ -54,6 +54,7 @@ class ActuationSummary(Summary):
         out.update({k: v for k, v in self.metrics.items() if isinstance(v, (int, float, str, np.generic))})
         return out
 
+
 _UNITS = {
     "time": "s",
     "target": "-",

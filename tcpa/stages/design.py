@@ -1,6 +1,6 @@
 """design: from a required stroke at a load to a coil and its making recipe.
 
-The search, the objectives and the recipe are those of :mod:`tcpa.design.coil`: for every
+The search, the objectives and the recipe are those of :mod:`tcpa.coils.coil`: for every
 (SI, P/d) of a grid the twist that gives exactly the required stroke, feasible designs stable at
 both temperatures with open coils, their Pareto front over work, stiffness, fibre length and
 stored twist, the recommended design (refined locally) and how to make it.
@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from tcpa.design.coil import (
+from tcpa.coils.coil import (
     OBJECTIVES,
     closest_design,
     evaluate,
@@ -27,7 +27,7 @@ from tcpa.design.coil import (
     scene_for,
     solve_twist,
 )
-from tcpa.design.work_maps import grid_points
+from tcpa.coils.work_maps import grid_points
 from tcpa.errors import InputError
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset

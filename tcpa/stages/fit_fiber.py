@@ -1,4 +1,4 @@
-"""fit-fiber: the torsion table from a torsion test of the straight fibre (MODEL.md section 9).
+"""fit-fiber: the torsion table from a torsion test of the straight fibre (the specification, section 9).
 
 An exact linear least-squares start and a nonlinear polish with uncertainties
 (:mod:`tcpa.fitting.torsion`); the prediction per row is the torque (fixed end) or the free-end

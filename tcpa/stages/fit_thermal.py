@@ -54,6 +54,7 @@ class ThermalSummary(Summary):
     at_bound: list[str]
     all_converged: bool
 
+
 _UNITS = {q: u for q, u, _ in RECORDED.values()}
 
 
@@ -196,14 +197,7 @@ def _caveat(best, rows) -> str:
     return "; ".join(said)
 
 
-def fit_thermal(
-    scene,
-    data,
-    *,
-    predict=(),
-    mechanisms_spec="scene",
-    progress=None,
-) -> StageResult:
+def fit_thermal(scene, data, *, predict=(), mechanisms_spec="scene", progress=None) -> StageResult:
     """Fit the muscle to the runs ``data`` (a path or several) and predict the runs ``predict``;
     ``mechanisms_spec``: ``"scene"`` (the scene's own law and heat loss), ``"all"``, or a list of
     :class:`tcpa.thermal.identify.Mechanism`."""

@@ -1,4 +1,4 @@
-"""simulate-isometric: force against strain at both temperatures, length held (MODEL.md section 10).
+"""simulate-isometric: force against strain at both temperatures, length held (the specification, section 10).
 
 The form most lab data takes: the muscle is held at each strain of a ramp (``protocol.max_strain``,
 ``protocol.points``) and the force is read, passive (``temperatures.low``) and heated
@@ -52,12 +52,7 @@ def isometric_forces(scene, strains) -> dict:
     return {"temperature": T[:, 0], "strain": e, "force": force, "status": r.status, "stable": r.stable}
 
 
-def simulate_isometric(
-    scene,
-    params: dict | None = None,
-    *,
-    strains=None,
-) -> StageResult:
+def simulate_isometric(scene, params: dict | None = None, *, strains=None) -> StageResult:
     """Force against strain, passive and heated, at held lengths (``strains``: recorded strains
     [-]; default a ramp from 0 to ``protocol.max_strain`` in ``protocol.points``)."""
     with Timer() as timer:

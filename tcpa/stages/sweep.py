@@ -1,6 +1,6 @@
-"""sweep: the paper's design study (MODEL.md section 10).
+"""sweep: the paper's design study (the specification, section 10).
 
-Two maps of the maximum work per fibre length (:mod:`tcpa.design.work_maps`): (SI, tau_00) at a fixed
+Two maps of the maximum work per fibre length (:mod:`tcpa.coils.work_maps`): (SI, tau_00) at a fixed
 pitch ratio, and (P/d, SI) at a fixed tau_00. A geometry whose every load fails is recorded
 with its status. The grid runs in chunks through an executor (this process, local worker
 processes or a Dask cluster, :mod:`tcpa.parallel.executors`) and streams into a partial file, so an
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tcpa.design.work_maps import (
+from tcpa.coils.work_maps import (
     DEFAULT_CHUNK,
     FIELDS,
     MAPS,
@@ -152,7 +152,7 @@ def sweep(
     (an HDF5 file; the command line uses ``<out>.partial.h5``; none: memory) as they finish, so
     an interrupted sweep keeps them and ``resume=True`` computes only the rest; an existing
     checkpoint is refused unless ``resume`` or ``restart`` (start over) is asked for. Saving the
-    result removes the checkpoint (:attr:`StageResult.obsolete`). The numbers do not depend on
+    result removes the checkpoint (:attr:`~tcpa.io.outputs.StageResult.obsolete`). The numbers do not depend on
     the executor or the chunking.
     """
     t0 = time.perf_counter()

@@ -111,9 +111,6 @@ def validate(
         caveat=bound_caveat(rows),
         content=content,
         provenance=dict(
-            inputs=inputs,
-            wall_time_s=time.perf_counter() - t0,
-            seed=seed,
-            scene=scene if len(chosen) == 1 else None,
+            inputs=inputs, wall_time_s=time.perf_counter() - t0, seed=seed, scene=scene if len(chosen) == 1 else None
         ),
     )

@@ -1,6 +1,6 @@
 """validate --fit-on A --predict B: a specimen predicted from another of the same fibre.
 
-Per reading, the source's winning mechanism (by AIC among the three of :mod:`tcpa.validation.fits`)
+Per reading, the source's winning mechanism (by AIC among the three of :mod:`tcpa.validation`)
 is fitted to the source, carried to the target through the fibre (:mod:`tcpa.validation.transfer`) under
 each slip limit of the ply model, and the target predicted with only the slack (and tau_00
 without a link) free; then the ladder. Beside it: the target's direct fit, the target fitted as
@@ -227,8 +227,6 @@ def validate_transfer(
         caveat=transfer_caveat(results, won),
         content=content,
         provenance=dict(
-            inputs={"source": src.data_path, "target": dst.data_path},
-            wall_time_s=time.perf_counter() - t0,
-            seed=seed,
+            inputs={"source": src.data_path, "target": dst.data_path}, wall_time_s=time.perf_counter() - t0, seed=seed
         ),
     )

@@ -89,7 +89,7 @@ def fit_budget_curve(trials: list[int], case: str = "B2") -> list[dict]:
 def sweep_resolution_curve(
     load_counts: list[int], geom_counts: list[int], fine_loads: int = 800, fine_geom: int = 100
 ) -> list[dict]:
-    from tcpa.design.work_maps import max_work_map
+    from tcpa.coils.work_maps import max_work_map
 
     dma = load_scene(configs_dir() / "dma.toml")
     SI = np.linspace(1.5, 8.0, 12)[:, None]

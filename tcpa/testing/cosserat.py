@@ -5,7 +5,7 @@ scene's as-made helix (single phase, case A0; rest curvature and twist taken fro
 itself, so the rest state is stress-free) is held at one end, pulled axially at the other
 (both ends clamped against rotation, the pulled end free to move along the axis only), and
 relaxed with linear damping to static equilibrium. The strain of the middle coils and of the
-whole rod are compared with the two uniform-helix readings of MODEL.md section 12:
+whole rod are compared with the two uniform-helix readings of the specification, section 12:
 ``bending_frame = "normal"`` (the paper's) and ``"material"`` (internal twist locked).
 
 Convergence is checked in elements per coil and in the stretch/shear stiffness factor (the rod

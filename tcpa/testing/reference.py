@@ -1,4 +1,4 @@
-"""A per-point reference solver: ``scipy.optimize.root`` on the equations of MODEL.md section 3.
+"""A per-point reference solver: ``scipy.optimize.root`` on the equations of the specification, section 3.
 
 Written separately from the energy terms: each effect's part of the torsional couple T and the
 bending couple M is coded in its module directly from the printed equations
@@ -20,7 +20,7 @@ from tcpa.scene import Scene
 
 def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: float):
     """Torsional couple T and bending couple M [N m], and the twist-equation coupling part: the
-    sum of every chosen effect's part of MODEL.md section 3 (``Effect.couples``, written from the
+    sum of every chosen effect's part of the specification, section 3 (``Effect.couples``, written from the
     printed equations, not from the effects' energy formulas)."""
     sc = model.scene
     ctx = TermContext(
@@ -41,7 +41,7 @@ def couples(model: Model, temperature: float, alpha: float, l: float, tau_i: flo
 def balance_terms(
     model: Model, temperature: float, alpha: float, l: float, tau_i: float, *, force: float = 0.0, torque: float = 0.0
 ) -> dict[str, tuple[float, float]]:
-    """Each equation of MODEL.md section 3 and the sum of the magnitudes of its terms [N m]:
+    """Each equation of the specification, section 3 and the sum of the magnitudes of its terms [N m]:
     ``twist`` (T + tc - K), ``angle`` (T cos a - M sin a - R l cos a), ``length``
     (T sin a + M cos a - K) and ``clamped`` (twist - length: K cancels)."""
     T, M, tc = couples(model, temperature, alpha, l, tau_i)
@@ -59,7 +59,7 @@ def balance_residual(
     model: Model, temperature: float, alpha: float, l: float, tau_i: float, *, force: float = 0.0, torque: float = 0.0
 ) -> float:
     """The largest balance equation in the directions the boundary conditions leave free, each
-    measured on its own terms: |equation| over (the sum of the magnitudes of its terms plus the
+    measured on its own terms: ``|equation|`` over (the sum of the magnitudes of its terms plus the
     elastic moment scale (rigidities)/l_0). Imposed quantities enter as given; reactions (the
     force under displacement control, the torque on a clamped end) are the ones the equations
     define, so their equations hold by construction and are not counted."""

@@ -8,7 +8,7 @@ case the promises are:
 
 - every point has a valid :class:`~tcpa.solver.status.Status` code;
 - every point reported converged (``CONVERGED`` or ``FOLD``) satisfies the balance equations of
-  MODEL.md section 3, evaluated independently by :func:`tcpa.reference.balance_residual`, to
+  the specification, section 3, evaluated independently by :func:`tcpa.testing.reference.balance_residual`, to
   ``1e-8`` of the moment scale;
 - no exception other than a :class:`~tcpa.errors.SceneError` (a scene refused at load time).
 

@@ -8,7 +8,7 @@ the control and properties of supercoiled polymer artificial muscles", IEEE Tran
 ``y_0`` the run's value before the input comes on. The input is held over each sample, so each
 step is exact: ``y_{i+1} = y_ss + (y_i - y_ss) exp(-dt/tau)``, ``y_ss = y_0 + K P_i``. One
 ``(K, tau)`` is fitted to every fitted run at once; it is what any richer model must beat on
-held-out inputs (MODEL.md section 14). It has one time constant for heating and cooling alike.
+held-out inputs (the specification, section 14). It has one time constant for heating and cooling alike.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ guard, on strain or force, power out.
 Each step: the error of what the load records against the target, a feedforward from the static
 model (target -> temperature -> steady power, from the equilibria over the temperature range),
 the PID command, clipped to ``[0, max_power]``, and capped at the exact power that brings the
-fibre to ``actuation.max_temperature`` at the step's end (:meth:`Lumped.power_limit`), so the
+fibre to ``actuation.max_temperature`` at the step's end (:meth:`~tcpa.thermal.lumped.Lumped.power_limit`), so the
 fibre never exceeds it. Anti-windup: the integral is frozen on every step whose output is
 saturated (clipped or capped). The mechanics of each step is the load's quasi-static
 equilibrium at the temperature the rigidities see (the scene's time effects).
@@ -155,7 +155,7 @@ def control(
     """Closed loop: PID (+ feedforward) on strain or force, power out, with the temperature guard
     and anti-windup. ``target`` is a number or an array over the time steps. Gains are in W per
     unit strain (or W per N), W/(unit s), W s/unit. ``method`` "batched" (default: the same
-    trajectory with the equilibria solved in batches, :func:`_batched`; step by step when it does
+    trajectory with the equilibria solved in batches, ``_batched``; step by step when it does
     not settle) or "steps" (one equilibrium per step)."""
     a = scene.actuation
     load = resolve(scene, load)

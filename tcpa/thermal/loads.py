@@ -11,10 +11,9 @@ the time path (the same equilibrium solver as the static stages):
 - :class:`Isometric`: the length held at ``actuation.strain``; the force changes.
 
 A scene names its load by ``actuation.load``; a caller may pass any :class:`Load` object instead
-(``simulate_actuation(scene, load=...)``). Other packages register loads through the
-entry-point group ``tcpa.loads`` or with :func:`register`; a load may declare scene fields of
-its own (``fields``, in the ``[actuation]`` table), as effects do.
-"""
+(``simulate_actuation(scene, load=...)``). Other packages register loads through the entry-point
+group ``tcpa.loads`` or with :meth:`~tcpa.physics.registry.Registry.register`; a load may
+declare scene fields of its own (``fields``, in the ``[actuation]`` table), as effects do."""
 
 from __future__ import annotations
 
@@ -27,7 +26,7 @@ from tcpa.physics.effects.base import SceneField, scene_field
 from tcpa.physics.registry import LOADS
 from tcpa.solver import Status, equilibrium
 
-#: Tolerance of the spring's force balance, relative to max(1 N, |preload|).
+#: Tolerance of the spring's force balance, relative to ``max(1 N, |preload|)``.
 SPRING_TOL = 1e-10
 SPRING_ITERATIONS = 40
 

@@ -1,4 +1,4 @@
-"""The lumped thermal model of the fibre (MODEL.md section 13) and its heat inputs.
+"""The lumped thermal model of the fibre (the specification, section 13) and its heat inputs.
 
 ``m c dT/dt = P(t) - h A (T - T_amb(t))`` with ``m = rho (pi d^2/4) S`` the fibre's mass,
 ``A = pi d S`` its surface, ``c`` the specific heat [J/(kg K)] and ``h`` the heat-transfer
@@ -148,7 +148,7 @@ def lumped_for(scene) -> Lumped:
 
 
 def ramp_fraction(rate: float, t_r: float, span: float) -> float:
-    """MODEL.md section 13: the fraction of the equilibrium softening reached at the end of a ramp
+    """the specification, section 13: the fraction of the equilibrium softening reached at the end of a ramp
     at ``rate`` [C/s] over ``span`` [C]: ``f = 1 - x (1 - exp(-1/x))``, ``x = rate t_r / span``."""
     x = rate * t_r / span
     return 1.0 if x == 0 else 1.0 - x * (1.0 - math.exp(-1.0 / x))

@@ -1,5 +1,5 @@
 """The muscle heated in time, open loop: the heat input, the lumped thermal model, and the
-load's quasi-static equilibrium at every step (MODEL.md section 13).
+load's quasi-static equilibrium at every step (the specification, section 13).
 
 The heat input (``[actuation]``: a current, voltage or power profile, a bath-temperature profile,
 or a prescribed fibre temperature) drives the lumped thermal model of :mod:`.thermal`; the
@@ -197,7 +197,7 @@ def run(scene, t: np.ndarray | None = None, u: np.ndarray | None = None, load: L
 
 def cycle_energetics(scene, res: dict, load: Load | None = None) -> dict:
     """Over the last full period of a periodic input: mechanical work of the load [J]
-    (:meth:`Load.work`: F L (e_max - e_min) for a load that moves), electrical energy [J] and
+    (:meth:`~tcpa.thermal.loads.Load.work`: F L (e_max - e_min) for a load that moves), electrical energy [J] and
     their ratio."""
     a = scene.actuation
     t = res["time"]

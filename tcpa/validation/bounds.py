@@ -1,13 +1,13 @@
 """Physical bounds of a validation fit: which parameters each mechanism frees and within what.
 
-Bounds are physical and stated: B and C_tot within a factor :data:`FACTOR` (3) of the
+Bounds are physical and stated: B and C_tot within a factor :data:`~tcpa.validation.bounds.FACTOR` (3) of the
 reference rigidities of the specimen (the scene's own table: for the shipped specimens the
 paper's DMA table scaled by (d / 1 mm)^4, times the fibres of a ply; and, when
 ``[specimen] modulus`` is recorded, E I and G J of the fibres; for a ply the upper bound uses
 the fully bonded bundle, :mod:`tcpa.validation.ply`); each softening slope fitted as the
 fraction of the rigidity (B, or the amorphous part of C_tot) lost from T_ref to the hottest test
 temperature, within 0 .. 95 % (the slopes follow from it, :class:`LossObjective`); the untwist
-rate within +-:data:`UNTWIST_BOUND` rad/m per C; the first-order coupling (normal reading)
+rate within +-:data:`~tcpa.validation.bounds.UNTWIST_BOUND` rad/m per C; the first-order coupling (normal reading)
 within the positive-definite limit sqrt(B C_tot); the slack (rest length over clamp length
 minus 1) within 0 .. 10 %. tau_00 comes from the recorded initial link (``[specimen] link``:
 ``2 pi link - 1/l_0``) and is not fitted; where no link is recorded it is fitted from 0 to the
@@ -39,8 +39,10 @@ __all__ = [
     "tau00_from_link",
 ]
 
+#: B and C_tot are fitted within this factor of the specimen's reference rigidities.
 FACTOR = 3.0
-UNTWIST_BOUND = 5.0  # [rad/m per C]
+#: The bound of the untwist rate [rad/m per C], either sign.
+UNTWIST_BOUND = 5.0
 SLACK_BOUNDS = (0.0, 0.10)
 #: Softening is fitted as the fraction of a rigidity lost from T_ref to the hottest test
 #: temperature (so every point of the box is a valid scene); the slopes follow from it.
@@ -74,7 +76,7 @@ def snarl_twist(scene) -> float:
 
 
 def tau00_from_link(scene) -> float | None:
-    """``tau_00 = 2 pi link - 1/l_0`` [rad/m] from the recorded link (MODEL.md section 1)."""
+    """``tau_00 = 2 pi link - 1/l_0`` [rad/m] from the recorded link (the specification, section 1)."""
     if scene.specimen.link is None:
         return None
     _, l_0 = scene.rest_helix()
@@ -140,5 +142,3 @@ class LossObjective(Objective):
         if LOSS_C in p:
             p["material.amorphous_rigidity_slope"] = -p.pop(LOSS_C) * (1.0 - m.crystallinity) * C / self.span
         return p
-
-

@@ -186,9 +186,7 @@ def fit_one(
         v = fit.params[name]
         r = ref.get(name, {})
         at = min(abs(v - lo), abs(v - hi)) <= 1e-3 * (hi - lo)
-        params.append(
-            FittedParameter(name, v, lo, hi, bool(at), r.get("scene", math.nan), r.get("modulus", math.nan))
-        )
+        params.append(FittedParameter(name, v, lo, hi, bool(at), r.get("scene", math.nan), r.get("modulus", math.nan)))
     slopes = {k_: v for k_, v in obj.scene_values(fit.params).items() if k_.endswith("_slope")}
     return ValidationFit(
         dataset=ds.name,

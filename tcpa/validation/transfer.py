@@ -188,9 +188,7 @@ def transfer(
     if direct is None:
         direct = fit_one(target, target.scene, dst_data, mechanism, reading, starts=starts, seed=seed)
     rungs = ladder(tgt, dst_data, mechanism, reading, starts=starts, seed=seed)
-    return Transfer(
-        source.name, target.name, mechanism, reading, limit, fibre, notes, src_fit.rmse_N, direct, rungs
-    )
+    return Transfer(source.name, target.name, mechanism, reading, limit, fibre, notes, src_fit.rmse_N, direct, rungs)
 
 
 def solid_strain(scene) -> float:

@@ -1,28 +1,31 @@
 """The effects the model is assembled from: one module per effect (see :mod:`.base`).
 
-==========================  ===========  ===============================================
-effect                      kind         MODEL.md
-==========================  ===========  ===============================================
-``bending``                 strain       section 2, U_B
-``torsion_one_phase``       strain       section 2, U_T case A
-``torsion_two_phase``       strain       section 2, U_T cases B, C; sections 4, 5
-``torsion_cubic``           strain       section 2, U_T case C; section 6.1
-``coupling_linear``         strain       section 2, U_C case 1
-``coupling_quadratic``      strain       section 2, U_C case 2
-``work_force``              end_load     section 2, W_R; section 7
-``work_torque``             end_load     section 2, W_K; section 7
-``material_frame``          frame        section 12
-``temperature_softening``   temperature  section 5 (the linear law)
-``thermal_untwist``         rest         section 13 (Haines et al. 2014)
-``straight_rest``           rest         sections 8, 9 (isotropic analysis)
-``slack``                   protocol     (test protocol: rest-length offset)
-``softening_lag``           time         section 13 (heating-rate dependence)
-==========================  ===========  ===============================================
+==============================  ===========  ==========================================================
+effect                          kind         the specification
+==============================  ===========  ==========================================================
+``bending``                     strain       section 2, U_B
+``torsion_one_phase``           strain       section 2, U_T case A
+``torsion_two_phase``           strain       section 2, U_T cases B, C; sections 4, 5
+``torsion_cubic``               strain       section 2, U_T case C; section 6.1
+``coupling_linear``             strain       section 2, U_C case 1
+``coupling_quadratic``          strain       section 2, U_C case 2
+``work_force``                  end_load     section 2, W_R; section 7
+``work_torque``                 end_load     section 2, W_K; section 7
+``material_frame``              frame        section 12
+``temperature_softening``       temperature  section 5 (the linear law)
+``glass_transition_softening``  temperature  section 14 (the glass transition)
+``ply_of_fibres``               section      section 15 (a ply of fibres as one rod)
+``thermal_untwist``             rest         section 13 (Haines et al. 2014)
+``straight_rest``               rest         sections 8, 9 (isotropic analysis)
+``slack``                       protocol     (test protocol: rest-length offset)
+``softening_lag``               time         section 13 (heating-rate dependence; :mod:`tcpa.thermal.effects`)
+``natural_convection``          heat_loss    section 14 (:mod:`tcpa.thermal.effects`)
+``radiation``                   heat_loss    section 14 (:mod:`tcpa.thermal.effects`)
+==============================  ===========  ==========================================================
 
 Effects of other packages register through the entry-point group ``tcpa.effects`` or with
-:func:`register`; a scene switches them on by their own ``enabled`` rule (by default when
-``[model] extra`` names them).
-"""
+:meth:`~tcpa.physics.registry.Registry.register`; a scene switches them on by their own
+``enabled`` rule (by default when ``[model] extra`` names them)."""
 
 import importlib
 import inspect

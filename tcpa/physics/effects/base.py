@@ -13,7 +13,7 @@ Kinds, one base class each (the do-nothing version of every hook is a usable cho
     (:mod:`tcpa.physics.effects.symbolic`) and compiled into the kernel. ``rows`` are the names of the
     quantities it reads: rigidities (declared in ``rigidities``, softened by the temperature
     law), rest constants (set by ``rest``) or constants of the scene (``params``). ``couples``
-    is its part of the balance equations of MODEL.md section 3, written from the printed
+    is its part of the balance equations of the specification, section 3, written from the printed
     equations (the reference solver sums these, independently of ``energy``).
 :class:`EndLoad` (``"end_load"``)
     The potential of an imposed end load in the helix variables, with its declared ``role``
@@ -188,7 +188,7 @@ class Effect:
     #: Place in the assembly order (registry order) among the built-in effects, which are found
     #: in the modules of this package; an effect registered from elsewhere is added after them.
     order: ClassVar[float] = 1000.0
-    model_md: ClassVar[str] = ""
+    specification: ClassVar[str] = ""
     fields: ClassVar[tuple[SceneField | Option, ...]] = ()
 
     def enabled(self, scene) -> bool:
@@ -239,7 +239,7 @@ class StrainEffect(Effect):
             raise RegistryError(f"strain effect {self.name!r}: energy takes (kappa, tau, tau_i, *rows)")
 
     def rest(self, scene, rest: Quantities, rig: Quantities, effects: list) -> None:
-        """Set the rest constants this effect defines (MODEL.md section 4), in place."""
+        """Set the rest constants this effect defines (the specification, section 4), in place."""
 
     def couples(self, ctx: TermContext, kappa, tau, tau_i) -> Couples:
         raise NotImplementedError(f"strain effect {self.name!r} must give its couples")

@@ -1,4 +1,4 @@
-"""Bending: ``U_B = 1/2 B (kappa - kappa_p)^2`` (MODEL.md section 2).
+"""Bending: ``U_B = 1/2 B (kappa - kappa_p)^2`` (the specification, section 2).
 
 Fields: ``material.bending_rigidity`` B [N m^2] at T_ref (softening group ``bending``: its
 temperature law is the scene's, :mod:`tcpa.physics.effects.softening_linear`). Always on for a coiled
@@ -16,7 +16,7 @@ class Bending(StrainEffect):
 
     name = "bending"
     order = 10
-    model_md = "section 2 (U_B), section 3 (M)"
+    specification = "section 2 (U_B), section 3 (M)"
     fields = (
         scene_field(
             "material.bending_rigidity",

@@ -1,6 +1,6 @@
 """Second-order bend-twist coupling: ``B_C2 (tau_i - tau_i2)(kappa - kappa_p)^2``.
 
-MODEL.md sections 2, 3. Fields: ``coupling.B_C2`` [N m^3], ``coupling.tau_i2`` [rad/m],
+the specification, sections 2, 3. Fields: ``coupling.B_C2`` [N m^3], ``coupling.tau_i2`` [rad/m],
 ``model.coupling = 2`` (added to the first-order term). It adds
 ``2 B_C2 (tau_i - tau_i2)(kappa - kappa_p)`` to the bending couple and ``B_C2 (kappa - kappa_p)^2``
 to the twist equation; under the material-frame reading it acts as an extra bending rigidity
@@ -17,7 +17,7 @@ class QuadraticCoupling(StrainEffect):
 
     name = "coupling_quadratic"
     order = 60
-    model_md = "section 2 (U_C, case 2), section 3"
+    specification = "section 2 (U_C, case 2), section 3"
     fields = (
         scene_field("coupling.B_C2", float, 0.0, "N m^3", "second-order bend-twist coupling"),
         scene_field("coupling.tau_i2", float, 0.0, "rad/m", "internal-twist centre of the second-order coupling"),

@@ -1,4 +1,4 @@
-"""The work of the imposed end loads (MODEL.md sections 2 and 7), compiled into every kernel and
+"""The work of the imposed end loads (the specification, sections 2 and 7), compiled into every kernel and
 switched by the boundary condition at run time.
 
 - ``W_R = R (sin alpha_0 - sin alpha)``: an axial force R [N], tension positive, under
@@ -24,7 +24,7 @@ class AxialForceWork(EndLoad):
     name = "work_force"
     order = 70
     role = "axial"
-    model_md = "section 2 (W_R), section 7 (axial boundary condition)"
+    specification = "section 2 (W_R), section 7 (axial boundary condition)"
 
     @staticmethod
     def potential(alpha, l, tau_i, R):
@@ -40,7 +40,7 @@ class EndTorqueWork(EndLoad):
     name = "work_torque"
     order = 80
     role = "torque"
-    model_md = "section 2 (W_K), section 7 (torsional boundary condition)"
+    specification = "section 2 (W_K), section 7 (torsional boundary condition)"
 
     @staticmethod
     def potential(alpha, l, tau_i, K):

@@ -1,4 +1,4 @@
-"""The material-frame reading of the rest curvature (MODEL.md section 12).
+"""The material-frame reading of the rest curvature (the specification, section 12).
 
 Fields: ``model.bending_frame = "material"`` (``"normal"``, the paper's reading, is the
 default). The rest curvature is set in the material, so a uniform helix is an equilibrium only
@@ -18,7 +18,7 @@ class MaterialFrame(Frame):
 
     name = "material_frame"
     order = 90
-    model_md = "section 12"
+    specification = "section 12"
     locks_internal_twist = True
     fields = (
         Option("model.bending_frame", "normal", "rest curvature turns with the normal (the paper's)", default=True),

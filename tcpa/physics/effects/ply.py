@@ -1,4 +1,4 @@
-"""A ply of fibres as one coiled rod (MODEL.md section 15): its rigidities from its fibres'.
+"""A ply of fibres as one coiled rod (the specification, section 15): its rigidities from its fibres'.
 
 A supercoil is a ply of ``n`` twisted fibres (diameter ``d``, bending rigidity ``B_f``, torsional
 ``C_f``) laid at angle ``beta`` to the ply axis, ``tan(beta) = 2 pi r_p p`` (``r_p`` the lay
@@ -25,9 +25,9 @@ uniform helix carries no extension-twist coupling of the ply, which Costello's f
 torsion has). ``"one_rod"`` (the default): the scene's rigidities are the rod's own.
 
 The ply twist also enters the coiled rod's twist: the ply is the rod, so its internal twist at
-rest is the lay, ``tau_00`` from the recorded link (``tau_00 = 2 pi link - 1/l_0``, MODEL.md
+rest is the lay, ``tau_00`` from the recorded link (``tau_00 = 2 pi link - 1/l_0``, the specification,
 section 1) when there is one; ``2 pi p - 1/l_0`` is what the ply twist alone would give
-(``tcpa.validation.fits`` reports both).
+(``tcpa.validation.bounds`` reports both).
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ class PlyOfFibres(SectionEffect):
 
     name = "ply_of_fibres"
     order = 105
-    model_md = "section 15"
+    specification = "section 15"
     fields = (
         Option("model.ply", "one_rod", "the scene's rigidities are the coiled rod's own", default=True),
         Option("model.ply", "slip", "the rod is a ply of [specimen] fibres sliding freely on each other"),

@@ -34,7 +34,7 @@ class Slack(ProtocolEffect):
 
     name = "slack"
     order = 130
-    model_md = "(test protocol; not in the paper)"
+    specification = "(test protocol; not in the paper)"
     fields = (
         scene_field(
             "model.slack", bool, False, "", "the muscle's rest length is offset from the clamp length by protocol.slack"

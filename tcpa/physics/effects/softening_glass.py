@@ -1,4 +1,4 @@
-"""The glass-transition temperature law of the rigidities (MODEL.md section 14).
+"""The glass-transition temperature law of the rigidities (the specification, section 14).
 
 Nylon 6,6 softens most near its glass transition: a storage modulus against temperature is a
 smooth step, not a line. Every rigidity ``X`` of a softening group named in ``model.softening``
@@ -45,12 +45,12 @@ class GlassTransitionSoftening(TemperatureLaw):
     name = "glass_transition_softening"
     order = 101
     law = "glass_transition"
-    model_md = "section 14 (glass transition)"
+    specification = "section 14 (glass transition)"
     fields = (
         Option(
             "model.softening_law",
             "glass_transition",
-            "X(T) = X_r + (X_g - X_r) / (1 + exp((T - T_g)/w)) (MODEL.md section 14)",
+            "X(T) = X_r + (X_g - X_r) / (1 + exp((T - T_g)/w)) (the specification, section 14)",
         ),
         scene_field(
             "material.glass_transition_temperature",

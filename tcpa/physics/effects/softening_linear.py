@@ -1,4 +1,4 @@
-"""The linear temperature law of the rigidities (MODEL.md section 5), the paper's and the default.
+"""The linear temperature law of the rigidities (the specification, section 5), the paper's and the default.
 
 Every rigidity of a softening group named in ``model.softening`` varies linearly,
 ``X(T) = X_ref + zeta_X (T - T_ref)``, its slope the scene field
@@ -35,7 +35,7 @@ class LinearSoftening(TemperatureLaw):
     name = "temperature_softening"
     order = 100
     law = "linear"
-    model_md = "section 5"
+    specification = "section 5"
     fields = (
         SOFTENING,
         Option("model.softening_law", "linear", "X(T) = X_ref + zeta_X (T - T_ref) (the paper's)", default=True),

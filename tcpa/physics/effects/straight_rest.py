@@ -1,5 +1,5 @@
 """A rod straight and untwisted at rest (``model.rest = "straight"``): the paper's isotropic
-analysis (MODEL.md sections 8 and 9). The rest curvature and every stress-free twist are zero,
+analysis (the specification, sections 8 and 9). The rest curvature and every stress-free twist are zero,
 ``kappa_p = tau_p = tau_0 = tau_c = 0``; the coupling reference stays ``tau_i1 = tau_00`` and the
 as-made helix still gives the start and the gauge. ``"as_made"`` (the default) is section 4.
 """
@@ -16,7 +16,7 @@ class StraightRest(RestEffect):
 
     name = "straight_rest"
     order = 120
-    model_md = "sections 8, 9 (isotropic analysis)"
+    specification = "sections 8, 9 (isotropic analysis)"
     fields = (
         Option("model.rest", "as_made", "rest constants of the as-made helix (section 4)", default=True),
         Option("model.rest", "straight", "a rod straight and untwisted at rest (isotropic analysis)"),

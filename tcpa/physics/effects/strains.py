@@ -1,4 +1,4 @@
-"""The strains of a uniform helix and the chain rule to the helix variables (MODEL.md section 1).
+"""The strains of a uniform helix and the chain rule to the helix variables (the specification, section 1).
 
 ``x = (alpha [rad], l [m], tau_i [rad/m])``; ``q = (kappa, tau, tau_i)`` with
 ``kappa = cos(alpha)/l`` and ``tau = tau_i + sin(alpha)/l``. Arrays are components first.

@@ -1,6 +1,6 @@
 """Thermal untwist (Haines et al., Science 343:868, 2014): heating shifts the stress-free twist.
 
-MODEL.md section 13. A twisted polymer fibre expands anisotropically when heated, and its twist
+the specification, section 13. A twisted polymer fibre expands anisotropically when heated, and its twist
 relaxes: the stress-free twist of the fibre moves by ``u (T - T_ref)``, ``u`` the untwist rate
 [rad/m per C] (negative: untwists). Every torsional rest twist of section 4 (``tau_p``, ``tau_0``,
 ``tau_c``) becomes ``tau_x + u (T - T_ref)``; nothing changes at ``T_ref``; the coupling's
@@ -38,14 +38,14 @@ class ThermalUntwist(RestEffect):
 
     name = "thermal_untwist"
     order = 110
-    model_md = "section 13 (thermal untwist)"
+    specification = "section 13 (thermal untwist)"
     fields = (
         scene_field(
             "model.thermal_untwist",
             bool,
             False,
             "",
-            "heating shifts the stress-free twists by material.untwist_rate (MODEL.md section 13)",
+            "heating shifts the stress-free twists by material.untwist_rate (the specification, section 13)",
         ),
         scene_field(
             "material.untwist_rate",

@@ -1,6 +1,6 @@
 """Cubic torsion (case C): ``1/3 C_3 (tau - tau_c)^3`` added to the two-phase term.
 
-MODEL.md sections 2, 4 and 6.1. Fields: ``material.cubic_torsional_rigidity`` C_3 [N m^3]
+the specification, sections 2, 4 and 6.1. Fields: ``material.cubic_torsional_rigidity`` C_3 [N m^3]
 (softening group ``cubic``), ``model.torsion = "C"``, ``model.cubic_center``: ``"rest"`` puts the
 centre at the as-made total twist ``tau_c = tau_00 + tau_p`` (default), ``"zero"`` at 0 (the
 appendix's literal ``tau^3``). Torsional couple ``C_3 (tau - tau_c)^2``.
@@ -16,7 +16,7 @@ class CubicTorsion(StrainEffect):
 
     name = "torsion_cubic"
     order = 40
-    model_md = "section 2 (U_T, case C), section 4 (tau_c), section 6.1 (cubic centre)"
+    specification = "section 2 (U_T, case C), section 4 (tau_c), section 6.1 (cubic centre)"
     fields = (
         scene_field(
             "material.cubic_torsional_rigidity", float, 0.0, "N m^3", "second-order torsional rigidity C_3 at T_ref"

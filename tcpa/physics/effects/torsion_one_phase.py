@@ -1,4 +1,4 @@
-"""One-phase torsion (case A): ``U_T = 1/2 C_tot (tau - tau_0)^2`` (MODEL.md section 2).
+"""One-phase torsion (case A): ``U_T = 1/2 C_tot (tau - tau_0)^2`` (the specification, section 2).
 
 Fields: ``material.torsional_rigidity`` C_tot [N m^2]; ``model.torsion = "A"``. In case A the
 rest twist is the as-made total twist, ``tau_0 = tau_00 + tau_p`` (section 4), and the single
@@ -20,7 +20,7 @@ class OnePhaseTorsion(StrainEffect):
 
     name = "torsion_one_phase"
     order = 20
-    model_md = "section 2 (U_T, case A), section 4 (tau_0)"
+    specification = "section 2 (U_T, case A), section 4 (tau_0)"
     fields = (TORSIONAL_RIGIDITY, Option("model.torsion", "A", "one phase: U_T = 1/2 C_tot (tau - tau_0)^2"))
     rigidities = (
         Rigidity(

@@ -126,8 +126,8 @@ class KernelOutputs(NamedTuple):
 
 
 class Kernel:
-    """The compiled functions of one effect universe: :meth:`solve`, :meth:`floor`,
-    :meth:`derivatives`; :meth:`mask` gives the bit mask of the effects a model calls for."""
+    """The compiled functions of one effect universe (solve, floor, derivatives), and the bit mask
+    of the effects a model calls for (mask)."""
 
     def __init__(self, effects: tuple[str, ...], layout: Layout, bits: dict[str, int], module: ModuleType, path: Path):
         self.effects, self.layout, self.bits, self.module, self.path = effects, layout, bits, module, path
@@ -211,7 +211,7 @@ def _strain_source(strain: Sequence[StrainEffect]) -> str:
         outs = tuple(o for o in d.outputs if o != "e")
         body = [b for b in d.body if not b.startswith("e = ")]
         src += (
-            f"# {e.name}: tcpa effect, MODEL.md {e.model_md}\n@njit(forceinline=True, **INNER)\n"
+            f"# {e.name}: tcpa effect, specification {e.specification}\n@njit(forceinline=True, **INNER)\n"
             f"def _f{j}({', '.join(d.args)}):\n"
             + "".join(f"    {b}\n" for b in body)
             + f"    return ({', '.join(outs)}{',' if len(outs) == 1 else ''})\n\n\n"
@@ -243,7 +243,7 @@ def _load_adds(load: EndLoad | None, row: str) -> str:
         return "        pass"
     d = load_derivatives(type(load).potential)
     sub = {"load": f"p[{row}]", **{o: f"w_{o}" for o in X_OUTPUTS}}
-    lines = [f"        # {load.name}: tcpa end load (role {load.role}), MODEL.md {load.model_md}"]
+    lines = [f"        # {load.name}: tcpa end load (role {load.role}), specification {load.specification}"]
     for b in d.body:
         lhs, rhs = b.split(" = ", 1)
         for old, new in sub.items():

@@ -26,7 +26,7 @@ _POOL_LOCK = threading.Lock()
 
 
 def chunks(n: int, n_steps: int, warm: bool, nchunk: int) -> list[tuple[int, int]]:
-    """At most ``nchunk`` ranges ``(lo, hi)`` of points covering ``0 .. n - 1`` in order, each of
+    """At most ``nchunk`` ranges ``(lo, hi)`` of points covering the points 0 to n - 1 in order, each of
     whole groups of ``n_steps`` points when ``warm`` (a path is never split)."""
     if n <= 0:
         return []

@@ -1,4 +1,4 @@
-"""Natural convection that follows the temperature (MODEL.md sections 13-14).
+"""Natural convection that follows the temperature (the specification, sections 13-14).
 
 Natural convection from a horizontal cylinder in air (Churchill and Chu, 1975):
 
@@ -37,7 +37,7 @@ class NaturalConvection(HeatLoss):
 
     name = "natural_convection"
     order = 150
-    model_md = "section 14 (convection that follows the temperature)"
+    specification = "section 14 (convection that follows the temperature)"
     replaces_convection = True
     fields = (
         Option(

@@ -1,4 +1,4 @@
-"""Radiation from the fibre to its surroundings (MODEL.md section 14).
+"""Radiation from the fibre to its surroundings (the specification, section 14).
 
 A grey body of emissivity ``eps`` at ``T`` in surroundings at ``T_amb`` loses
 ``eps sigma A (T^4 - T_amb^4)`` [W] (temperatures in kelvin): a conductance
@@ -28,7 +28,7 @@ class Radiation(HeatLoss):
 
     name = "radiation"
     order = 151
-    model_md = "section 14 (radiation)"
+    specification = "section 14 (radiation)"
     fields = (
         scene_field(
             "actuation.emissivity",

@@ -1,4 +1,4 @@
-"""Softening lag (MODEL.md section 13): the heating rate changes the softening.
+"""Softening lag (the specification, section 13): the heating rate changes the softening.
 
 Each softening rigidity ``X`` relaxes toward its equilibrium value at the current temperature,
 ``dX/dt = (X_eq(T) - X)/t_r``. Under the linear law (section 5) that is the law at one lagged
@@ -36,7 +36,7 @@ class SofteningLag(TimeEffect):
 
     name = "softening_lag"
     order = 140
-    model_md = "section 13 (softening lag)"
+    specification = "section 13 (softening lag)"
     fields = (
         scene_field(
             "model.softening_lag",
@@ -44,7 +44,7 @@ class SofteningLag(TimeEffect):
             0.0,
             "s",
             "relaxation time t_r of the softening rigidities toward their value at the current "
-            "temperature; 0: none (MODEL.md section 13)",
+            "temperature; 0: none (the specification, section 13)",
             ge=0,
         ),
     )

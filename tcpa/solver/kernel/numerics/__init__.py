@@ -1,9 +1,10 @@
 """The kernel's numerics as code: compiled functions that do not depend on the effects.
 
-Each module is importable and tested on its own; the generated kernel (:mod:`..build`) imports
-them, and what it generates from the effects is only the parameter rows, the strain effects'
-derivatives and the end loads' adds (``template.py.tmpl``). The per-point driver that calls the
-generated derivatives is :mod:`tcpa.solver.kernel.driver`.
+Each module is importable and tested on its own; the generated kernel
+(:mod:`tcpa.solver.kernel.build`) imports them, and what it generates from the effects is only
+the parameter rows, the strain effects' derivatives and the end loads' adds
+(``template.py.tmpl``). The per-point driver that calls the generated derivatives is
+:mod:`tcpa.solver.kernel.driver`.
 
 ================  ==================================================================
 module            what it holds
@@ -18,6 +19,5 @@ module            what it holds
 ``classify``      the status of a solve, and along a path
 ================  ==================================================================
 
-Functions compiled with :data:`.jit.INNER` have no Python wrapper (compiled code calls them);
-tests call them through a small compiled harness.
-"""
+Functions compiled with :data:`~tcpa.solver.kernel.numerics.jit.INNER` have no Python wrapper
+(compiled code calls them); tests call them through a small compiled harness."""

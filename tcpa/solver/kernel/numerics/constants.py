@@ -26,6 +26,7 @@ CORE_ROWS = {
     "ILS": ("1 / LS, derived per point by the kernel", "1/m"),
     "IES": ("1 / ES, derived per point by the kernel", "m/J"),
 }
+#: The core rows, in their order.
 CORE = tuple(CORE_ROWS)
 #: The core rows a caller packs (the derived ones are set by the kernel).
 PACKED_CORE = CORE[:-2]

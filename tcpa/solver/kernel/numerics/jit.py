@@ -8,5 +8,7 @@ compiled code calls: without the wrappers that let Python and C call them, each 
 would compile too (about 30 ms of the first compile per function).
 """
 
+#: The options of the kernel's entry points (with Python wrappers).
 OPTS = dict(cache=True, fastmath={"contract", "arcp", "reassoc"}, nogil=True, error_model="numpy")
+#: The options of the functions only compiled code calls.
 INNER = dict(OPTS, no_cpython_wrapper=True, no_cfunc_wrapper=True)

@@ -2,7 +2,7 @@
 
 Passing an array to a compiled function or binding it to a name costs an atomic reference
 count, which numba does not prune inside the Newton loop: those counts had taken most of a
-serial solve's time. :func:`unowned` gives a view with a NULL meminfo and parent, which costs
+serial solve's time. ``unowned`` gives a view with a NULL meminfo and parent, which costs
 none; the caller keeps the owner alive while the view is in use (:func:`keep`).
 """
 
@@ -15,7 +15,7 @@ from tcpa.solver.kernel.numerics.jit import INNER
 
 def _view(context, builder, aryty, value):
     """The array ``value`` of type ``aryty`` with a NULL meminfo and parent (codegen of
-    :func:`unowned`)."""
+    ``unowned``)."""
     src = context.make_array(aryty)(context, builder, value=value)
     out = context.make_array(aryty)(context, builder)
     out.meminfo = cgutils.get_null_value(out.meminfo.type)
@@ -37,7 +37,7 @@ def unowned(typingctx, arr):
 
 @intrinsic
 def unowned_all(typingctx, arrays):
-    """:func:`unowned` of each array of a tuple (the caller's arrays, alive for the call)."""
+    """``unowned`` of each array of a tuple (the caller's arrays, alive for the call)."""
 
     def codegen(context, builder, sig, args):
         views = [_view(context, builder, t, builder.extract_value(args[0], i)) for i, t in enumerate(arrays.types)]
@@ -48,6 +48,6 @@ def unowned_all(typingctx, arrays):
 
 @njit(**INNER)
 def keep(*args):
-    """Nothing: a use that keeps its arguments (the owners of :func:`unowned` views) alive until
+    """Nothing: a use that keeps its arguments (the owners of ``unowned`` views) alive until
     the call."""
     return None

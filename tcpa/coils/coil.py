@@ -14,12 +14,12 @@ stable (minimum of the energy) at both temperatures, and whose coils stay open (
 one fibre diameter: the model has no coil contact) in both states, are feasible. Among them the objectives are
 traded off: work per fibre length w = R (sin alpha_cold - sin alpha_hot) [J/m] (work per mass of
 fibre; larger is better), the stiffness of the actuated muscle [N per unit strain] (larger is
-better), the fibre length [m] (shorter is better) and the twist stored, |tau_00| [rad/m] (less
+better), the fibre length [m] (shorter is better) and the twist stored, ``|tau_00|`` [rad/m] (less
 is better: easier to insert, less prone to snarl). The Pareto front of the four is reported;
 the recommended design maximises ``design.objective`` (default work) on the front, refined
 locally (Powell, bounded) in (SI, P/d) with tau_00* re-solved at every step.
 
-Recipe (MODEL.md section 1): mandrel diameter ``(SI - 1) d`` (the coil's inner diameter), coils
+Recipe (the specification, section 1): mandrel diameter ``(SI - 1) d`` (the coil's inner diameter), coils
 per muscle length ``1/P``, fibre length ``S = L / sin(alpha_0)``, and the twist to insert in the
 straight fibre before coiling: the as-made link ``S (tau_00 + 1/l_0) / 2 pi`` turns (a straight
 fibre's twist is all link; coiling and annealing with the ends held against rotation conserve it,
@@ -36,13 +36,14 @@ import math
 import numpy as np
 from scipy.optimize import minimize
 
-from tcpa.design.work_maps import helix_of_design
+from tcpa.coils.work_maps import helix_of_design
 from tcpa.physics.protocols import isobaric_work
 
 _DELTA = 0.02  # relative load step of the stiffness (secant) [-]
 
 
 def scene_for(scene, max_temperature: float):
+    """The scene of the task: force control, heated to ``max_temperature`` [C]."""
     return scene.with_values({"boundary.axial": "force", "temperatures.actuation": float(max_temperature)})
 
 
@@ -130,6 +131,9 @@ OBJECTIVES = ("work", "stiffness", "fiber_length", "twist")
 
 
 def objective_values(ev: dict, muscle_length: float, alpha_0, tau_00):
+    """The objectives of designs, each to maximise (work per fibre length [J/m], the actuated
+    stiffness [N per unit strain], minus the fibre length [m], minus ``|tau_00|`` [rad/m]), and the
+    fibre length [m] at the muscle length [m]."""
     S = muscle_length / np.sin(alpha_0)
     return np.stack([ev["work_per_length"], ev["stiffness_act"], -S, -np.abs(tau_00)], axis=-1), S
 

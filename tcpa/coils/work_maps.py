@@ -1,4 +1,4 @@
-"""Maps of the maximum work over a grid of coil designs (MODEL.md section 10), in chunks.
+"""Maps of the maximum work over a grid of coil designs (the specification, section 10), in chunks.
 
 For each geometry of a grid, scan loads, take the load of maximum work per fibre length
 ``w = R (sin alpha_cold - sin alpha_hot)`` [J/m], and report it with the load and the actuation
@@ -24,7 +24,7 @@ from tcpa.solver.status import Status
 
 
 def helix_of_design(spring_index, pitch_ratio, d: float):
-    """(alpha_0 [rad], l_0 [m]) from SI = D/d and P/d (MODEL.md section 1)."""
+    """(alpha_0 [rad], l_0 [m]) from SI = D/d and P/d (the specification, section 1)."""
     a = np.asarray(spring_index) * d / 2.0
     b = np.asarray(pitch_ratio) * d / (2.0 * math.pi)
     return np.arctan2(b, a), np.hypot(a, b)
@@ -182,6 +182,8 @@ def open_partial(path: Path | None, fp: str, shapes: dict, chunks: list, resume:
 
 
 def argmax_info(w, ax0, ax1, n0, n1):
+    """Where the map ``w`` is largest: the two coordinates by their names ``n0``, ``n1`` (on the
+    axes ``ax0``, ``ax1``) and the value as ``max_work_J_per_m`` (empty where ``w`` has none)."""
     if not np.isfinite(w).any():
         return {}
     i, j = np.unravel_index(np.nanargmax(w), w.shape)

@@ -1,0 +1,32 @@
+"""Sphinx configuration of tcpa's API reference (``sphinx-build -W -n docs/api <out>``)."""
+
+import tcpa
+
+project = "tcpa"
+release = version = tcpa.__version__
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.autosummary", "numpydoc"]
+autosummary_generate = True
+autosummary_imported_members = False
+autosummary_ignore_module_all = True
+# Units and meaning are in the docstrings; annotations are left out of the rendered signatures.
+autodoc_typehints = "none"
+autodoc_member_order = "bysource"
+autodoc_default_options = {"members": True, "show-inheritance": False, "ignore-module-all": True, "undoc-members": True}
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+# No network: types of other packages are not looked up (no intersphinx); nitpicky checks every
+# reference into tcpa itself.
+nitpicky = True
+nitpick_ignore_regex = [
+    (r"py:.*", r"(numpy|np|pandas|pd|h5py|xarray|pydantic|typer|optuna|numba|scipy|matplotlib)(\..*)?"),
+    (r"py:.*", r"(pathlib\.)?Path|typing\..*|collections\.abc\..*|types\..*|dataclasses\..*"),
+    (r"py:class", r"(array|array-like|optional|callable|file|path|scalar|Scene or Model)"),
+    (r"py:.*", r"(enum|importlib|abc|contextlib|threading|concurrent)(\..*)?"),
+    # What Python's own docstrings say of a mapping's methods (inherited by Quantities).
+    (r"py:class", r"a shallow copy of D"),
+    # Private names are documented where they are defined, not in the reference.
+    (r"py:.*", r"tcpa(_cli)?\..*\._\w+"),
+]
+html_theme = "alabaster"
+exclude_patterns = ["_build"]
