@@ -42,8 +42,12 @@ def test_benchmark_quick_runs(tmp_path):
         for k in ("sweep_s", "bootstrap_s", "fit_s"):
             if k in row:
                 assert row[k] > 0
+    # Its floors are computed from the same rows, each said with its value and limit.
+    assert res["floors"] and all(set(r) == {"check", "value", "floor", "kind", "ok"} for r in res["floors"])
+    for r in res["floors"]:
+        assert r["ok"] == (r["value"] >= r["floor"] if r["kind"] == "min" else r["value"] <= r["floor"])
     with h5py.File(tmp_path / "benchmark.h5") as f:
-        assert f.attrs["kind"] == "benchmark" and "throughput" in f
+        assert f.attrs["kind"] == "benchmark" and "throughput" in f and "floors" in f
         assert "2 local processes" in f["scaling"]
 
 

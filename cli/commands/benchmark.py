@@ -23,6 +23,7 @@ def benchmark_cmd(
     ),
     out: Path = typer.Option(Path("runs/benchmark"), "--out", help="folder for the result"),
     overwrite: bool = OverwriteOpt,
+    check: bool = typer.Option(False, "--check", help="exit 1 when a floor of the benchmark is not held (CI)"),
 ):
     """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost."""
     from tcpa.benchmark.reports import benchmark_report
@@ -96,4 +97,10 @@ def benchmark_cmd(
             [r for r in res["scaling"] if "fit_s" in r],
         )
     typer.echo(f"fast route total {res['fit_fast_total_s']:.2f} s; paper route total {res['fit_paper_total_s']:.2f} s")
+    print_table("the benchmark's floors (ratios in this run, and correctness)", res["floors"])
     typer.echo(f"written: {target}, {target.with_suffix('.json')}")
+    failed = [r["check"] for r in res["floors"] if not r["ok"]]
+    if failed:
+        typer.secho(f"benchmark: {len(failed)} floor(s) not held: {'; '.join(failed)}", fg=typer.colors.RED, err=True)
+        if check:
+            raise typer.Exit(1)

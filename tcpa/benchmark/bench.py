@@ -30,7 +30,7 @@ from tcpa.io.paths import configs_dir, experiments_dir
 from tcpa.scene import load_scene
 from tcpa.testing.synthetic import SYNTHETIC_DMA_B2
 
-__all__ = ["SCENES", "run_benchmark", "solver_throughput"]
+__all__ = ["SCENES", "floors", "run_benchmark", "solver_throughput"]
 
 
 def sweep_cost(n_geom: int, n_loads: int) -> dict:
@@ -346,7 +346,7 @@ def run_benchmark(
     act = actuation_cost(1000 if quick else 10000)
     loop = closed_loop_cost(1000 if quick else 10000)
     cold = cold_start_cost() if with_cold_start else {}
-    return {
+    out = {
         "cold_start": cold,
         "throughput": thr,
         "sweep": sw,
@@ -362,3 +362,37 @@ def run_benchmark(
         "fit_paper_total_s": sum(r["wall_time_s"] for r in fits if r["method"] == "paper"),
         "synthetic_generator": SYNTHETIC_DMA_B2,
     }
+    out["floors"] = floors(out)
+    return out
+
+
+def floors(res: dict) -> list[dict]:
+    """What the benchmark holds itself to, each a floor far below what it measures (on this
+    2-core machine, quick and full sizes): ratios measured in one run, so a slow phase of a
+    shared machine moves both sides alike, and correctness beside them. One row per check: its
+    name, the measured value, the floor (or limit) and whether it holds."""
+    rows = []
+
+    def check(name: str, value: float, floor: float, above: bool = True) -> None:
+        ok = bool(value >= floor) if above else bool(value <= floor)
+        rows.append({"check": name, "value": float(value), "floor": floor, "kind": "min" if above else "max", "ok": ok})
+
+    for r in res["throughput"]:
+        s = r["scene"]
+        check(f"{s}: warm paths no slower than independent solves (warm/cold)", r["warm_per_s"] / r["cold_per_s"], 1.0)
+        check(f"{s}: warm paths against the per-point floor (warm/floor)", r["warm_over_floor"], 0.1)
+        check(f"{s}: batched warm paths against the scipy loop warm (ratio)", r["warm_over_scipy_warm"], 50.0)
+        check(f"{s}: helices against the reference solver [rad]", r["max_alpha_diff_reference"], 1e-8, above=False)
+        check(
+            f"{s}: warm and independent solves land alike [strain]", r["max_strain_diff_warm_cold"], 1e-8, above=False
+        )
+    loop = res["closed_loop"]
+    check("closed loop: batched against step by step (speed-up)", loop["speed_up"], 2.0)
+    check("closed loop: batched trajectory against step by step [-]", loop["max_difference"], 1e-10, above=False)
+    for key in ("fit_large", "fit_large_distinct", "fit_large_random"):
+        check(f"{key}: every data row counted (rows counted / rows)", res[key]["rows_counted"] / res[key]["rows"], 1.0)
+    cold = res["cold_start"]
+    if cold:
+        check("first command compiled the kernel and the second loaded it (1 = yes)",
+              float(cold["first_compiled"] and not cold["second_compiled"]), 1.0)  # fmt: skip
+    return rows

@@ -78,6 +78,7 @@ def benchmark_report(
             "fit_large_random": dict(res["fit_large_random"]),
             "fit_fast_total_s": res["fit_fast_total_s"],
             "fit_paper_total_s": res["fit_paper_total_s"],
+            "floors": rows_to_group(res["floors"]),
             "quick": int(quick),
         }
 

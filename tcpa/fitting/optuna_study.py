@@ -6,6 +6,7 @@ other machines with the same storage join the study."""
 
 from __future__ import annotations
 
+import logging
 import multiprocessing as mp
 import os
 import time
@@ -16,6 +17,8 @@ from tcpa.fitting.objective import CaseFit, Objective, _finish
 from tcpa.io.data import read_tensile_csv
 from tcpa.parallel.executors import set_kernel_threads
 from tcpa.scene import scene_from_toml
+
+log = logging.getLogger(__name__)
 
 
 def _optuna():
@@ -94,6 +97,9 @@ def _optimize_loop(optuna, make_study, fn, trials, callbacks, what, budget, db_e
     while True:
         try:
             study = make_study()
+            if t_fail is not None:
+                log.info("%s: the storage answers again", what)
+                t_fail, wait = None, 0.5
             done = len(_finished(study))
             if done < trials:
                 cb = optuna.study.MaxTrialsCallback(
@@ -105,7 +111,9 @@ def _optimize_loop(optuna, make_study, fn, trials, callbacks, what, budget, db_e
             exc = _storage_error(err, db_error)
             if exc is None:
                 raise
-            t_fail = t_fail or time.monotonic()
+            if t_fail is None:
+                t_fail = time.monotonic()
+                log.warning("%s: the storage stopped answering; retrying for up to %g s", what, budget)
             if time.monotonic() - t_fail > budget:
                 short = str(getattr(exc, "orig", exc)).strip().splitlines()[0]
                 raise StorageUnavailable(

@@ -16,7 +16,7 @@ in N m).
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import OptimizeResult, least_squares
 
 from tcpa.io.data import TorsionData
 from tcpa.physics.fiber import StraightFiber
@@ -70,7 +70,7 @@ def linear_start(scene, data: TorsionData, names: list[str]) -> tuple[dict, str]
     return start, status
 
 
-def polish(scene, data: TorsionData, names: list[str], start: dict) -> tuple[dict, np.ndarray, object]:
+def polish(scene, data: TorsionData, names: list[str], start: dict) -> tuple[dict, np.ndarray, OptimizeResult]:
     """Nonlinear least squares from ``start``: (parameters, 1-sigma uncertainties, scipy result)."""
     L = scene.torsion_test.length
     kscale = max(np.max(np.abs(data.torque)), 1e-30)

@@ -15,7 +15,7 @@ import os
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
@@ -91,8 +91,12 @@ def _plain(v: Any) -> Any:
     return v
 
 
+#: The summary type of a stage's result.
+S = TypeVar("S", bound="Summary | None")
+
+
 @dataclass
-class StageResult:
+class StageResult(Generic[S]):
     """What a stage returns: fitted ``params`` (dotted scene names), ``prediction`` of the
     measured quantity per data row (file order), ``rmse``, ``status``, its typed ``summary``
     (a :class:`Summary` of the stage), the named ``arrays`` it computed, and the HDF5 ``path``
@@ -106,8 +110,8 @@ class StageResult:
 
     stage: str
     status: str
-    summary: Summary | None = None
-    params: dict[str, float] = field(default_factory=dict)
+    summary: S = None  # type: ignore[assignment]  # (a result built by hand may have none)
+    params: dict[str, Any] = field(default_factory=dict)
     prediction: np.ndarray | None = None
     rmse: float | dict[str, float] = float("nan")
     arrays: dict[str, Any] = field(default_factory=dict)
@@ -153,7 +157,7 @@ class StageResult:
             Path(f).unlink(missing_ok=True)
         return self.path
 
-    def saved(self, path: str | Path, overwrite: bool = False, **provenance) -> StageResult:
+    def saved(self, path: str | Path, overwrite: bool = False, **provenance) -> StageResult[S]:
         """This result, written to ``path`` first (:meth:`save`): ``res = stage(...).saved(path)``."""
         self.save(path, overwrite, **provenance)
         return self

@@ -102,7 +102,7 @@ class Scene(_Table):
                 f"diameters; it must be within {_L0_RANGE[0]:g} .. {_L0_RANGE[1]:g} diameters "
                 "(outside, the helix's energies under- or overflow)"
             )
-        if not math.isfinite(self.geometry.initial_internal_twist * l0):
+        if not math.isfinite(g.initial_internal_twist * l0):
             raise ValueError(
                 f"geometry.initial_internal_twist = {g.initial_internal_twist!r}: too large for l_0 = {l0:g} m"
             )
@@ -125,9 +125,16 @@ class Scene(_Table):
         return math.pi * self.material.fiber_diameter**2 / 4.0
 
     @property
+    def coil(self) -> Geometry:
+        """The ``[geometry]`` table of a coiled muscle (a clear error if the scene has none)."""
+        if self.geometry is None:
+            raise SceneError("this stage needs a coiled muscle: the scene has no [geometry] table")
+        return self.geometry
+
+    @property
     def muscle_length(self) -> float:
         """Length of the muscle at rest, S sin(alpha_0) [m]."""
-        return self.geometry.fiber_length * math.sin(self.rest_helix()[0])
+        return self.coil.fiber_length * math.sin(self.rest_helix()[0])
 
     def __reduce__(self):
         # The class is built from the registered effects: rebuild from the text, not by reference.
@@ -218,7 +225,10 @@ def scene_class() -> type[Scene]:
         return cls
     defs = _table_definitions(assembly.scene_fields())
     tables = {
-        name: create_model(base.__name__, __base__=base, __module__=__name__, **defs[name]) if defs[name] else base
+        # (the fields are the effects' declarations, known only at run time)
+        name: create_model(base.__name__, __base__=base, __module__=__name__, **defs[name])  # type: ignore[call-overload]
+        if defs[name]
+        else base
         for name, base in _TABLES.items()
     }
     top = {
@@ -227,7 +237,7 @@ def scene_class() -> type[Scene]:
         else ((t, ...) if name == "material" else (t, Field(default_factory=t)))
         for name, t in tables.items()
     }
-    cls = create_model("Scene", __base__=Scene, __module__=__name__, **top)
+    cls = create_model("Scene", __base__=Scene, __module__=__name__, **top)  # type: ignore[call-overload]
     _CLASSES.clear()
     _CLASSES[v] = cls
     return cls

@@ -107,14 +107,17 @@ class Geometry(_Table):
 
     def rest_helix(self, fiber_diameter: float) -> tuple[float, float]:
         """The as-made ``(alpha_0 [rad], l_0 [m])`` from whichever form the scene gives."""
-        if self.helix_angle is not None:
+        # (exactly one form is complete: the table's validator checked it)
+        if self.helix_angle is not None and self.fiber_length_per_coil is not None:
             return float(self.helix_angle), float(self.fiber_length_per_coil)
-        if self.spring_index is not None:
+        if self.spring_index is not None and self.pitch_ratio is not None:
             a = self.spring_index * fiber_diameter / 2.0
             b = self.pitch_ratio * fiber_diameter / (2.0 * math.pi)
-        else:
+        elif self.coil_radius is not None and self.coils_per_length is not None:
             a = float(self.coil_radius)
             b = 1.0 / (2.0 * math.pi * self.coils_per_length)
+        else:
+            raise SceneError("geometry: no complete rest-helix form")
         return math.atan2(b, a), math.hypot(a, b)
 
 
@@ -257,7 +260,9 @@ class Specimen(_Table):
 
     def lay_angle(self, material) -> float:
         """The fibres' angle to the ply axis, tan(beta) = 2 pi r_p p [rad] (0 for one fibre)."""
-        return 0.0 if self.fibers == 1 else math.atan(2 * math.pi * self.lay_radius(material) * self.ply_twist)
+        if self.fibers == 1 or self.ply_twist is None:  # (a ply has its twist: the validator checked it)
+            return 0.0
+        return math.atan(2 * math.pi * self.lay_radius(material) * self.ply_twist)
 
 
 class Sweep(_Table):

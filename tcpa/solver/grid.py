@@ -84,10 +84,14 @@ class Grid:
         gs = np.divmod(idx, self.S)
         r = Quantities({k: self.at(v, idx, gs) for k, v in self.rest.items()})
         return Batch(
-            *(self.at(getattr(self, f), idx, gs) for f in ("T", "force", "torque", "link", "alpha_fix")),
-            r,
-            self.at(self.Ls, idx, gs),
-            self.at(self.Es, idx, gs),
+            T=self.at(self.T, idx, gs),
+            force=self.at(self.force, idx, gs),
+            torque=self.at(self.torque, idx, gs),
+            link=self.at(self.link, idx, gs),
+            alpha_fix=self.at(self.alpha_fix, idx, gs),
+            rest=r,
+            Ls=self.at(self.Ls, idx, gs),
+            Es=self.at(self.Es, idx, gs),
         )
 
     def to_output(self, a: np.ndarray) -> np.ndarray:
@@ -156,11 +160,12 @@ def prepare_grid(
     T, load = grid(temperature), grid(force if force_control else strain)
     K, rot = grid(torque), grid(end_rotation)
     geo = dict(rest_helix or {})
-    extra = [None if geo.get(k) is None else grid(geo[k]) for k in ("alpha_0", "l_0", "tau_00")]
-    r = rest_constants(sc, *extra, effects=model.effects) if any(v is not None for v in extra) else model.rest
+    a0, l0, t00 = (None if geo.get(k) is None else grid(geo[k]) for k in ("alpha_0", "l_0", "tau_00"))
+    given = a0 is not None or l0 is not None or t00 is not None
+    r = rest_constants(sc, a0, l0, t00, effects=model.effects) if given else model.rest
     r = Quantities({k: np.asarray(v, dtype=float) for k, v in r.items()})
     ga = r.alpha_0 if gauge_alpha is None else float(gauge_alpha)
-    link = r.link_0 + rot / sc.geometry.fiber_length
+    link = r.link_0 + rot / sc.coil.fiber_length
     if force_control:
         R, alpha_fix = load, r.alpha_0
     else:

@@ -73,7 +73,7 @@ _UNITS = {
 def _open_loop(scene, load: Load, summary: ActuationSummary) -> tuple[dict, dict]:
     a = scene.actuation
     res = run(scene, load=load)
-    content = {
+    content: dict[str, Any] = {
         k: Dataset(res[k], a.input if k == "input" else _UNITS[k])
         for k in ("time", "input", "temperature", "temperature_eff", "power", "strain", "force", "status", "stable")
     }
@@ -97,7 +97,7 @@ def _open_loop(scene, load: Load, summary: ActuationSummary) -> tuple[dict, dict
 
 def simulate_actuation(
     scene, *, frequencies=None, control_args: dict | None = None, load: Load | None = None
-) -> StageResult:
+) -> StageResult[ActuationSummary]:
     """The time response of the muscle (open loop, or closed loop with ``control_args``), against
     ``load`` (default: the one ``actuation.load`` names)."""
     if scene.geometry is None:
@@ -124,7 +124,7 @@ def simulate_actuation(
     )
     if control_args:
         res = control(scene, load=load, **control_args)
-        content = {
+        content: dict[str, Any] = {
             k: Dataset(res[k], _UNITS[k])
             for k in ("time", "target", "measured", "temperature", "temperature_eff", "power", "current", "status")
         }

@@ -76,7 +76,7 @@ def bootstrap(
     seed: int | None = None,
     executor=None,
     progress=None,
-) -> StageResult:
+) -> StageResult[BootstrapSummary]:
     """Bootstrap distribution of the fast-route fit of one case: per-parameter mean, standard
     deviation and 2.5 / 97.5 % percentiles, the full-data fit, and every resample's parameters."""
     t0 = time.perf_counter()

@@ -124,7 +124,7 @@ def _grid_content(SIg, PDg, TWg, tau, ev, S, meets, front) -> dict:
     }
 
 
-def _infeasible(sc, scene, load, stroke, tmax, grids, summary, content, t0) -> StageResult:
+def _infeasible(sc, scene, load, stroke, tmax, grids, summary, content, t0) -> StageResult[DesignSummary]:
     """No design meets the target: say so, with the closest one (the result is still one)."""
     closest, msg = closest_design(sc, load, stroke, tmax, *grids)
     summary.status, summary.message, summary.closest = "infeasible", msg, closest
@@ -155,7 +155,7 @@ def design(
     muscle_length=None,
     objective=None,
     refine: bool = True,
-) -> StageResult:
+) -> StageResult[DesignSummary]:
     """Designs that meet the target, their Pareto front, the recommended one and its recipe."""
     stroke, load, tmax, objective, L = _task(scene, stroke, load, max_temperature, objective, muscle_length)
     dz = scene.design
@@ -219,7 +219,7 @@ def design(
     )
 
 
-def check(scene, res: StageResult) -> tuple[dict, StageResult]:
+def check(scene, res: StageResult[DesignSummary]) -> tuple[dict, StageResult]:
     """Re-simulate the recommended design with simulate-isobaric: target against prediction, and
     the simulation's result."""
     s = res.summary

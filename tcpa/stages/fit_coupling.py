@@ -176,7 +176,7 @@ def fit_coupling(
     progress=None,
     study: str | None = None,
     worker: int | None = None,
-) -> StageResult:
+) -> StageResult[CouplingSummary]:
     """Fit one case, or ``case="all"`` (A1 A2 B1 B2 C1 C2); ``method`` = paper | fast | compare.
 
     The paper's route runs on an optuna study named ``<study>-<case>`` (default

@@ -34,7 +34,7 @@ def _rmse(resid_rows, rows) -> float:
     return float(np.sqrt(np.mean(resid_rows[rows] ** 2))) if rows.any() else float("nan")
 
 
-def fit_fiber(scene, data_path: str | Path) -> StageResult:
+def fit_fiber(scene, data_path: str | Path) -> StageResult[FiberSummary]:
     """Fit C_tot, C_3, zeta_C, zeta_C3 and tau_00 (Lambda given) to a torsion CSV."""
     with Timer() as timer:
         data = read_torsion_csv(data_path, scene)

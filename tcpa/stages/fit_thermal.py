@@ -21,6 +21,7 @@ import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -98,7 +99,7 @@ def _run_report(record, role: str, pred: dict, linear: dict | None, quantity: st
         "rmse_model": float(np.sqrt(np.mean((m[ok] - y[ok]) ** 2))) if ok.all() else math.nan,
         "peak": peak,
     }
-    groups = {
+    groups: dict[str, Any] = {
         "time": Dataset(record.time, "s"),
         "input": Dataset(record.input, record.input_column),
         f"data_{quantity}": Dataset(y, _UNITS[quantity]),
@@ -197,7 +198,7 @@ def _caveat(best, rows) -> str:
     return "; ".join(said)
 
 
-def fit_thermal(scene, data, *, predict=(), mechanisms_spec="scene", progress=None) -> StageResult:
+def fit_thermal(scene, data, *, predict=(), mechanisms_spec="scene", progress=None) -> StageResult[ThermalSummary]:
     """Fit the muscle to the runs ``data`` (a path or several) and predict the runs ``predict``;
     ``mechanisms_spec``: ``"scene"`` (the scene's own law and heat loss), ``"all"``, or a list of
     :class:`tcpa.thermal.identify.Mechanism`."""

@@ -33,7 +33,7 @@ class DmaSummary(Summary):
     status_counts: dict[str, int]
 
 
-def simulate_dma(scene, params: dict | None = None) -> StageResult:
+def simulate_dma(scene, params: dict | None = None) -> StageResult[DmaSummary]:
     """Stress-strain at both temperatures, free stroke at the preload, blocked force at fixed
     length, and the stiffness ratio hot/cold (the paper's DMA validation); ``params``: fitted
     values (dotted scene names) applied to ``scene``."""

@@ -31,7 +31,7 @@ class IsobaricSummary(Summary):
     work_vs_tau00: dict[float, float]
 
 
-def simulate_isobaric(scene, params: dict | None = None, *, loads=None, twists=None) -> StageResult:
+def simulate_isobaric(scene, params: dict | None = None, *, loads=None, twists=None) -> StageResult[IsobaricSummary]:
     """For each load [N] (default: ``protocol.loads``, else a ramp to ``protocol.max_force``):
     strain at both temperatures, actuation strain, work; and work against tau_00 at each of
     ``twists`` [rad/m] (default ``protocol.twists``, else 0 .. 200)."""

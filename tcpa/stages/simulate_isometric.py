@@ -52,7 +52,7 @@ def isometric_forces(scene, strains) -> dict:
     return {"temperature": T[:, 0], "strain": e, "force": force, "status": r.status, "stable": r.stable}
 
 
-def simulate_isometric(scene, params: dict | None = None, *, strains=None) -> StageResult:
+def simulate_isometric(scene, params: dict | None = None, *, strains=None) -> StageResult[IsometricSummary]:
     """Force against strain, passive and heated, at held lengths (``strains``: recorded strains
     [-]; default a ramp from 0 to ``protocol.max_strain`` in ``protocol.points``)."""
     with Timer() as timer:

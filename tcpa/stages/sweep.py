@@ -13,6 +13,7 @@ import resource
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -144,7 +145,7 @@ def sweep(
     resume: bool = False,
     restart: bool = False,
     progress=None,
-) -> StageResult:
+) -> StageResult[SweepSummary]:
     """Both design maps; grids from ``[sweep]`` unless given as (low, high, count).
 
     The geometry grid runs in chunks of ``chunk`` geometries through ``executor``
@@ -175,7 +176,7 @@ def sweep(
     m1, m2 = maps["si_twist"], maps["pitch_si"]
     n_eq = 2 * R.size * sum(int(np.prod(s)) for s in shapes.values())
     failed = int(sum(int(m["failed_loads"].sum()) for m in maps.values()))
-    run = dict(solver_time_s=solver_time, peak_rss_MB=peak_mb, equilibria=n_eq, failed_points=failed)
+    run: dict[str, Any] = dict(solver_time_s=solver_time, peak_rss_MB=peak_mb, equilibria=n_eq, failed_points=failed)
     run.update(executor=ex.describe(), chunks=len(chunks), chunks_resumed=resumed)
     content = {**_content(SI, PD, TW, R, maps, sw), "chunk_geometries": chunk, **run}
     summary = SweepSummary(

@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
@@ -59,12 +60,12 @@ def validate(
     seed: int = 0,
     data_dir: Path | None = None,
     progress=None,
-) -> StageResult:
+) -> StageResult[ValidateSummary]:
     """Fit every shipped real dataset (or those named in ``datasets``), or the user's ``data``
     with its ``scene``, under each reading and mechanism; one result."""
     if (scene is None) != (data is None):
         raise InputError("validate SCENE --data CSV: give both the scene of the specimen and its data")
-    if scene is not None:
+    if scene is not None and data is not None:
         chosen = [RealDataset(Path(data).stem, Path(data), scene)]
     else:
         shipped = shipped_datasets(data_dir, every=datasets is not None)
@@ -72,21 +73,22 @@ def validate(
         if not chosen:
             raise InputError(f"datasets = {datasets!r}: none of {', '.join(d.name for d in shipped)}")
     t0 = time.perf_counter()
-    rows, content, inputs = [], {}, {}
+    rows: list[ValidationFit] = []
+    content: dict[str, Any] = {}
+    inputs: dict[str, Path] = {}
     for ds in chosen:
-        scene = ds.scene
-        data = read_tensile_csv(ds.data_path, scene)
+        measured = read_tensile_csv(ds.data_path, ds.scene)
         inputs[ds.name] = ds.data_path
-        g = {
+        g: dict[str, Any] = {
             "data": {
-                "temperature": Dataset(data.temperature, "C"),
-                "strain": Dataset(data.strain, "-"),
-                "force": Dataset(data.force, "N"),
+                "temperature": Dataset(measured.temperature, "C"),
+                "strain": Dataset(measured.strain, "-"),
+                "force": Dataset(measured.force, "N"),
             }
         }
         for reading in readings:
             for mech in mechanisms:
-                r = fit_one(ds, scene, data, mech, reading, starts=starts, seed=seed)
+                r = fit_one(ds, ds.scene, measured, mech, reading, starts=starts, seed=seed)
                 rows.append(r)
                 g[f"{reading}/{mech}"] = _fit_group(r)
                 if progress is not None:

@@ -178,7 +178,7 @@ def validate_transfer(
     starts: int = 16,
     seed: int = 0,
     progress=None,
-) -> StageResult:
+) -> StageResult[TransferSummary]:
     """Fit the shipped dataset ``fit_on`` and predict ``predict`` from its fibre (module docstring)."""
     t0 = time.perf_counter()
     src, dst = _chosen(fit_on, predict, limits)

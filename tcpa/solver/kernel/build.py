@@ -121,8 +121,21 @@ class KernelOutputs(NamedTuple):
     def empty(cls, n: int, with_y: bool) -> KernelOutputs:
         """Uninitialised outputs of ``n`` points (``Y`` of no columns unless ``with_y``)."""
         f = np.empty
-        return cls(f((3, n if with_y else 0)), *(f(n) for _ in range(7)), f(n, np.int64), f(n, np.int8), f(n),
-                   f(n, np.int8), f(n, np.bool_))  # fmt: skip
+        return cls(
+            Y=f((3, n if with_y else 0)),
+            alpha=f(n),
+            l=f(n),
+            tau_i=f(n),
+            torque=f(n),
+            force=f(n),
+            strain=f(n),
+            residual=f(n),
+            iterations=f(n, np.int64),
+            status=f(n, np.int8),
+            min_eig=f(n),
+            neg=f(n, np.int8),
+            stable=f(n, np.bool_),
+        )
 
 
 class Kernel:
@@ -350,6 +363,8 @@ def kernel_for(effects: Sequence | None = None) -> Kernel:
         write_atomic(path, src)
     check_numba_cache(path.parent)
     spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise RegistryError(f"{path}: the generated kernel cannot be imported")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)  # (numba compiles on the first call, not here)

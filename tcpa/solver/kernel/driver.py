@@ -9,10 +9,10 @@ derivatives inlined. Imported on its own, this module solves the hand-derived is
 The Newton iteration runs in scaled coordinates ``y = (alpha, l/l_0, lambda l_0)``, ``lambda``
 the linking rate; convergence is judged on the balance equations in physical units
 (:func:`tcpa.solver.kernel.numerics.point.norms`). The entry point :func:`run_range` is serial:
-:class:`tcpa.solver.kernel.build.Kernel` runs it on chunks of points over threads (a ``prange``
-loop here cost the parallel compiler passes). The per-point functions are inlined by LLVM
-(``forceinline``), not in numba's IR (``inline="always"``): both together had made a 40 s first
-compile. The arrays inside :func:`run_range` are views without a reference count
+:class:`tcpa.solver.kernel.build.Kernel` runs it on chunks of points over threads, which spares
+the parallel compiler passes a ``prange`` loop costs. The per-point functions are inlined by
+LLVM (``forceinline``) rather than in numba's IR (``inline="always"``), which keeps the first
+compile short. The arrays inside :func:`run_range` are views without a reference count
 (:mod:`tcpa.solver.kernel.numerics.views`). The iterate, the step and the derivatives are
 scalars and tuples (registers), not arrays.
 """

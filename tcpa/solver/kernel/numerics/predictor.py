@@ -46,7 +46,7 @@ def block_weights(i, hi, b_lo, b_hi, n_steps, PS, SR, PV, VI, WT):
     b_lo .. b_hi - 1 whose weights the columns of WT (3, PRED_BLOCK) hold: when i is past it, the
     next block's (up to point hi - 1; 1, 0, 0 at a group's steps 0 and 1). The weights depend on
     the inputs only, so they are computed ahead, a block at a time, in a loop of their own (inline,
-    point by point, they had cost about a tenth of a warm point's time)."""
+    point by point, they cost about a tenth of a warm point's time)."""
     if i >= b_hi:
         b_lo, b_hi = i, min(hi, i + PRED_BLOCK)
         prev = 0.0  # the step ratio of the point before

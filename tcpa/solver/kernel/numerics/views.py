@@ -1,7 +1,7 @@
 """Array views without a reference count, for the kernel's hot loop.
 
 Passing an array to a compiled function or binding it to a name costs an atomic reference
-count, which numba does not prune inside the Newton loop: those counts had taken most of a
+count, which numba does not prune inside the Newton loop: those counts would take most of a
 serial solve's time. ``unowned`` gives a view with a NULL meminfo and parent, which costs
 none; the caller keeps the owner alive while the view is in use (:func:`keep`).
 """
