@@ -125,3 +125,14 @@ def test_import_tcpa_leaves_the_fits_and_their_scipy_modules_for_first_use():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
+
+
+def test_every_package_is_installed():
+    # pyproject.toml lists the packages (the command line's package is the folder cli/): a package
+    # missing there is missing from a wheel, and only an install that is not editable shows it.
+    import tomllib
+
+    meta = tomllib.loads((PKG.parent / "pyproject.toml").read_text())
+    listed = set(meta["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(PKG.parent).parts) for p in PKG.rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)
