@@ -1,5 +1,5 @@
 """The fast route's multistart ranks its starts by exact values computed only where they can
-matter (tcpa.fitting.fast._best_starts): the lower bound from the warm-started paths alone is
+matter (tcpa.fitting.fast.best_starts): the lower bound from the warm-started paths alone is
 never above the exact objective, and the chosen starts are those of the exact values of every
 start (an independent computation: all of them, ranked)."""
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.stats import qmc
 
-from tcpa.fitting.fast import _best_starts
+from tcpa.fitting.fast import best_starts
 from tcpa.fitting.objective import Objective
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.paths import experiments_dir
@@ -28,7 +28,7 @@ def test_the_bound_is_below_the_value_and_the_chosen_starts_are_the_best(dma, da
     # Somewhere the bound is tight (every point exact on the path), somewhere it is not.
     assert np.any(np.isclose(bound, exact, rtol=1e-12)) and np.any(bound < 0.9 * exact)
     for polish in (1, 3):
-        assert list(_best_starts(obj, U, polish)) == list(np.argsort(exact, kind="stable")[:polish])
+        assert list(best_starts(obj, U, polish)) == list(np.argsort(exact, kind="stable")[:polish])
 
 
 @pytest.mark.parametrize("case", ["A2", "C2"])

@@ -173,7 +173,7 @@ def test_a_storage_error_in_the_heartbeat_thread_prints_no_traceback(monkeypatch
 
     from sqlalchemy.exc import OperationalError
 
-    from tcpa.fitting.optuna_study import _quiet_storage_errors
+    from tcpa.fitting.optuna_study import QuietStorageErrors
 
     printed = []
     monkeypatch.setattr(threading, "excepthook", lambda args: printed.append(repr(args.exc_value)))
@@ -190,7 +190,7 @@ def test_a_storage_error_in_the_heartbeat_thread_prints_no_traceback(monkeypatch
         t.join()
 
     db = OperationalError("INSERT INTO trial_heartbeats", {}, ConnectionError("refused"))
-    with _quiet_storage_errors(OperationalError, optuna.exceptions.StorageInternalError):
+    with QuietStorageErrors(OperationalError, optuna.exceptions.StorageInternalError):
         run(optuna.exceptions.StorageInternalError("commit failed"), db)  # optuna's wrapper of it
         run(db, db)
         assert printed == []
@@ -207,7 +207,7 @@ def test_a_trial_that_failed_on_the_storage_is_not_logged_with_a_traceback():
 
     from sqlalchemy.exc import OperationalError
 
-    from tcpa.fitting.optuna_study import _quiet_storage_errors
+    from tcpa.fitting.optuna_study import QuietStorageErrors
 
     seen = []
 
@@ -227,7 +227,7 @@ def test_a_trial_that_failed_on_the_storage_is_not_logged_with_a_traceback():
             log.warning("Trial 3 failed because of the following error", exc_info=True)
 
     try:
-        with _quiet_storage_errors(OperationalError):
+        with QuietStorageErrors(OperationalError):
             fail(OperationalError("INSERT", {}, ConnectionError("refused")))
             assert seen == []
             fail(ValueError("the objective's own error"))

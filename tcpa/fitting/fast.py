@@ -29,7 +29,7 @@ def fit_fast(
     for ps in extra_starts or []:
         U = np.vstack([obj.unit(ps), U])
     best = None
-    for i in _best_starts(obj, U, polish):
+    for i in best_starts(obj, U, polish):
         sol = least_squares(
             obj.residuals,
             U[i],
@@ -48,7 +48,7 @@ def fit_fast(
     return _finish(obj, "fast", obj.params(best[1]), t0)
 
 
-def _best_starts(obj: Objective, U: np.ndarray, polish: int) -> np.ndarray:
+def best_starts(obj: Objective, U: np.ndarray, polish: int) -> np.ndarray:
     """The ``polish`` starts of lowest objective, in order (ties by position), as from the value
     of every start, but computing exact values only where they can matter (branch and bound):
 

@@ -85,7 +85,7 @@ def optimize(make_study, fn, trials: int, callbacks=(), what: str = "study") -> 
     from sqlalchemy.exc import SQLAlchemyError
 
     budget = float(os.environ.get("TCPA_STORAGE_RETRY_S", STORAGE_RETRY_S))
-    with _quiet_storage_errors(SQLAlchemyError, optuna.exceptions.StorageInternalError):
+    with QuietStorageErrors(SQLAlchemyError, optuna.exceptions.StorageInternalError):
         return _optimize_loop(optuna, make_study, fn, trials, callbacks, what, budget, SQLAlchemyError)
 
 
@@ -125,7 +125,7 @@ def _optimize_loop(optuna, make_study, fn, trials, callbacks, what, budget, db_e
             wait = min(2 * wait, 5.0)
 
 
-class _quiet_storage_errors:
+class QuietStorageErrors:
     """While a study runs, a storage error (a database that went away) is reported once, by the
     optimisation loop that meets it (it retries, or ends in one line): not also as a thread
     traceback of optuna's heartbeat thread, nor as the traceback optuna logs for a trial that
