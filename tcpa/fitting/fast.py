@@ -52,10 +52,10 @@ def best_starts(obj: Objective, U: np.ndarray, polish: int) -> np.ndarray:
     """The ``polish`` starts of lowest objective, in order (ties by position), as from the value
     of every start, but computing exact values only where they can matter (branch and bound):
 
-    - every start gets a lower bound (:meth:`Objective.bound`, one path solve), which is its
+    - every start gets a lower bound (:meth:`~tcpa.fitting.objective.Objective.bound`, one path solve), which is its
       value where every point converged on the paths;
     - the others, in increasing order of bound, are computed only as far as needed to show
-      that they exceed the ``polish``-th best value known (:meth:`Objective.value_above`),
+      that they exceed the ``polish``-th best value known (:meth:`~tcpa.fitting.objective.Objective.value_above`),
       until the next bound exceeds it: the starts left cannot be among the best, their values
       being at least their bounds."""
     bounds, exact = map(np.array, zip(*(obj.bound(obj.params(u)) for u in U), strict=True))

@@ -91,12 +91,12 @@ def _plain(v: Any) -> Any:
     return v
 
 
-#: The summary type of a stage's result.
-S = TypeVar("S", bound="Summary | None")
+# The summary type of a stage's result.
+_S = TypeVar("_S", bound="Summary | None")
 
 
 @dataclass
-class StageResult(Generic[S]):
+class StageResult(Generic[_S]):
     """What a stage returns: fitted ``params`` (dotted scene names), ``prediction`` of the
     measured quantity per data row (file order), ``rmse``, ``status``, its typed ``summary``
     (a :class:`Summary` of the stage), the named ``arrays`` it computed, and the HDF5 ``path``
@@ -110,7 +110,7 @@ class StageResult(Generic[S]):
 
     stage: str
     status: str
-    summary: S = None  # type: ignore[assignment]  # (a result built by hand may have none)
+    summary: _S = None  # type: ignore[assignment]  # (a result built by hand may have none)
     params: dict[str, Any] = field(default_factory=dict)
     prediction: np.ndarray | None = None
     rmse: float | dict[str, float] = float("nan")
@@ -157,7 +157,7 @@ class StageResult(Generic[S]):
             Path(f).unlink(missing_ok=True)
         return self.path
 
-    def saved(self, path: str | Path, overwrite: bool = False, **provenance) -> StageResult[S]:
+    def saved(self, path: str | Path, overwrite: bool = False, **provenance) -> StageResult[_S]:
         """This result, written to ``path`` first (:meth:`save`): ``res = stage(...).saved(path)``."""
         self.save(path, overwrite, **provenance)
         return self
