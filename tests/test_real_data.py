@@ -30,7 +30,7 @@ def test_real_data_ship_with_the_project_and_their_provenance():
 
 @pytest.mark.parametrize("u, dT", [(-2.0, 37.0), (1.5, 20.0)])
 def test_untwist_equals_a_shifted_tau00_with_the_end_rotated_back(u, dT):
-    """the specification, section 13: case A, no softening, no coupling, clamped ends: heating by dT equals
+    """The specification, section 13: case A, no softening, no coupling, clamped ends: heating by dT equals
     the scene whose tau_00 is tau_00 + u dT with the end rotated by -u dT S."""
     base = {
         "model.torsion": "A",

@@ -1,7 +1,7 @@
 """The per-point scipy loop a competent user writes: the like-for-like baseline of ``tcpa benchmark``.
 
 For one scene, built once: ``scipy.optimize.root`` (``hybr``) on the balance equations of
-the specification, section 3 written as the gradient of the total potential energy in the free
+The specification, section 3 written as the gradient of the total potential energy in the free
 coordinates, with their analytic Jacobian (the Hessian), in plain Python scalars. The strain
 energy and its derivatives come from the effects' own ``formula`` functions (plain Python), the
 chain rule to the helix (alpha, l, tau_i) and to the solver's coordinates

@@ -26,7 +26,6 @@ from tcpa.physics.effects.base import Quantities, TermContext, row_value
 from tcpa.physics.model import Model
 from tcpa.solver.kernel.build import KernelOutputs, SolveOptions
 from tcpa.solver.kernel.numerics.constants import PACKED_CORE
-from tcpa.solver.kernel.numerics.linalg import free_set
 from tcpa.solver.params import GridParams, Params, pack
 from tcpa.solver.status import N_STATUS
 
@@ -106,6 +105,10 @@ class Problem:
         self.clamped = sc.boundary.torsion == "clamped"
         self.mask = model.kernel_mask
         self.flags = (self.force_control, self.clamped, self.mask)
+        # The free coordinates as the kernel chooses them (one rule, compiled; numba is imported
+        # with the first problem, not with the package).
+        from tcpa.solver.kernel.numerics.linalg import free_set
+
         free, nf = free_set(*self.flags)
         self.free = tuple(int(f) for f in free[:nf])
         self._readers = {r: e for e in model.strain_effects for r in e.rows}

@@ -148,7 +148,7 @@ def lumped_for(scene) -> Lumped:
 
 
 def ramp_fraction(rate: float, t_r: float, span: float) -> float:
-    """the specification, section 13: the fraction of the equilibrium softening reached at the end of a ramp
+    """The specification, section 13: the fraction of the equilibrium softening reached at the end of a ramp
     at ``rate`` [C/s] over ``span`` [C]: ``f = 1 - x (1 - exp(-1/x))``, ``x = rate t_r / span``."""
     x = rate * t_r / span
     return 1.0 if x == 0 else 1.0 - x * (1.0 - math.exp(-1.0 / x))

@@ -1,6 +1,6 @@
 """First-order bend-twist coupling: ``U_C = B_C1 (tau_i - tau_i1)(kappa - kappa_p)``.
 
-the specification, sections 2, 3, 4. Fields: ``coupling.B_C1`` [N m^2], ``model.coupling >= 1``; the
+The specification, sections 2, 3, 4. Fields: ``coupling.B_C1`` [N m^2], ``model.coupling >= 1``; the
 reference ``tau_i1 = tau_00`` (section 4). It adds ``B_C1 (tau_i - tau_i1)`` to the bending couple
 and ``B_C1 (kappa - kappa_p)`` to the twist equation. Under ``bending_frame = "material"`` the
 internal twist is locked at ``tau_00``, so this term vanishes identically.

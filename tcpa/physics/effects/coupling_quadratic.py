@@ -1,6 +1,6 @@
 """Second-order bend-twist coupling: ``B_C2 (tau_i - tau_i2)(kappa - kappa_p)^2``.
 
-the specification, sections 2, 3. Fields: ``coupling.B_C2`` [N m^3], ``coupling.tau_i2`` [rad/m],
+The specification, sections 2, 3. Fields: ``coupling.B_C2`` [N m^3], ``coupling.tau_i2`` [rad/m],
 ``model.coupling = 2`` (added to the first-order term). It adds
 ``2 B_C2 (tau_i - tau_i2)(kappa - kappa_p)`` to the bending couple and ``B_C2 (kappa - kappa_p)^2``
 to the twist equation; under the material-frame reading it acts as an extra bending rigidity

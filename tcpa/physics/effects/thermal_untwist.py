@@ -1,6 +1,6 @@
 """Thermal untwist (Haines et al., Science 343:868, 2014): heating shifts the stress-free twist.
 
-the specification, section 13. A twisted polymer fibre expands anisotropically when heated, and its twist
+The specification, section 13. A twisted polymer fibre expands anisotropically when heated, and its twist
 relaxes: the stress-free twist of the fibre moves by ``u (T - T_ref)``, ``u`` the untwist rate
 [rad/m per C] (negative: untwists). Every torsional rest twist of section 4 (``tau_p``, ``tau_0``,
 ``tau_c``) becomes ``tau_x + u (T - T_ref)``; nothing changes at ``T_ref``; the coupling's

@@ -1,6 +1,6 @@
 """Cubic torsion (case C): ``1/3 C_3 (tau - tau_c)^3`` added to the two-phase term.
 
-the specification, sections 2, 4 and 6.1. Fields: ``material.cubic_torsional_rigidity`` C_3 [N m^3]
+The specification, sections 2, 4 and 6.1. Fields: ``material.cubic_torsional_rigidity`` C_3 [N m^3]
 (softening group ``cubic``), ``model.torsion = "C"``, ``model.cubic_center``: ``"rest"`` puts the
 centre at the as-made total twist ``tau_c = tau_00 + tau_p`` (default), ``"zero"`` at 0 (the
 appendix's literal ``tau^3``). Torsional couple ``C_3 (tau - tau_c)^2``.

@@ -1,6 +1,6 @@
 """Two-phase torsion (cases B, C): ``U_T = 1/2 [C (tau - tau_p)^2 + C_am (tau - tau_0)^2]``.
 
-the specification, sections 2, 4, 5. Fields: ``material.torsional_rigidity`` C_tot [N m^2] and
+The specification, sections 2, 4, 5. Fields: ``material.torsional_rigidity`` C_tot [N m^2] and
 ``material.crystallinity`` Lambda [-], split as ``C = Lambda C_tot`` (constant) and
 ``C_am(T_ref) = (1 - Lambda) C_tot`` (softening group ``amorphous``); ``model.torsion = "B"``,
 or ``"C"`` with the cubic term. The two phases rest at ``tau_p`` and ``tau_0`` and hold each
