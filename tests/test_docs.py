@@ -75,6 +75,10 @@ def test_every_documented_command_and_option_exists():
             name = words[i]
             assert name in group.commands, f"{path.name}: tcpa {' '.join(words)}: no command {name!r}"
             cmd = group.commands[name]
+            while hasattr(cmd, "commands") and i + 1 < len(words) and not words[i + 1].startswith("-"):
+                i += 1  # a group (tcpa data inspect): its subcommand's options
+                assert words[i] in cmd.commands, f"{path.name}: tcpa {' '.join(words)}: no command {words[i]!r}"
+                name, cmd = f"{name} {words[i]}", cmd.commands[words[i]]
             opts = {o for p in cmd.params for o in p.opts + p.secondary_opts} | {"--help"}
             for w in words[i + 1 :]:
                 if w.startswith("-") and not re.fullmatch(r"-[0-9.]+(e-?[0-9]+)?", w):
@@ -171,3 +175,52 @@ def test_the_effect_examples_are_the_tests_classes_and_run(tmp_path):
         assert len(lines) >= 6 and not [ln for ln in lines if ln not in text], f"docs/effects.md differs from {test}"
         p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
         assert p.returncode == 0, f"docs/effects.md example failed:\n{p.stderr}"
+
+
+def _fenced(path: Path) -> list[tuple[str, str]]:
+    """Every fenced block of a Markdown file as (its info string, its text)."""
+    out, current, info = [], None, ""
+    for line in path.read_text().splitlines():
+        if line.startswith("```"):
+            if current is None:
+                current, info = [], line[3:].strip()
+            else:
+                out.append((info, "\n".join(current)))
+                current = None
+        elif current is not None:
+            current.append(line)
+    return out
+
+
+def test_data_page_shows_the_shipped_lab_files_and_what_inspect_prints():
+    """docs/data.md: each ``text file=...`` block is the first lines of the shipped file (a sheet's
+    cells joined by commas), and each ``tcpa data inspect`` block is followed by what it prints in
+    80 columns, run from the repository's root."""
+    import openpyxl
+
+    blocks = _fenced(ROOT / "docs" / "data.md")
+    files = inspected = 0
+    for k, (info, text) in enumerate(blocks):
+        if info.startswith("text file="):
+            attrs = dict(a.split("=", 1) for a in info.split()[1:])
+            path = ROOT / attrs["file"]
+            want = text.splitlines()
+            if "sheet" in attrs:
+                ws = openpyxl.load_workbook(path, read_only=True)[attrs["sheet"].replace("_", " ")]
+                rows = ws.iter_rows(max_row=len(want), values_only=True)
+                got = [",".join("" if v is None else str(v) for v in r) for r in rows]
+            else:
+                got = path.read_text().splitlines()[: len(want)]
+            assert got == want, f"docs/data.md shows {attrs['file']} other than it is"
+            files += 1
+        elif info == "bash" and "tcpa data inspect" in text:
+            (words,) = _commands(text)
+            env = {**os.environ, "COLUMNS": "80"}
+            p = subprocess.run([str(TCPA), *words[1:]], cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
+            assert p.returncode == 0, p.stderr
+            info_next, shown = blocks[k + 1]
+            assert info_next == "console"
+            assert p.stdout.startswith(shown + "\n"), f"tcpa {' '.join(words[1:])} prints:\n{p.stdout}"
+            assert max(len(ln) for ln in shown.splitlines()) <= 80
+            inspected += 1
+    assert files >= 7 and inspected >= 6

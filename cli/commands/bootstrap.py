@@ -11,6 +11,7 @@ from ..common import (
     DaskWorkersOpt,
     OutOpt,
     OverwriteOpt,
+    ReadingOptions,
     SchedulerOpt,
     SetOpt,
     WorkersOpt,
@@ -19,13 +20,16 @@ from ..common import (
     finish,
     guarded,
     print_table,
+    reading_options,
     run_stage,
+    save_tidy,
     scene_arg,
     summary,
 )
 
 
 @app.command("bootstrap")
+@reading_options
 def bootstrap_cmd(
     ctx: typer.Context,
     scene: Path,
@@ -41,12 +45,13 @@ def bootstrap_cmd(
     overwrite: bool = OverwriteOpt,
     set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
+    reading: ReadingOptions = None,
 ):
     """Uncertainty of the coupling fit: resample the data per temperature, fit each resample."""
     from tcpa.parallel.progress import Progress
     from tcpa.stages.bootstrap import bootstrap
 
-    sc = guarded(lambda: scene_arg(scene, set_))
+    sc = guarded(lambda: scene_arg(scene, set_, reading))
     with (
         executor_for(workers, scheduler, dask_workers) as ex,
         Progress(resamples, "bootstrap fits", enabled=None if not quiet else False) as bar,
@@ -58,6 +63,7 @@ def bootstrap_cmd(
             overwrite,
             lambda _path: bootstrap(sc, data, case=case, resamples=resamples, seed=seed, executor=ex, progress=bar),
         )
+    guarded(lambda: save_tidy(res, [data], sc, reading))
     summary(res, table=False)
     typer.echo(
         f"case {res.summary.case}, {res.summary.converged}/{res.summary.resamples} resamples "

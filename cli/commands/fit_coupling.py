@@ -11,6 +11,7 @@ from ..common import (
     OutOpt,
     OverwriteOpt,
     PlotOpt,
+    ReadingOptions,
     SetOpt,
     app,
     finish,
@@ -19,13 +20,16 @@ from ..common import (
     maybe_plot,
     params_rows,
     print_table,
+    reading_options,
     run_stage,
+    save_tidy,
     scene_arg,
     summary,
 )
 
 
 @app.command("fit-coupling")
+@reading_options
 def fit_coupling_cmd(
     ctx: typer.Context,
     scene: Path,
@@ -53,12 +57,13 @@ def fit_coupling_cmd(
     overwrite: bool = OverwriteOpt,
     set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
+    reading: ReadingOptions = None,
 ):
     """Fit tau_00 and the coupling constants to tensile data at both temperatures."""
     from tcpa.parallel.progress import Progress
     from tcpa.stages.fit_coupling import fit_coupling
 
-    sc = guarded(lambda: scene_arg(scene, set_))
+    sc = guarded(lambda: scene_arg(scene, set_, reading))
     n_cases = 6 if (case or sc.fit.case) == "all" else 1
     uses_study = (method or sc.fit.method) in ("paper", "compare")
     uses_optuna = uses_study and workers == 1
@@ -89,6 +94,7 @@ def fit_coupling_cmd(
                 progress=bar if uses_optuna else None,
             ),
         )
+    guarded(lambda: save_tidy(res, [data], sc, reading))
     summary(res, table=False)
     unit = res.summary.unit if res.summary.unit not in ("", "-") else "(strain)"
     typer.echo(f"best case {res.summary.best_case}, rmse {res.rmse:.4g} {unit}")

@@ -12,18 +12,24 @@ from ..common import (
     OutOpt,
     OverwriteOpt,
     PlotOpt,
+    ReadingOptions,
     SetOpt,
     app,
     finish,
+    guarded,
     maybe_plot,
+    parse_condition,
     print_table,
+    reading_options,
     run_stage,
+    save_tidy,
     scene_arg,
     summary,
 )
 
 
 @app.command("fit-thermal")
+@reading_options
 def fit_thermal_cmd(
     ctx: typer.Context,
     scene: Path,
@@ -41,30 +47,38 @@ def fit_thermal_cmd(
         "--mechanisms",
         help="scene: the scene's own temperature law and heat loss; all: every law x heat loss x lag, ranked by AIC",
     ),
+    condition: list[str] | None = typer.Option(
+        None, "--condition", help="of a wide file's runs, those fitted: P=2 (the others are predicted; repeatable)"
+    ),
     plot: bool = PlotOpt,
     out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
     set_: list[str] | None = SetOpt,
     allow_partial: bool = AllowPartialOpt,
+    reading: ReadingOptions = None,
 ):
     """Identify a muscle from recorded runs (heat capacity, losses, lag, and what [fit] free names),
     predict held-out runs, and compare with the first-order linear baseline."""
     from tcpa.scene import field_unit
     from tcpa.stages.fit_thermal import fit_thermal
 
+    sc = guarded(lambda: scene_arg(scene, set_, reading))
+    cond = guarded(lambda: parse_condition(condition))
     res = run_stage(
         ctx,
         "fit-thermal",
         out,
         overwrite,
         lambda _path: fit_thermal(
-            scene_arg(scene, set_),
+            sc,
             data,
             predict=predict or (),
             mechanisms_spec=mechanisms,
+            fit_condition=cond,
             progress=lambda msg: typer.echo(msg, err=True),
         ),
     )
+    guarded(lambda: save_tidy(res, [*data, *(predict or ())], sc, reading))
     summary(res, table=False)
     synthetic = " (SYNTHETIC data)" if any("synthetic" in p.name.lower() for p in data) else ""
     s = res.summary

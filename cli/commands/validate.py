@@ -11,18 +11,23 @@ from ..common import (
     OutOpt,
     OverwriteOpt,
     PlotOpt,
+    ReadingOptions,
     SetOpt,
     app,
     finish,
+    guarded,
     maybe_plot,
     print_table,
+    reading_options,
     run_stage,
+    save_tidy,
     scene_arg,
     summary,
 )
 
 
 @app.command("validate")
+@reading_options
 def validate_cmd(
     ctx: typer.Context,
     scene: Path | None = typer.Argument(None, help="the scene of your specimen (with its [specimen] table)"),
@@ -41,6 +46,7 @@ def validate_cmd(
     overwrite: bool = OverwriteOpt,
     quiet: bool = typer.Option(False, "--quiet"),
     allow_partial: bool = AllowPartialOpt,
+    reading: ReadingOptions = None,
 ):
     """Fit every shipped REAL dataset, or yours (SCENE --data CSV), under both readings and three
     mechanisms (microstructure, thermal untwist, both), with physical bounds from the specimen;
@@ -49,20 +55,18 @@ def validate_cmd(
 
     if fit_on is not None or predict is not None:
         return _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, plot, allow_partial)
+    sc = guarded(lambda: scene_arg(scene, set_, reading)) if scene is not None else None
     res = run_stage(
         ctx,
         "validate",
         out,
         overwrite,
         lambda _path: validate(
-            datasets=dataset,
-            scene=scene_arg(scene, set_) if scene is not None else None,
-            data=data,
-            starts=starts,
-            seed=seed,
-            progress=None if quiet else typer.echo,
+            datasets=dataset, scene=sc, data=data, starts=starts, seed=seed, progress=None if quiet else typer.echo
         ),
     )
+    if sc is not None and data is not None:
+        guarded(lambda: save_tidy(res, [data], sc, reading))
     summary(res, table=False)
     title = "REAL data" if scene is None else f"{data.name if data else ''}"
     print_table(
@@ -73,8 +77,8 @@ def validate_cmd(
         if r.tau_00_source != "recorded link":
             typer.echo(f"{r.dataset}: tau_00 {r.tau_00_source}: fitted within 0 .. 2/d")
     for name, v in res.summary.verdicts.items():
-        for reading, text in v.items():
-            typer.echo(f"{name}, {reading} reading: {text}")
+        for frame, text in v.items():
+            typer.echo(f"{name}, {frame} reading: {text}")
     maybe_plot(res, plot)
     finish(res, allow_partial)
 

@@ -1,15 +1,19 @@
-"""Lab data in, as tidy CSV (one measurement per row, units in the column names).
+"""Lab data in: torsion and tensile tests as the stages take them.
 
-Torsion test: ``test,temperature_C,rotation_rad,torque_Nm`` with ``test`` = ``fixed_end``
-(torque measured at an imposed end rotation) or ``free_end`` (rotation measured at zero
-torque; the torque cell may be empty or 0).
+The tidy form has one measurement per row and the units in the column names:
 
-Tensile tests (DMA, isobaric, isometric): ``temperature_C,strain`` and one of ``force_N``,
-``stress_Pa``, ``stress_MPa``. The scene's axial boundary condition says which was controlled:
-force control means the strain was measured, displacement control means the force was.
+- torsion test: ``test,temperature_C,rotation_rad,torque_Nm`` with ``test`` = ``fixed_end``
+  (torque measured at an imposed end rotation) or ``free_end`` (rotation measured at zero
+  torque; the torque cell may be empty or 0); a record of free-end rows only may leave out
+  ``test`` and ``torque_Nm``, and carry ``time_s`` and ``cycle``;
+- tensile tests (DMA, isobaric, isometric): ``temperature_C,strain`` and one of ``force_N``,
+  ``stress_Pa``, ``stress_MPa``. The scene's axial boundary condition says which was controlled:
+  force control means the strain was measured, displacement control means the force was.
 
-Lines starting with ``#`` are comments. A malformed file is refused with the file, line and
-column named.
+Lines starting with ``#`` are comments. A file in any other form (units in its names or in a
+unit row, other names, a spreadsheet, ``;`` and a decimal comma, no header, a merged log,
+replicates) is read through :mod:`tcpa.io.tables` by the scene's ``[data]`` table. A malformed
+file is refused with the file, line and column named.
 """
 
 from __future__ import annotations
@@ -82,13 +86,19 @@ def _check_temperature(path, line, value, trange):
 
 @dataclass
 class TorsionData:
-    """Rows of a torsion test, in file order. rotation [rad], torque [N m], temperature [C]."""
+    """Rows of a torsion test, in file order: ``test`` ("fixed_end" | "free_end"), temperature
+    [C], rotation [rad], torque [N m]; for a record in time, ``time`` [s] and ``cycle`` (None
+    where the file has none); ``reading``: how the file was read (:mod:`tcpa.io.tables`)."""
 
     path: Path
-    test: np.ndarray  # "fixed_end" | "free_end"
+    test: np.ndarray
     temperature: np.ndarray
     rotation: np.ndarray
     torque: np.ndarray
+    time: np.ndarray | None = None
+    cycle: np.ndarray | None = None
+    reading: dict | None = None
+    lines: np.ndarray | None = None
 
     @property
     def fixed(self) -> np.ndarray:
@@ -108,6 +118,8 @@ class TensileData:
     force: np.ndarray
     measured: str
     force_column: str
+    #: How the file was read, when it was not a tidy CSV (:mod:`tcpa.io.tables`).
+    reading: dict | None = None
 
     @property
     def values(self) -> np.ndarray:
@@ -126,31 +138,48 @@ def _require(path, header, names):
 
 
 def read_torsion_csv(path: str | Path, scene=None) -> TorsionData:
+    """A torsion test (module docstring), in any form the scene's ``[data]`` table reads."""
+    from tcpa.io.tables import ReadSpec, read_table, spec_of
+
     path = Path(path)
-    header, body = _read_rows(path)
-    cols = ["test", "temperature_C", "rotation_rad", "torque_Nm"]
-    _require(path, header, cols)
-    ix = {c: header.index(c) for c in cols}
-    trange = scene.temperature_range if scene is not None else None
-    tests, T, rot, K = [], [], [], []
-    for line, row in body:
-        if len(row) < len(header):
-            raise DataError(f"{path}:{line}: {len(row)} cells, expected {len(header)}")
-        kind = row[ix["test"]].strip()
-        if kind not in ("fixed_end", "free_end"):
-            raise DataError(f"{path}:{line}: column 'test': {kind!r} is not 'fixed_end' or 'free_end'")
-        t = _number(path, line, "temperature_C", row[ix["temperature_C"]])
-        if trange:
-            _check_temperature(path, line, t, trange)
-        r = _number(path, line, "rotation_rad", row[ix["rotation_rad"]])
-        k = _number(path, line, "torque_Nm", row[ix["torque_Nm"]], allow_empty=kind == "free_end")
-        if kind == "free_end" and k != 0.0:
-            raise DataError(f"{path}:{line}: column 'torque_Nm': a free_end row is at zero torque (got {k:g})")
-        tests.append(kind)
-        T.append(t)
-        rot.append(r)
-        K.append(k)
-    return TorsionData(path, np.array(tests), np.array(T), np.array(rot), np.array(K))
+    t = read_table(path, spec_of(scene) if scene is not None else ReadSpec())
+    for n in ("temperature_C", "rotation_rad"):
+        if n not in t.columns:
+            header = ", ".join(c["column"] for c in t.reading["columns"]) + (
+                ", " + ", ".join(t.reading.get("ignored", [])) if t.reading.get("ignored") else ""
+            )
+            raise DataError(f"{path}:1: missing column '{n}' (header is {header})")
+    n = t.rows
+    if "test" in t.columns:
+        tests = t.columns["test"]
+    elif "torque_Nm" in t.columns:
+        raise DataError(f"{path}: a torsion test with a torque column needs a 'test' column (fixed_end or free_end)")
+    else:
+        tests = np.full(n, "free_end")
+    bad = np.flatnonzero(~np.isin(tests, ("fixed_end", "free_end")))
+    if bad.size:
+        raise DataError(
+            f"{path}:{t.lines[bad[0]]}: column 'test': {str(tests[bad[0]])!r} is not 'fixed_end' or 'free_end'"
+        )
+    T = _finite(t, "temperature_C")
+    if scene is not None:
+        for k in np.flatnonzero((T < scene.temperature_range[0] - 1e-9) | (T > scene.temperature_range[1] + 1e-9))[:1]:
+            _check_temperature(path, t.lines[k], float(T[k]), scene.temperature_range)
+    rot = _finite(t, "rotation_rad")
+    K = t.columns.get("torque_Nm", np.zeros(n)).copy()
+    free = tests == "free_end"
+    fixed_empty = ~np.isfinite(K) & ~free
+    if fixed_empty.any():
+        k = int(np.flatnonzero(fixed_empty)[0])
+        raise DataError(f"{path}:{t.lines[k]}: column 'torque_Nm': a fixed_end row needs its torque")
+    K[free & ~np.isfinite(K)] = 0.0
+    nonzero = free & (K != 0.0)
+    if nonzero.any():
+        k = int(np.flatnonzero(nonzero)[0])
+        raise DataError(f"{path}:{t.lines[k]}: column 'torque_Nm': a free_end row is at zero torque (got {K[k]:g})")
+    time = _finite(t, "time_s") if "time_s" in t.columns else None
+    cycle = _finite(t, "cycle").astype(int) if "cycle" in t.columns else None
+    return TorsionData(path, np.asarray(tests), T, rot, K, time, cycle, t.reading, t.lines)
 
 
 _FORCE_COLUMNS = {"force_N": 1.0, "stress_Pa": None, "stress_MPa": 1e6}
@@ -186,8 +215,29 @@ def _fast_columns(path: Path, names: list[str]) -> dict[str, np.ndarray] | None:
     return out
 
 
+def _plain_tidy(path: Path, scene, required: tuple[str, ...]) -> bool:
+    """A CSV in the tidy form read with nothing asked of ``[data]`` (the fast, exact path)."""
+    from tcpa.io.tables import spec_of
+
+    if path.suffix.lower() in (".xlsx", ".xlsm", ".xls") or not spec_of(scene).plain:
+        return False
+    try:
+        with open(path, encoding="utf-8-sig", errors="replace") as f:
+            for line in f:
+                if line.strip() and not line.lstrip().startswith("#"):
+                    names = [h.strip() for h in next(csv.reader([line]))]
+                    return all(n in names for n in required)
+    except OSError:
+        return True  # the tidy reader says why it cannot be read
+    return True
+
+
 def read_tensile_csv(path: str | Path, scene) -> TensileData:
+    """A tensile test (module docstring): a tidy CSV, or any lab file the scene's ``[data]``
+    table says how to read."""
     path = Path(path)
+    if not _plain_tidy(path, scene, ("temperature_C", "strain")):
+        return _tensile_from_table(path, scene)
     header, body = _read_header(path)
     _require(path, header, ["temperature_C", "strain"])
     present = [c for c in _FORCE_COLUMNS if c in header]
@@ -218,3 +268,33 @@ def read_tensile_csv(path: str | Path, scene) -> TensileData:
         F.append(_number(path, line, fc, row[iff]) * to_newton)
         T.append(t)
     return TensileData(path, np.array(T), np.array(E), np.array(F), measured, fc)
+
+
+def _finite(table, name: str, allow_nan: bool = False) -> np.ndarray:
+    """A tidy column, refused (file, line, the file's column) where a cell is empty."""
+    v = table.columns[name]
+    if not allow_nan and not np.isfinite(v).all():
+        k = int(np.flatnonzero(~np.isfinite(v))[0])
+        col = next((c["column"] for c in table.reading["columns"] if c["tidy"] == name), name)
+        raise DataError(f"{table.path}:{table.lines[k]}: column {col!r}: an empty cell")
+    return v
+
+
+def _tensile_from_table(path: Path, scene) -> TensileData:
+    from tcpa.io.tables import read_table, spec_of
+
+    t = read_table(path, spec_of(scene))
+    missing = [n for n in ("temperature_C", "strain") if n not in t.columns]
+    forces = [n for n in ("force_N", "stress_Pa") if n in t.columns]
+    if missing or len(forces) != 1:
+        got = ", ".join(f"{c['column']} ({c['role']})" for c in t.reading["columns"]) or "none"
+        need = ", ".join(f"'{n}'" for n in missing) if missing else "exactly one of a force or a stress"
+        raise DataError(f"{path}:1: missing column {need} (read: {got}; map a column with [data.columns])")
+    T = _finite(t, "temperature_C")
+    lo, hi = scene.temperature_range
+    for k in np.flatnonzero((T < lo - 1e-9) | (T > hi + 1e-9))[:1]:
+        _check_temperature(path, t.lines[k], float(T[k]), scene.temperature_range)
+    fc = forces[0]
+    F = _finite(t, fc) * (1.0 if fc == "force_N" else scene.fiber_area)
+    measured = "strain" if scene.boundary.axial == "force" else "force"
+    return TensileData(path, T, _finite(t, "strain"), F, measured, fc, t.reading)

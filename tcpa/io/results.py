@@ -107,7 +107,11 @@ def provenance(
     seed=None,
     wall_time_s: float | None = None,
     command: str | None = None,
+    readings: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
+    """The provenance attributes of a result: what made it (versions, commit, command, seed,
+    wall time), the scene, and each input file's path and sha256; ``readings``: how each lab
+    file was read (its columns' roles, units and conversions, :mod:`tcpa.io.tables`)."""
     commit, dirty = git_state()
     attrs: dict[str, Any] = {
         "schema_version": SCHEMA_VERSION,
@@ -130,6 +134,8 @@ def provenance(
         attrs[f"input_{name}_sha256"] = file_sha256(path)
     if inputs:
         attrs["data_sha256"] = json.dumps({k: file_sha256(v) for k, v in inputs.items()})
+    if readings:
+        attrs["data_reading"] = json.dumps(readings, default=str)
     return attrs
 
 
@@ -225,6 +231,7 @@ def write_result(
     overwrite: bool = False,
     command: str | None = None,
     attrs: dict | None = None,
+    readings: dict | None = None,
 ) -> Path:
     """Write one result atomically. ``content`` maps names to :class:`Dataset`, nested dicts
     (groups) or plain values (attributes).
@@ -237,7 +244,7 @@ def write_result(
         raise ResultExistsError(f"{path} exists; pass --overwrite (overwrite=True) to replace it")
     buf = io.BytesIO()
     with h5py.File(buf, "w") as f:
-        for k, v in provenance(kind, scene, inputs, seed, wall_time_s, command).items():
+        for k, v in provenance(kind, scene, inputs, seed, wall_time_s, command, readings).items():
             f.attrs[k] = v
         for k, v in (attrs or {}).items():
             f.attrs[k] = v

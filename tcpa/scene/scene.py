@@ -31,6 +31,7 @@ from tcpa.scene.tables import (
     Actuation,
     Boundary,
     Coupling,
+    DataReading,
     Design,
     Fit,
     Geometry,
@@ -61,6 +62,7 @@ class Scene(_Table):
     fit: Fit = Field(default_factory=Fit)
     protocol: Protocol = Field(default_factory=Protocol)
     specimen: Specimen = Field(default_factory=Specimen)
+    data: DataReading = Field(default_factory=DataReading)
     sweep: Sweep = Field(default_factory=Sweep)
     design: Design = Field(default_factory=Design)
     actuation: Actuation = Field(default_factory=Actuation)

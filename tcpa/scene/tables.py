@@ -265,6 +265,41 @@ class Specimen(_Table):
         return math.atan(2 * math.pi * self.lay_radius(material) * self.ply_twist)
 
 
+class DataReading(_Table):
+    """How the scene's lab files are read (:mod:`tcpa.io.tables`): a tidy CSV needs none of it.
+    Units come from the files' column names or a unit row; what a name does not say is mapped
+    here."""
+
+    section: ClassVar[str] = "data"
+    columns: dict[str, str] = Field(
+        default_factory=dict,
+        description='file column -> role or tidy column ("Input Signal" = "input"; roles: tcpa data roles)',
+    )
+    names: list[str] | None = Field(None, description="the columns of a file without a header, in order")
+    sheet: str | int | None = Field(None, description="the sheet of a spreadsheet (name, or index from 0)")
+    delimiter: Literal[",", ";", "\t"] | None = Field(None, description="the CSV delimiter (default: sniffed)")
+    decimal: Literal[".", ","] | None = Field(None, description="the decimal mark (default: sniffed)")
+    wide: str | None = Field(
+        None, description="a wide file's value columns, one per condition: '{P}W (mN)' (optionally '=role')"
+    )
+    merge: str | None = Field(None, description="a second file interpolated onto the record (a temperature log)")
+    merge_on: str = Field("time_s", description="the column the merge is made on")
+    replicates: list[str] = Field(default_factory=list, description="more files of the same condition (averaged)")
+    input_window: tuple[float, float] | None = Field(
+        None, description="when the input is on [s] (a wide file whose condition is the input's level)"
+    )
+
+    @field_validator("columns")
+    @classmethod
+    def _roles(cls, v: dict[str, str]) -> dict[str, str]:
+        from tcpa.io.units import BY_COLUMN, ROLES
+
+        for col, role in v.items():
+            if role not in ROLES and role not in BY_COLUMN:
+                raise ValueError(f"data.columns.{col!r} = {role!r}: not a role (roles: {', '.join(ROLES)})")
+        return v
+
+
 class Sweep(_Table):
     """Grids of the design study."""
 
@@ -392,6 +427,7 @@ _TABLES: dict[str, type[_Table]] = dict(
     fit=Fit,
     protocol=Protocol,
     specimen=Specimen,
+    data=DataReading,
     sweep=Sweep,
     design=Design,
     actuation=Actuation,

@@ -131,6 +131,7 @@ def bootstrap(
             inputs={"tensile": data_path},
             seed=seed,
             wall_time_s=time.perf_counter() - t0,
+            readings={"tensile": data.reading} if data.reading else None,
             attrs={"best_case": case},
         ),
     )

@@ -237,6 +237,7 @@ def fit_coupling(
             inputs={"tensile": data_path},
             seed=seed,
             wall_time_s=wall,
+            readings={"tensile": data.reading} if data.reading else None,
             attrs={"rmse": rmse, "rmse_units": unit, "method": method, "case": case},
         ),
     )

@@ -91,5 +91,10 @@ def fit_fiber(scene, data_path: str | Path) -> StageResult[FiberSummary]:
         unit="data rows",
         content=content,
         sidecars={".toml": toml},
-        provenance=dict(scene=scene, inputs={"torsion": data_path}, wall_time_s=timer.elapsed),
+        provenance=dict(
+            scene=scene,
+            inputs={"torsion": data_path},
+            wall_time_s=timer.elapsed,
+            readings={"torsion": data.reading} if data.reading else None,
+        ),
     )

@@ -25,13 +25,14 @@ from typing import Any
 
 import numpy as np
 
+from tcpa.errors import InputError
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.solver.status import CONVERGED_STATUSES, failures
 from tcpa.thermal.baselines import fit_linear, predict_linear
 from tcpa.thermal.identify import fit_mechanism, mechanisms, simulate
 from tcpa.thermal.lumped import lumped_for, surface_area
-from tcpa.thermal.records import RECORDED, read_record
+from tcpa.thermal.records import RECORDED, Record, read_records
 from tcpa.thermal.timeconstants import heating_cooling
 
 __all__ = ["ThermalSummary", "fit_thermal"]
@@ -183,7 +184,7 @@ def _reports(final, best, fitted, held, R_0):
             q = quantity if quantity in r.values else next(iter(r.values))
             row, groups = _run_report(r, role, pred, linear if q == quantity else None, q, R_0)
             rows.append(row)
-            runs[f"{role}_{_slug(r.path.stem)}"] = groups
+            runs[f"{role}_{_slug(r.name)}"] = groups
     return rows, runs, linear, held_preds
 
 
@@ -198,14 +199,37 @@ def _caveat(best, rows) -> str:
     return "; ".join(said)
 
 
-def fit_thermal(scene, data, *, predict=(), mechanisms_spec="scene", progress=None) -> StageResult[ThermalSummary]:
+def _runs(scene, paths, predict, fit_condition) -> tuple[list[Record], list[Record]]:
+    """The runs fitted and those predicted: every run of ``paths`` is fitted, except that of a
+    wide file (one run per condition) only those whose condition is ``fit_condition`` are (the
+    others are predicted); every run of ``predict`` is predicted."""
+    fitted: list[Record] = []
+    held: list[Record] = []
+    for p in paths:
+        for r in read_records(p, scene):
+            chosen = fit_condition is None or all(
+                k in r.condition and abs(r.condition[k] - v) <= 1e-9 * max(1.0, abs(v))
+                for k, v in fit_condition.items()
+            )
+            (fitted if chosen else held).append(r)
+    for p in predict:
+        held += read_records(p, scene)
+    if not fitted:
+        conds = ", ".join(r.name for r in held) or "none"
+        raise InputError(f"fit_condition = {fit_condition!r}: no run of the data has it (runs: {conds})")
+    return fitted, held
+
+
+def fit_thermal(
+    scene, data, *, predict=(), mechanisms_spec="scene", fit_condition: dict[str, float] | None = None, progress=None
+) -> StageResult[ThermalSummary]:
     """Fit the muscle to the runs ``data`` (a path or several) and predict the runs ``predict``;
     ``mechanisms_spec``: ``"scene"`` (the scene's own law and heat loss), ``"all"``, or a list of
-    :class:`tcpa.thermal.identify.Mechanism`."""
+    :class:`tcpa.thermal.identify.Mechanism`; ``fit_condition``: of a wide file's runs, those
+    fitted (``{"P": 2.0}``; the others are predicted)."""
     t0 = time.perf_counter()
     paths = [data] if isinstance(data, (str, Path)) else list(data)
-    fitted = [read_record(p, scene) for p in paths]
-    held = [read_record(p, scene) for p in predict]
+    fitted, held = _runs(scene, paths, predict, fit_condition)
     chosen = mechanisms(mechanisms_spec, fitted) if isinstance(mechanisms_spec, str) else list(mechanisms_spec)
     fits = []
     for mech in chosen:
@@ -245,6 +269,7 @@ def fit_thermal(scene, data, *, predict=(), mechanisms_spec="scene", progress=No
         all_converged=bool(np.isin(status_all, CONVERGED_STATUSES).all()),
     )
     inputs = {f"fit_{i}": p for i, p in enumerate(paths)} | {f"predict_{i}": p for i, p in enumerate(predict)}
+    readings = {r.name: r.reading for r in fitted + held if r.reading is not None}
     return StageResult(
         "fit-thermal",
         "converged" if best.success else f"not converged: {best.message}",
@@ -255,5 +280,5 @@ def fit_thermal(scene, data, *, predict=(), mechanisms_spec="scene", progress=No
         unit="samples",
         caveat=_caveat(best, rows),
         content=content,
-        provenance=dict(scene=scene, inputs=inputs, wall_time_s=time.perf_counter() - t0),
+        provenance=dict(scene=scene, inputs=inputs, wall_time_s=time.perf_counter() - t0, readings=readings),
     )

@@ -76,9 +76,12 @@ def validate(
     rows: list[ValidationFit] = []
     content: dict[str, Any] = {}
     inputs: dict[str, Path] = {}
+    how_read: dict[str, Any] = {}
     for ds in chosen:
         measured = read_tensile_csv(ds.data_path, ds.scene)
         inputs[ds.name] = ds.data_path
+        if measured.reading:
+            how_read[ds.name] = measured.reading
         g: dict[str, Any] = {
             "data": {
                 "temperature": Dataset(measured.temperature, "C"),
@@ -113,6 +116,10 @@ def validate(
         caveat=bound_caveat(rows),
         content=content,
         provenance=dict(
-            inputs=inputs, wall_time_s=time.perf_counter() - t0, seed=seed, scene=scene if len(chosen) == 1 else None
+            inputs=inputs,
+            wall_time_s=time.perf_counter() - t0,
+            seed=seed,
+            scene=chosen[0].scene if len(chosen) == 1 else None,
+            readings=how_read or None,
         ),
     )

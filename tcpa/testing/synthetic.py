@@ -221,6 +221,11 @@ def make_synthetic(out: str | Path = "experiments", overwrite: bool = False) -> 
         fn(tmp)
         tmp.replace(p)
         paths.append(p)
+    from tcpa.testing.labforms import write_lab_examples
+
+    # The encoder's displacement is the step's strain change over the muscle's length.
+    length = load_scene(cfg / "dma.toml", SYNTHETIC_THERMAL).muscle_length
+    paths += write_lab_examples(out, out / "lab", length, overwrite=overwrite)
     return paths
 
 

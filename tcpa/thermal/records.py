@@ -14,7 +14,10 @@ Columns:
 
 A force needs a scene whose load records force (``actuation.load = "isometric"``), a strain or
 displacement one that records strain (isobaric, spring). Lines starting with ``#`` are comments.
-Every refusal names the file and the column.
+A file in any other form (units in the names, a load cell's or an encoder's export, a
+spreadsheet, a wide summary sheet of one column pair per power, a separate temperature log,
+replicates) is read through :mod:`tcpa.io.tables` by the scene's ``[data]`` table; a wide file
+holds one run per condition (:func:`read_records`). Every refusal names the file and the column.
 """
 
 from __future__ import annotations
@@ -64,6 +67,9 @@ class Record:
     noise: dict[str, float] = field(default_factory=dict)
     t_on: float | None = None
     t_off: float | None = None
+    #: The condition of a wide file's run (``{"P": 2.0}``), and how the file was read.
+    condition: dict[str, float] = field(default_factory=dict)
+    reading: dict | None = None
 
     @property
     def level(self) -> float:
@@ -74,6 +80,12 @@ class Record:
     def label(self) -> str:
         unit = {"power": "W", "current": "A", "voltage": "V"}[self.kind]
         return f"{self.path.stem} ({self.level:.4g} {unit})"
+
+    @property
+    def name(self) -> str:
+        """The file, and the condition of a wide file's run."""
+        cond = ",".join(f"{k}={v:g}" for k, v in self.condition.items())
+        return self.path.stem + (f"[{cond}]" if cond else "")
 
 
 def noise_level(y: np.ndarray) -> float:
@@ -154,15 +166,51 @@ def _recorded(df, path: Path, scene) -> tuple[dict, dict]:
     return values, std
 
 
+def read_records(path: str | Path, scene) -> list[Record]:
+    """Every run of a file: one, or one per condition of a wide file (``[data] wide``)."""
+    from tcpa.io.tables import read_tables, spec_of
+
+    path = Path(path)
+    spec = spec_of(scene)
+    if spec.plain and path.suffix.lower() not in (".xlsx", ".xlsm", ".xls") and _tidy_header(path):
+        try:
+            df = pd.read_csv(path, comment="#", encoding="utf-8-sig")
+        except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+            raise DataError(f"{path}: cannot be read as a CSV ({exc})") from None
+        return [_record(path, df, scene)]
+    out = []
+    for t in read_tables(path, spec):
+        df = pd.DataFrame({k: v for k, v in t.columns.items() if v.dtype.kind == "f"})
+        r = _record(path, df, scene)
+        r.condition, r.reading = dict(t.condition), t.reading
+        out.append(r)
+    return out
+
+
 def read_record(path: str | Path, scene) -> Record:
     """A recorded run (module docstring); refused, naming the file and column, when it cannot be
     fitted: a missing or doubled column, non-finite values, times not increasing, a response
     that never rises above its noise."""
-    path = Path(path)
+    runs = read_records(path, scene)
+    if len(runs) != 1:
+        raise DataError(f"{path}: holds {len(runs)} runs ({', '.join(r.name for r in runs)}); name one")
+    return runs[0]
+
+
+def _tidy_header(path: Path) -> bool:
+    """A CSV whose header names time_s (the tidy form)."""
     try:
-        df = pd.read_csv(path, comment="#", encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
-        raise DataError(f"{path}: cannot be read as a CSV ({exc})") from None
+        with open(path, encoding="utf-8-sig", errors="replace") as f:
+            for line in f:
+                if line.strip() and not line.lstrip().startswith("#"):
+                    return "time_s" in [h.strip() for h in line.split(",")]
+    except OSError:
+        return True  # the tidy reader says why it cannot be read
+    return True
+
+
+def _record(path: Path, df, scene) -> Record:
+    """A run from its tidy columns (module docstring), checked."""
     if "time_s" not in df:
         raise DataError(f"{path}: no column 'time_s'")
     for c in df.columns:
