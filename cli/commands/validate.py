@@ -33,8 +33,14 @@ def validate_cmd(
     scene: Path | None = typer.Argument(None, help="the scene of your specimen (with its [specimen] table)"),
     data: Path | None = typer.Option(None, "--data", help="your isometric or isobaric tensile CSV (with SCENE)"),
     set_: list[str] | None = SetOpt,
-    fit_on: str | None = typer.Option(None, "--fit-on", help="transfer: fit this shipped dataset ..."),
-    predict: str | None = typer.Option(None, "--predict", help="... and predict this one from its fibre"),
+    fit_on: str | None = typer.Option(
+        None, "--fit-on", help="transfer: fit this shipped dataset (or your scene A.toml, with --fit-data) ..."
+    ),
+    fit_data: Path | None = typer.Option(None, "--fit-data", help="the tensile CSV of your --fit-on scene"),
+    predict: str | None = typer.Option(
+        None, "--predict", help="... and predict this one from its fibre (or your scene B.toml, with --predict-data)"
+    ),
+    predict_data: Path | None = typer.Option(None, "--predict-data", help="the tensile CSV of your --predict scene"),
     limit: list[str] | None = typer.Option(None, "--limit", help="ply slip limit(s) of a transfer: slip, bonded"),
     dataset: list[str] | None = typer.Option(
         None, "--dataset", help="a shipped dataset by name (repeatable; default all)"
@@ -54,7 +60,9 @@ def validate_cmd(
     from tcpa.stages.validate import table, validate
 
     if fit_on is not None or predict is not None:
-        return _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, plot, allow_partial)
+        src = guarded(lambda: _dataset(fit_on, fit_data, "--fit-data", set_, reading))
+        dst = guarded(lambda: _dataset(predict, predict_data, "--predict-data", set_, reading))
+        return _transfer(ctx, src, dst, limit, starts, seed, out, overwrite, quiet, plot, allow_partial)
     sc = guarded(lambda: scene_arg(scene, set_, reading)) if scene is not None else None
     res = run_stage(
         ctx,
@@ -83,6 +91,17 @@ def validate_cmd(
     finish(res, allow_partial)
 
 
+def _dataset(name: str | None, data: Path | None, option: str, set_, reading):
+    """A shipped dataset's name, or (with its data) a lab's own scene as a RealDataset."""
+    if data is None:
+        return name
+    if name is None:
+        raise typer.BadParameter(f"{option} needs its scene (--fit-on A.toml / --predict B.toml)")
+    from tcpa.validation import RealDataset
+
+    return RealDataset(Path(data).stem, Path(data), scene_arg(Path(name), set_, reading))
+
+
 def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, plot, allow_partial):
     from tcpa.stages.validate_transfer import validate_transfer
 
@@ -106,7 +125,7 @@ def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, 
     s = res.summary
     print_table("REAL data: transferred prediction (RMSE in N): direct fit, slack only, and the ladder", s.rows)
     if s.ply_fits:
-        print_table(f"{predict} fitted directly as a ply of fibres", s.ply_fits)
+        print_table(f"{getattr(predict, 'name', predict)} fitted directly as a ply of fibres", s.ply_fits)
     for r in s.transfers:
         for n in r.notes:
             typer.echo(f"{r.reading}, {r.limit}: {n}")

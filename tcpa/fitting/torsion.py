@@ -9,8 +9,8 @@ with ``w = Omega/L`` and ``dT = T - T_ref``, so a linear least-squares solve giv
 optimum there; it starts a nonlinear least-squares polish in the table's own parameters (through
 :class:`tcpa.physics.fiber.StraightFiber`, so any temperature law or torsion effect of the scene is the
 one fitted), whose Jacobian gives the uncertainties. Fixed-end rows compare torques; free-end
-rows ask the torque at the measured rotation to vanish (the same equation, so both kinds weigh
-in N m).
+rows beside them compare rotations, each kind weighted by its own noise. A record of free-end
+rows only is fitted in rotation by :mod:`tcpa.fitting.free_end`.
 """
 
 from __future__ import annotations
@@ -70,24 +70,58 @@ def linear_start(scene, data: TorsionData, names: list[str]) -> tuple[dict, str]
     return start, status
 
 
-def polish(scene, data: TorsionData, names: list[str], start: dict) -> tuple[dict, np.ndarray, OptimizeResult]:
-    """Nonlinear least squares from ``start``: (parameters, 1-sigma uncertainties, scipy result)."""
+def polish(
+    scene, data: TorsionData, names: list[str], start: dict, weigh: bool = False
+) -> tuple[dict, np.ndarray, OptimizeResult]:
+    """Nonlinear least squares from ``start``: (parameters, 1-sigma uncertainties, scipy result).
+
+    Fixed-end rows compare torques. Free-end rows ask the torque at the measured rotation to
+    vanish; with ``weigh`` (and both kinds of row) they compare rotations instead, each kind
+    divided by its own noise (the RMSE of a first pass in which each is divided by its scale)."""
     L = scene.torsion_test.length
     kscale = max(np.max(np.abs(data.torque)), 1e-30)
+    free = ~data.fixed
+    both = weigh and free.any() and data.fixed.any()
     x0 = np.array([start[n] for n in names])
     scale = np.where(np.abs(x0) > 0, np.abs(x0), 1.0)
 
-    def resid(z):
+    def fibre(z):
         # An iterate may pass through values a scene would refuse: the fitted scene is validated.
-        sc = scene.with_fitted(dict(zip(names, z * scale, strict=True)), check=False)
-        return (StraightFiber(sc).torque(data.rotation, L, data.temperature) - data.torque) / kscale
+        return StraightFiber(scene.with_fitted(dict(zip(names, z * scale, strict=True)), check=False))
 
-    sol = least_squares(resid, x0 / scale, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    def parts(z):
+        f = fibre(z)
+        rK = f.torque(data.rotation[data.fixed], L, data.temperature[data.fixed]) - data.torque[data.fixed]
+        with np.errstate(all="ignore"):
+            rot, ok = f.free_rotation(L, data.temperature[free])
+        rR = np.where(ok, rot - data.rotation[free], 10.0 * max(np.ptp(data.rotation[free]), 1e-9))
+        return rK, rR
+
+    if not both:
+
+        def resid(z):
+            return (fibre(z).torque(data.rotation, L, data.temperature) - data.torque) / kscale
+
+        sol = least_squares(resid, x0 / scale, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        s2 = float(np.sum(sol.fun**2)) / max(data.torque.size - len(names), 1)
+    else:
+        sigma = [kscale, max(float(np.max(np.abs(data.rotation[free]))), 1e-12)]
+        z = x0 / scale
+        for _ in range(2):  # pass 1 at the data's scales, pass 2 at each kind's own noise
+
+            def resid(z, sigma=sigma):
+                rK, rR = parts(z)
+                return np.concatenate([rK / sigma[0], rR / sigma[1]])
+
+            sol = least_squares(resid, z, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+            z = sol.x
+            rK, rR = parts(z)
+            sigma = [max(float(np.sqrt(np.mean(rK**2))), 1e-30), max(float(np.sqrt(np.mean(rR**2))), 1e-30)]
+        s2 = float(np.sum(sol.fun**2)) / max(data.torque.size - len(names), 1)
     x = sol.x * scale
-    s2 = float(np.sum(sol.fun**2)) / max(data.torque.size - len(names), 1)
     Jp = sol.jac / scale[None, :]
     try:
-        sigma = np.sqrt(np.clip(np.diag(np.linalg.inv(Jp.T @ Jp) * s2), 0, None))
+        sigma_x = np.sqrt(np.clip(np.diag(np.linalg.inv(Jp.T @ Jp) * s2), 0, None))
     except np.linalg.LinAlgError:
-        sigma = np.full(len(names), np.inf)
-    return dict(zip(names, map(float, x), strict=True)), sigma, sol
+        sigma_x = np.full(len(names), np.inf)
+    return dict(zip(names, map(float, x), strict=True)), sigma_x, sol

@@ -12,8 +12,75 @@ from tcpa.plot.style import plt
 __all__ = ["FIGURES"]
 
 
+def _params(f) -> dict:
+    """The fitted values of a result (numbers as floats, model options as text)."""
+    out = {}
+    for k, v in f["params"].attrs.items():
+        out[k] = style.plain(v) if isinstance(v, (str, bytes)) else float(v)
+    return out
+
+
+def _free_end_record(f, path):
+    """A free-end record: rotation against temperature per branch (data and fit, and each
+    predicted fibre with its prediction and direct fit), the drift per cycle, and the loops."""
+    from tcpa.fitting import cycles as cy
+
+    r = f["record"]
+    T, rot = f["data/temperature"][()], f["data/rotation"][()]
+    rows, obs, mod = r["rows"][()], r["observed"][()], r["model"][()]
+    lab = style.data_label(f, "torsion")
+    out = []
+    panels = [k for k in r if k.startswith("predict_")]
+    fig, axes = plt.subplots(1, 1 + len(panels), figsize=(6.4 * (1 + len(panels)) * 0.8, 4.6), squeeze=False)
+    ax = axes[0, 0]
+    ax.plot(T[rows], obs, ".", ms=2, alpha=0.5, label=f"{lab} (zeroed: {style.plain(r.attrs.get('zero', ''))})")
+    order = np.argsort(T[rows], kind="stable")
+    ax.plot(T[rows][order], mod[order], "-", lw=1.0, color="k", label="fit")
+    ax.set(xlabel="temperature [C]", ylabel="free-end rotation [rad]", title="fitted fibre, per branch")
+    ax.legend(fontsize=7)
+    for ax, k in zip(axes[0, 1:], panels, strict=True):
+        g = r[k]
+        Tb = g["temperature"][()]
+        o = np.argsort(Tb, kind="stable")
+        ax.plot(Tb, g["observed"][()], ".", ms=2, alpha=0.5, label="data")
+        ax.plot(
+            Tb[o], g["prediction"][()][o], "-", lw=1.2, label=f"predicted ({g.attrs['pct_of_range']:.3g} % of range)"
+        )
+        ax.plot(Tb[o], g["direct"][()][o], "--", lw=1.0, label="its direct fit")
+        ax.set(xlabel="temperature [C]", title=f"{style.plain(g.attrs['name'])}: predicted from the fit")
+        ax.legend(fontsize=7)
+    out.append(style.save(fig, style.stem(path, "free-rotation-branches")))
+    if "drift_cycle" in r and r["drift_cycle"].size:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        ax.bar(r["drift_cycle"][()], r["drift_rad"][()])
+        ax.set(xlabel="cycle", ylabel="permanent rotation left [rad]", title="drift per cycle (cycle 1: training)")
+        out.append(style.save(fig, style.stem(path, "drift")))
+    if "branch_start" in r and r["branch_start"].size:
+        parts = [
+            cy.Branch(int(c), style.plain(kd), np.arange(a, b + 1))
+            for c, kd, a, b in zip(
+                r["branch_cycle"][()], r["branch_kind"][()], r["branch_start"][()], r["branch_stop"][()], strict=True
+            )
+        ]
+        z = cy.zeroed(rot, T, parts)
+        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+        cmap = plt.get_cmap("viridis")
+        n = max(b.cycle for b in parts)
+        for b in parts:
+            colour = cmap((b.cycle - 1) / max(n - 1, 1))
+            label = f"cycle {b.cycle}" if b.kind == "heating" else None
+            ax.plot(T[b.rows], z[b.rows], "-" if b.kind == "heating" else "--", lw=0.8, color=colour, label=label)
+        ax.set(xlabel="temperature [C]", ylabel="rotation from the branch's cold start [rad]",
+               title="heating (solid) against cooling (dashed)")  # fmt: skip
+        ax.legend(fontsize=7)
+        out.append(style.save(fig, style.stem(path, "loops")))
+    return out
+
+
 def _fit_fiber(f, path):
-    sc = style.scene_of(f).with_values({k: float(v) for k, v in f["params"].attrs.items()})
+    if "record" in f:
+        return _free_end_record(f, path)
+    sc = style.scene_of(f).with_values(_params(f))
     p = fiber.StraightFiber(sc)
     L = sc.torsion_test.length
     test = f["data/test"].asstr()[()]

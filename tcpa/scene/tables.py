@@ -223,6 +223,11 @@ class Specimen(_Table):
     )
     link: float | None = Field(None, gt=0, description="inserted link per fibre length, when recorded [turns/m]")
     modulus: float | None = Field(None, gt=0, description="Young's modulus at T_ref, when recorded [Pa]")
+    inserted_twist: float | None = Field(
+        None,
+        description="twist inserted in the fibre before annealing, when recorded [turns/m] (a straight fibre's "
+        "tau_00 is taken proportional to it when predicted from another fibre)",
+    )
     poisson: float = Field(0.4, ge=0, le=0.5, description="Poisson's ratio of the fibre (strand model) [-]")
     not_recorded: dict[str, tuple[float, float]] = Field(
         default_factory=dict,

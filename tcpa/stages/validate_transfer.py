@@ -20,7 +20,7 @@ from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
-from tcpa.validation import MECHANISMS, READINGS, ValidationFit, fit_one, shipped_datasets
+from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets
 from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
 from tcpa.validation.ply import as_ply
 from tcpa.validation.transfer import LADDER_TARGET_N, Transfer, isobaric_prediction, transfer
@@ -157,29 +157,33 @@ def transfer_caveat(results: list[Transfer], won: dict[str, tuple[str, Validatio
     return "; ".join(parts)
 
 
-def _chosen(fit_on: str, predict: str, limits) -> tuple:
-    """The source and target datasets of the manifest, after checking the names and limits."""
-    shipped = {d.name: d for d in shipped_datasets(every=True)}
-    for name in (fit_on, predict):
-        if name not in shipped:
-            raise InputError(f"--fit-on / --predict {name!r}: not a shipped dataset ({', '.join(shipped)})")
+def _chosen(fit_on, predict, limits) -> tuple:
+    """The source and target datasets (a shipped dataset's name, or a lab's own
+    :class:`~tcpa.validation.datasets.RealDataset`: its scene and data), after checking the names and
+    limits."""
     for limit in limits:
         if limit not in ("slip", "bonded"):
             raise InputError(f"--limit {limit!r}: a ply's slip limit is 'slip' or 'bonded'")
-    return shipped[fit_on], shipped[predict]
+    out = []
+    for d in (fit_on, predict):
+        if isinstance(d, RealDataset):
+            out.append(d)
+            continue
+        shipped = {x.name: x for x in shipped_datasets(every=True)}
+        if d not in shipped:
+            raise InputError(
+                f"--fit-on / --predict {d!r}: not a shipped dataset ({', '.join(shipped)}); for your own pair give "
+                "--fit-on A.toml --fit-data A.csv --predict B.toml --predict-data B.csv"
+            )
+        out.append(shipped[d])
+    return out[0], out[1]
 
 
 def validate_transfer(
-    *,
-    fit_on: str,
-    predict: str,
-    limits=("slip", "bonded"),
-    readings=READINGS,
-    starts: int = 16,
-    seed: int = 0,
-    progress=None,
+    *, fit_on, predict, limits=("slip", "bonded"), readings=READINGS, starts: int = 16, seed: int = 0, progress=None
 ) -> StageResult[TransferSummary]:
-    """Fit the shipped dataset ``fit_on`` and predict ``predict`` from its fibre (module docstring)."""
+    """Fit ``fit_on`` and predict ``predict`` from its fibre (module docstring): each a shipped
+    dataset's name or a :class:`~tcpa.validation.datasets.RealDataset` (a lab's own scene and data)."""
     t0 = time.perf_counter()
     src, dst = _chosen(fit_on, predict, limits)
     src_data, dst_data = read_tensile_csv(src.data_path, src.scene), read_tensile_csv(dst.data_path, dst.scene)
@@ -190,7 +194,7 @@ def validate_transfer(
         direct = fit_one(dst, dst.scene, dst_data, mech, reading, starts=starts, seed=seed)  # one per reading
         for limit in limits:
             if progress is not None:
-                progress(f"{fit_on} -> {predict}: {reading} reading, {mech}, {limit}")
+                progress(f"{src.name} -> {dst.name}: {reading} reading, {mech}, {limit}")
             r = transfer(
                 src,
                 dst,

@@ -177,11 +177,17 @@ def joule_name(power: float) -> str:
     return f"synthetic-joule-isometric-{f'{power:g}'.replace('.', 'p')}W.csv"
 
 
+#: The SYNTHETIC free-end records: (inserted twist [turns/m], scene, seed, drift per cycle as a
+#: fraction of the reversible range); the rest as :func:`tcpa.testing.fiber_records.free_end_record`.
+FREE_END_RECORDS = ((260, "fiber-free-end.toml", 20, 0.05), (96, "fiber-free-end-96.toml", 21, 0.2))
+
+
 def make_synthetic(out: str | Path = "experiments", overwrite: bool = False) -> list[Path]:
     """Write the SYNTHETIC example data of every stage (``tcpa make-synthetic``) from the generating
     scenes stated here and in each file's header."""
     from tcpa.io.paths import configs_dir
     from tcpa.scene import load_scene
+    from tcpa.testing.fiber_records import record_csv
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -204,6 +210,15 @@ def make_synthetic(out: str | Path = "experiments", overwrite: bool = False) -> 
                 lambda p, P=P, i=i: joule_csv(load_scene(cfg / "joule.toml", SYNTHETIC_JOULE), P, p, seed=10 + i),
             )
             for i, P in enumerate(JOULE_POWERS)
+        ],
+        *[
+            (
+                f"synthetic-free-end-{twist}.csv",
+                lambda p, scene=scene, seed=seed, drift=drift: record_csv(
+                    load_scene(cfg / scene), p, seed=seed, drift_fraction=drift
+                ),
+            )
+            for twist, scene, seed, drift in FREE_END_RECORDS
         ],
         (
             "synthetic-isobaric-water.csv",

@@ -1,0 +1,137 @@
+"""SYNTHETIC free-end torsion records in time, as a lab logs them (rotation and an IR camera's
+temperature each second), made by the model with the shape real records have: a first
+heating that trains the fibre, a permanent drift each cycle, and a heating-against-cooling
+loop.
+
+The reversible part is the scene's straight fibre at its free end
+(:meth:`tcpa.physics.fiber.StraightFiber.free_rotation`) at the temperature the fibre's
+rigidities see: the camera's temperature lagged by ``lag_s`` (the exact first-order lag of
+:func:`tcpa.thermal.effects.softening_lag.lag_step`), which makes the loop. Added to it:
+
+- training: ``training_rad`` (1 - exp(-t_hot / training_time_s)) over the time ``t_hot`` spent
+  within 10 % of the top of the first heating;
+- drift: in each cycle, ``drift_fraction`` of the reversible range, accrued at a rate that grows
+  by e every 3 % of the temperature range (a creep that comes with the heat, mostly near the
+  top);
+- noise: Gaussian, ``noise_rad`` on the rotation and ``noise_C`` on the temperature logged.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from tcpa.physics.fiber import StraightFiber
+from tcpa.thermal.effects.softening_lag import lag_step
+
+__all__ = ["free_end_record", "record_csv", "temperature_program"]
+
+
+def temperature_program(
+    cycles: int = 5,
+    *,
+    low_C: float = 25.0,
+    high_C: float = 100.0,
+    rate_C_per_s: float = 0.5,
+    first_hold_s: float = 600.0,
+    cool_tau_s: float = 60.0,
+    rest_s: float = 60.0,
+    dt_s: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(time [s], temperature [C], cycle): ``cycles`` heatings at ``rate_C_per_s`` to ``high_C``,
+    the first held there ``first_hold_s``; each cooling exponential (``cool_tau_s``) back to
+    within 1 C of ``low_C``, then ``rest_s`` at rest (a cycle: its heating, cooling and rest)."""
+    T: list[float] = [low_C] * int(rest_s / dt_s)
+    cyc: list[int] = [1] * len(T)
+    for c in range(cycles):
+        n_up = int(np.ceil((high_C - low_C) / (rate_C_per_s * dt_s)))
+        seg = list(np.linspace(low_C, high_C, n_up + 1)[1:])
+        if c == 0:
+            seg += [high_C] * int(first_hold_s / dt_s)
+        n_down = int(np.ceil(cool_tau_s * np.log((high_C - low_C) / 1.0) / dt_s))
+        seg += list(low_C + (high_C - low_C) * np.exp(-np.arange(1, n_down + 1) * dt_s / cool_tau_s))
+        seg += [low_C] * int(rest_s / dt_s)
+        T += seg
+        cyc += [c + 1] * len(seg)
+    Ta = np.asarray(T, dtype=float)
+    return np.arange(Ta.size) * dt_s, Ta, np.asarray(cyc)
+
+
+def free_end_record(
+    scene,
+    *,
+    cycles: int = 5,
+    lag_s: float = 8.0,
+    training_rad: float = -3.0,
+    training_time_s: float = 200.0,
+    drift_fraction: float = 0.05,
+    noise_rad: float = 0.005,
+    noise_C: float = 0.2,
+    seed: int = 0,
+    program: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+) -> dict[str, np.ndarray]:
+    """The record's columns: ``time_s``, ``temperature_C`` (the camera's, with noise),
+    ``rotation_rad`` (with noise), and the parts that made it (``reversible_rad``,
+    ``training_rad``, ``drift_rad``, ``fibre_temperature_C``), noise-free."""
+    rng = np.random.default_rng(seed)
+    t, T, cycle = temperature_program(cycles) if program is None else program
+    T_eff = np.empty_like(T)
+    T_eff[0] = T[0]
+    for k in range(1, T.size):
+        T_eff[k] = lag_step(T_eff[k - 1], T[k - 1], T[k], t[k] - t[k - 1], lag_s) if lag_s > 0 else T[k]
+    fib = StraightFiber(scene)
+    L = scene.torsion_test.length
+    rev, ok = fib.free_rotation(L, T_eff)
+    if not ok.all():
+        raise ValueError("the scene's fibre has no free-end rotation at some temperatures of the program")
+    rev = rev - rev[0]
+    lo, hi = float(T.min()), float(T.max())
+    frac = (T - lo) / (hi - lo)
+    range_rad = float(np.ptp(rev))
+    # Creep: a rate that grows steeply with temperature (by e every 3 % of the range near the
+    # top), scaled so that each cycle leaves drift_fraction of the reversible range.
+    rate = np.exp((frac - 1.0) / 0.03)
+    drift = np.zeros(T.size)
+    base = 0.0
+    for k_c in sorted(set(cycle.tolist())):
+        m = cycle == k_c
+        acc = np.cumsum(rate[m])
+        drift[m] = base + drift_fraction * range_rad * acc / acc[-1]
+        base = float(drift[m][-1])
+    first = cycle == 1
+    hot = first & (frac >= 0.9)
+    t_hot = np.cumsum(np.where(hot, np.gradient(t), 0.0))
+    t_hot = np.where(cycle > 1, t_hot[first].max() if first.any() else 0.0, t_hot)
+    train = training_rad * (1.0 - np.exp(-t_hot / training_time_s))
+    rotation = rev + train + drift
+    return {
+        "time_s": t,
+        "temperature_C": T + noise_C * rng.standard_normal(T.size),
+        "rotation_rad": rotation + noise_rad * rng.standard_normal(T.size),
+        "reversible_rad": rev,
+        "training_rad": train,
+        "drift_rad": drift,
+        "fibre_temperature_C": T_eff,
+        "cycle": cycle,
+    }
+
+
+def record_csv(scene, path: str | Path, **kw) -> Path:
+    """Write :func:`free_end_record` as the CSV a lab keeps (``time_s,temperature_C,
+    rotation_rad``, free-end rows only, no cycle column), labelled SYNTHETIC with what made it."""
+    r = free_end_record(scene, **kw)
+    opts = ", ".join(f"{k} = {v:g}" for k, v in sorted(kw.items()) if isinstance(v, (int, float)))
+    lines = [
+        "# SYNTHETIC free-end torsion record generated by the tcpa model (not a measurement).",
+        f"# scene: tau_00 = {scene.torsion_test.initial_internal_twist:g} rad/m, L = {scene.torsion_test.length:g} m, "
+        f"zeta_C = {scene.material.amorphous_rigidity_slope:g} N m^2/C, Lambda = {scene.material.crystallinity:g}; "
+        "tcpa.testing.fiber_records.free_end_record" + (f" with {opts}" if opts else " (defaults)") + ".",
+        "time_s,temperature_C,rotation_rad",
+    ]
+    lines += [
+        f"{a:g},{b:.4f},{c:.6f}" for a, b, c in zip(r["time_s"], r["temperature_C"], r["rotation_rad"], strict=True)
+    ]
+    path = Path(path)
+    path.write_text("\n".join(lines) + "\n")
+    return path
