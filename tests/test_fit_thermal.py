@@ -1,7 +1,7 @@
 """fit-thermal on what a lab records: force (or displacement) under power steps without a
 temperature. SYNTHETIC runs made here by the model with the mechanisms of the specification, section 14
 (tcpa.testing.synthetic.SYNTHETIC_JOULE: glass transition at 70 C, natural convection with radiation)
-are fitted on one power and the others predicted; the first-order linear baseline beside it;
+are fitted on one power and the others predicted; both baselines (first order; two time constants) beside it;
 heating and cooling time constants; bad input."""
 
 import math
@@ -50,21 +50,26 @@ def test_fitted_on_one_power_it_predicts_the_others_better_than_the_linear_basel
     held = [r for r in rows.values() if r["role"] == "predict"]
     assert len(held) == 3 and fitted.failed == 0
     for r in held:
-        assert r["rmse_model"] < r["rmse_linear"], r  # every held-out power
+        assert r["rmse_model"] < r["rmse_first_order"], r  # every held-out power
+        assert r["rmse_model"] < r["rmse_two_tau"], r
     above = [r for r in held if "0.4 W" in r["run"]]
     assert above and above[0]["model_pct_of_peak"] <= 8.0
     # The recovered glass transition: inside its physical bounds and within 3 sigma of the truth.
     p, u = fitted.params, fitted.summary.uncertainty
     T_g = p["material.glass_transition_temperature"]
     assert 30.0 < T_g < 120.0 and abs(T_g - 70.0) <= 3 * u["material.glass_transition_temperature"]
-    assert p["actuation.specific_heat"] == pytest.approx(1700.0, rel=0.01)
+    # Without a temperature the heat capacity is the material's, not fitted; the loss is the
+    # correlation's, its scale recovered (the generator used the correlation itself).
+    assert "actuation.specific_heat" not in p
+    assert p["actuation.h_scale"] == pytest.approx(1.0, rel=0.02)
+    assert "force alone does not fix the temperature scale" in fitted.summary.identification
 
 
 def test_cooling_is_faster_than_heating_and_the_model_says_by_how_much(fitted):
     for r in fitted.summary.runs:
         data = r["tau_heat_data_s"] / r["tau_cool_data_s"]
         model = r["tau_heat_model_s"] / r["tau_cool_model_s"]
-        linear = r["tau_heat_linear_s"] / r["tau_cool_linear_s"]
+        linear = r["tau_heat_first_order_s"] / r["tau_cool_first_order_s"]
         assert model == pytest.approx(data, rel=0.20)
         assert linear == pytest.approx(1.0, rel=0.05)  # one time constant: symmetric by construction
     at_fit = [r for r in fitted.summary.runs if r["role"] == "fit"][0]
@@ -72,9 +77,7 @@ def test_cooling_is_faster_than_heating_and_the_model_says_by_how_much(fitted):
 
 
 def test_aic_names_the_mechanism_that_made_the_data(joule, runs):
-    no_lag = [
-        I.Mechanism(law, conv, False) for law in ("linear", "glass_transition") for conv in ("constant", "natural")
-    ]
+    no_lag = [I.Mechanism(law, "natural", False) for law in ("linear", "glass_transition")]
     res = fit_thermal(joule, runs[FIT_AT], mechanisms_spec=no_lag)
     ranked = res.summary.mechanisms
     assert ranked[0]["mechanism"] == GLASS_NATURAL.name and ranked[1]["delta_aic"] > 10
@@ -146,6 +149,12 @@ def test_an_isotonic_displacement_run_is_fitted_too(tmp_path):
     assert rec.kind == "power" and rec.level == pytest.approx(1.0) and "displacement" in rec.values
     fit = I.fit_mechanism(start, [rec], GLASS_NATURAL)
     assert fit.params["material.glass_transition_temperature"] == pytest.approx(55.0, abs=3.0)
+    assert "actuation.specific_heat" not in fit.params  # the material's, unless [fit] free names it
+    # Freed within the material's bounds, the specific heat is recovered (truth: 1700).
+    freed = start.model_copy(
+        update={"fit": start.fit.model_copy(update={"free": {"actuation.specific_heat": (850.0, 3400.0)}})}
+    )
+    fit = I.fit_mechanism(freed, [rec], GLASS_NATURAL)
     assert fit.params["actuation.specific_heat"] == pytest.approx(1700.0, rel=0.05)
 
 
@@ -170,9 +179,9 @@ def test_linear_baseline_and_time_constants_against_closed_forms():
         t_on=10.0,
         t_off=60.0,
     )
-    from tcpa.thermal.baselines import fit_linear
+    from tcpa.thermal.baselines import fit_baseline
 
-    fit = fit_linear([rec], "force", 1.0)
+    fit = fit_baseline([rec], "force", 1.0).params
     assert fit["K"] == pytest.approx(0.1, rel=1e-6) and fit["tau_s"] == pytest.approx(7.0, rel=1e-6)
     only_heat = heating_cooling(t[t < 60], y[t < 60], 10.0, None)
     assert math.isnan(only_heat["cooling_s"]) and "no off segment" in only_heat["note"]

@@ -67,6 +67,13 @@ def design_cmd(
     )
     s = res.summary
     summary(res, table=False)
+    if res.total and res.failed == res.total and not allow_partial:
+        typer.secho(
+            f"design: exit 3: none of the {res.total} designs has an equilibrium (pass --allow-partial to accept)",
+            fg=typer.colors.RED,
+            err=True,
+        )
+        raise typer.Exit(3)
     if res.status != "ok":
         typer.secho(s.message, fg=typer.colors.YELLOW)
         typer.echo(f"design: infeasible -> {res.path}")

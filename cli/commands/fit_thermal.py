@@ -109,15 +109,22 @@ def fit_thermal_cmd(
             for k, v in s.derived.items()
         ],
     )
-    cols = ("run", "role", "model_pct_of_peak", "linear_pct_of_peak", "tau_heat_data_s", "tau_cool_data_s")
-    cols += ("tau_heat_model_s", "tau_cool_model_s")
+    cols = ("run", "role", "model_pct_of_peak", "first_order_pct_of_peak", "two_tau_pct_of_peak", "hottest_C")
+    cols += ("tau_heat_data_s", "tau_cool_data_s", "tau_heat_model_s", "tau_cool_model_s")
     print_table(
         "runs: RMSE in % of the run's peak; heating and cooling time constants",
         [{k: r[k] for k in cols if k in r} for r in s.runs],
     )
-    if s.linear_baseline:
-        lb = s.linear_baseline
-        typer.echo(f"linear baseline: K = {lb['K']:.4g} per W, tau = {lb['tau_s']:.4g} s")
+    for name, b in s.baselines.items():
+        values = ", ".join(f"{k} = {v:.4g}" for k, v in b.items() if k not in ("aic", "k", "at_bound", "notes"))
+        typer.echo(f"{name} baseline: {values}" + (f" ({b['notes']})" if b["notes"] else ""))
+    typer.echo(s.identification)
+    if s.identifiability:
+        idf = s.identifiability
+        typer.echo(
+            f"identifiability: Jacobian rank {idf['rank']}/{idf['k']}, condition {idf['condition']:.3g}"
+            + (f"; correlated: {idf['correlated']}" if idf["correlated"] else "")
+        )
     for r in s.runs:
         if r["note"]:
             typer.echo(f"{r['run']}: {r['note']}")

@@ -123,6 +123,9 @@ class StageResult(Generic[_S]):
     #: What is not a failure but not "ok" either, said on the first line instead of "ok": load
     #: points of a map without an equilibrium, fitted parameters at their bounds.
     caveat: str = ""
+    #: What the first line states beside "ok" or "done" (measured facts that are not failures,
+    #: e.g. a fit's comparison with its baselines).
+    facts: str = ""
     #: What :meth:`save` writes: the datasets, groups and attributes, and the provenance
     #: arguments of :func:`tcpa.io.results.write_result` (scene, inputs, seed, wall time).
     content: dict[str, Any] = field(default_factory=dict, repr=False)
@@ -185,17 +188,18 @@ class StageResult(Generic[_S]):
         """What happened, on one line: ``ok``, or how many failed and why."""
         where = f" -> {self.path}" if self.path is not None else ""
         inner = f"; {self.caveat}" if self.caveat else ""
+        facts = f"; {self.facts}" if self.facts else ""
         if not self.failed and not inner:
-            return f"{self.stage}: ok ({self.total} {self.unit}){where}"
+            return f"{self.stage}: ok ({self.total} {self.unit}{facts}){where}"
         if not self.failed and self.kind == "map":
             return f"{self.stage}: {self.total} of {self.total} {self.unit} with an equilibrium{inner}{where}"
         if not self.failed:
-            return f"{self.stage}: done ({self.total} {self.unit}){inner}{where}"
+            return f"{self.stage}: done ({self.total} {self.unit}{facts}){inner}{where}"
         why = "; ".join(f"{n} {reason}" for reason, n in sorted(self.failures.items(), key=lambda kv: -kv[1]))
         if self.kind == "map":
             ok = self.total - self.failed
             return f"{self.stage}: {ok} of {self.total} {self.unit} with an equilibrium ({why}){inner}{where}"
-        return f"{self.stage}: {self.failed} of {self.total} {self.unit} FAILED ({why}){where}"
+        return f"{self.stage}: {self.failed} of {self.total} {self.unit} FAILED ({why}){facts}{where}"
 
 
 def apply_params(scene, params: dict[str, float] | None):

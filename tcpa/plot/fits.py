@@ -225,8 +225,12 @@ def _fit_thermal(f, path):
             ax.fill_between(t, y - s, y + s, color="0.8", label="data +- 1 sd")
         ax.plot(t, y, color="0.3", lw=0.8, label="data")
         ax.plot(t, g[f"model_{q}"][()], "C0", label="model")
-        if f"linear_{q}" in g:
-            ax.plot(t, g[f"linear_{q}"][()], "C3--", label="linear baseline")
+        for key, style_, label in (
+            ("first_order", "C3--", "first-order baseline"),
+            ("two_tau", "C2:", "two-tau baseline"),
+        ):
+            if f"{key}_{q}" in g:
+                ax.plot(t, g[f"{key}_{q}"][()], style_, label=label)
         role = style.plain(g.attrs["role"])
         ax.set(ylabel=f"{q} [{g[f'data_{q}'].attrs.get('units', '')}]", title=f"{style.plain(g.attrs['run'])}: {role}")
         ax.title.set_fontsize(8)

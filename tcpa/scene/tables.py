@@ -371,6 +371,16 @@ class Actuation(_Table):
     specific_heat: float = Field(
         1700.0, gt=0, description="specific heat of the fibre [J/(kg K)] (nylon 6,6 about 1.7 kJ/(kg K))"
     )
+    coating_mass_fraction: float = Field(
+        0.0,
+        ge=0,
+        lt=0.9,
+        description="share of a conductive coating in the coated fibre's mass [-] (a silver-plated "
+        "thread: about 0.1-0.3); the heat capacity is the fibre's plus the coating's",
+    )
+    coating_specific_heat: float = Field(
+        235.0, gt=0, description="specific heat of the coating [J/(kg K)] (silver about 235)"
+    )
     h: float | None = Field(
         None,
         gt=0,

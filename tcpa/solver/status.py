@@ -35,7 +35,8 @@ STATUS_TEXT = {
     Status.LIMIT_POINT: "past a limit point: the load path folds back before this point (no nearby equilibrium)",
     Status.STRAIGHTENED: "straightens: the solve ran off toward the straight rod (l -> inf or alpha -> pi/2); "
     "no helical equilibrium found",
-    Status.OUTSIDE_RANGE: "outside the material's range: a rigidity is not positive at this temperature",
+    Status.OUTSIDE_RANGE: "outside the material's range: a rigidity is not positive at this temperature, or the "
+    "fibre is past its melting temperature (its annealing temperature, in a fit or a prediction)",
 }
 
 

@@ -172,6 +172,8 @@ def design(
     SI2, PD2 = np.meshgrid(SIg, PDg, indexing="ij")
     tau = solve_twist(sc, load, stroke, SI2.ravel(), PD2.ravel(), TWg).reshape(SI2.shape)
     ev = evaluate(sc, load, SI2, PD2, np.where(np.isfinite(tau), tau, TWg[0]))
+    if tmax > scene.material.anneal_temperature:  # heated past its anneal, no design is described
+        ev["status"] = np.full(np.shape(ev["status"]), Status.OUTSIDE_RANGE, dtype=np.int8)
     meets = np.isfinite(tau) & ev["feasible"] & (np.abs(ev["stroke"] - stroke) <= 0.01 * stroke)
     F, S = objective_values(ev, L, ev["alpha_0"], tau)
     front = pareto_mask(np.where(meets.ravel()[:, None], F.reshape(-1, len(OBJECTIVES)), np.nan)).reshape(SI2.shape)

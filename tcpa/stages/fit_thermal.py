@@ -8,9 +8,9 @@ values (:mod:`tcpa.thermal.identify`): the heat capacity, the loss (when a tempe
 recorded), the resistance coefficient, the softening lag and what ``[fit] free`` names, so the
 result applies to any stage (``--params``). ``mechanisms = "all"`` fits every temperature law x
 heat loss x lag and ranks them by AIC. Held-out runs (``--predict``) are simulated with the
-fitted parameters; beside every run the first-order linear baseline (time constant and gain,
-:mod:`tcpa.thermal.baselines`) is fitted to the same runs and predicted on the same
-held-out runs, and the heating and cooling time constants of the data, the model and the
+fitted parameters; beside every run two baselines (:mod:`tcpa.thermal.baselines`: first order,
+and two time constants with a gain quadratic in power) are fitted as carefully to the same
+runs and predicted on the same held-out runs, and the heating and cooling time constants of the data, the model and the
 baseline are measured segment by segment (:mod:`tcpa.thermal.timeconstants`).
 """
 
@@ -29,7 +29,7 @@ from tcpa.errors import InputError
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.solver.status import CONVERGED_STATUSES, failures
-from tcpa.thermal.baselines import fit_linear, predict_linear
+from tcpa.thermal.baselines import fit_baselines
 from tcpa.thermal.identify import fit_mechanism, mechanisms, simulate
 from tcpa.thermal.lumped import lumped_for, surface_area
 from tcpa.thermal.records import RECORDED, Record, read_records
@@ -43,8 +43,9 @@ class ThermalSummary(Summary):
     """The identification: the fitted parameters' 1-sigma uncertainties, the derived thermal
     quantities (heat capacity, loss conductance, time constant, h) and theirs, one row per
     mechanism (best first), the best mechanism, one row per run (fitted and held out: RMSE of
-    the model and the baseline, time constants), the linear baseline's fit, the parameters at a
-    bound, and whether every sample converged."""
+    the model and of each baseline, the hottest fibre temperature, time constants), the
+    baselines' fits (parameters, those on a bound, notes), the parameters at a bound, whether
+    every sample converged, and what fixes the temperature scale."""
 
     uncertainty: dict[str, float]
     derived: dict[str, float]
@@ -52,9 +53,12 @@ class ThermalSummary(Summary):
     mechanisms: list[dict]
     best_mechanism: str
     runs: list[dict]
-    linear_baseline: dict[str, float]
+    baselines: dict[str, dict]
     at_bound: list[str]
     all_converged: bool
+    #: What fixes the temperature scale (one line) and the chosen fit's identifiability.
+    identification: str = ""
+    identifiability: dict | None = None
 
 
 _UNITS = {q: u for q, u, _ in RECORDED.values()}
@@ -86,19 +90,21 @@ def _derived(scene, best) -> tuple[dict, dict]:
     return d, s
 
 
-def _run_report(record, role: str, pred: dict, linear: dict | None, quantity: str, R_0: float) -> tuple[dict, dict]:
-    """Errors and time constants of one run (data, model, linear baseline), and its datasets."""
+def _run_report(record, role: str, pred: dict, baselines: dict, quantity: str, R_0: float) -> tuple[dict, dict]:
+    """Errors and time constants of one run (data, model, each baseline), and its datasets."""
     y = record.values[quantity]
     m = pred[quantity]
     y0 = y[record.time < record.t_on].mean() if (record.time < record.t_on).any() else y[0]
     peak = float(np.max(np.abs(y - y0)))
     ok = np.isfinite(m)
+    pct = lambda e: 100 * e / peak if peak > 0 else math.nan  # noqa: E731
     row = {
         "run": record.label,
         "role": role,
         "quantity": quantity,
         "rmse_model": float(np.sqrt(np.mean((m[ok] - y[ok]) ** 2))) if ok.all() else math.nan,
         "peak": peak,
+        "hottest_C": float(np.nanmax(pred["temperature_model"])),
     }
     groups: dict[str, Any] = {
         "time": Dataset(record.time, "s"),
@@ -112,20 +118,27 @@ def _run_report(record, role: str, pred: dict, linear: dict | None, quantity: st
         groups[f"data_std_{quantity}"] = Dataset(record.std[quantity], _UNITS[quantity])
     tc = {"data": heating_cooling(record.time, y, record.t_on, record.t_off)}
     tc["model"] = heating_cooling(record.time, m, record.t_on, record.t_off)
-    if linear is not None:
-        lin = predict_linear(record, quantity, R_0, linear)
-        row["rmse_linear"] = float(np.sqrt(np.mean((lin - y) ** 2)))
-        groups[f"linear_{quantity}"] = Dataset(lin, _UNITS[quantity])
-        tc["linear"] = heating_cooling(record.time, lin, record.t_on, record.t_off)
-    row["model_pct_of_peak"] = 100 * row["rmse_model"] / peak if peak > 0 else math.nan
-    if linear is not None:
-        row["linear_pct_of_peak"] = 100 * row["rmse_linear"] / peak if peak > 0 else math.nan
+    row["model_pct_of_peak"] = pct(row["rmse_model"])
+    for name, fit in baselines.items():
+        key = _slug(name)
+        b = fit.predict(record, quantity, R_0)
+        row[f"rmse_{key}"] = float(np.sqrt(np.mean((b - y) ** 2)))
+        row[f"{key}_pct_of_peak"] = pct(row[f"rmse_{key}"])
+        groups[f"{key}_{quantity}"] = Dataset(b, _UNITS[quantity])
+        tc[key] = heating_cooling(record.time, b, record.t_on, record.t_off)
     for who, v in tc.items():
         row[f"tau_heat_{who}_s"] = v["heating_s"]
         row[f"tau_cool_{who}_s"] = v["cooling_s"]
     row["note"] = tc["data"]["note"]
     groups.update({k: v for k, v in row.items() if isinstance(v, (int, float, str))})
     return row, groups
+
+
+def choose(fits):
+    """The lowest AIC among the fits that converged with nothing on a bound (a bound the data
+    push a fit to is a finding, reported, not chosen), else the lowest AIC."""
+    clean = [f for f in fits if f.success and not f.at_bound]
+    return min(clean or fits, key=lambda f: f.aic)
 
 
 def _mechanism_rows(fits) -> list[dict]:
@@ -138,6 +151,9 @@ def _mechanism_rows(fits) -> list[dict]:
             "delta_aic": f.aic - best,
             "bic": f.bic,
             "at_bound": ",".join(f.at_bound) or "-",
+            "hottest_C": f.hottest_C,
+            "rank": f"{f.identifiability.get('rank', '?')}/{f.identifiability.get('k', '?')}",
+            "correlated": f.identifiability.get("correlated", "") or "-",
         }
         for f in sorted(fits, key=lambda f: f.aic)
     ]
@@ -156,6 +172,9 @@ def _mechanism_groups(fits) -> dict:
             "at_bound": ",".join(f.at_bound),
             "success": int(f.success),
             "mechanism": f.mechanism.name,
+            "hottest_C": f.hottest_C,
+            "constraint_active": int(f.constraint_active),
+            "identifiability": {k: v for k, v in f.identifiability.items()},
         }
         for f in fits
     }
@@ -174,29 +193,60 @@ def _failures(best, held_preds) -> dict[str, int]:
 
 
 def _reports(final, best, fitted, held, R_0):
-    """Per run (fitted, then held out): the report row and the datasets; the linear baseline."""
+    """Per run (fitted, then held out): the report row and the datasets; the baselines."""
     quantity = next((q for q in fitted[0].values if q != "temperature"), "temperature")
-    linear = fit_linear(fitted, quantity, R_0) if all(quantity in r.values for r in fitted) else None
+    baselines = fit_baselines(fitted, quantity, R_0) if all(quantity in r.values for r in fitted) else {}
     rows, runs = [], {}
-    held_preds = [simulate(final, r) for r in held]
+    held_preds = [simulate(final, r, ceiling="anneal") for r in held]
     for role, recs, preds in (("fit", fitted, best.predictions), ("predict", held, held_preds)):
         for r, pred in zip(recs, preds, strict=True):
             q = quantity if quantity in r.values else next(iter(r.values))
-            row, groups = _run_report(r, role, pred, linear if q == quantity else None, q, R_0)
+            row, groups = _run_report(r, role, pred, baselines if q == quantity else {}, q, R_0)
             rows.append(row)
             runs[f"{role}_{_slug(r.name)}"] = groups
-    return rows, runs, linear, held_preds
+    return rows, runs, baselines, held_preds
 
 
-def _caveat(best, rows) -> str:
-    said = []
+def _identification(scene, best, fitted) -> str:
+    """One line on what fixes the temperature scale of this fit."""
+    if any("temperature" in r.values for r in fitted):
+        return "the recorded temperature fixes the temperature scale (heat capacity and loss fitted)"
+    cp = scene.actuation.specific_heat
+    p = best.params
+    if "actuation.specific_heat" in p:
+        freed = p["actuation.specific_heat"]
+        off = 100 * (freed / cp - 1)
+        heat = f"the specific heat freed by [fit] free: {freed:.4g} J/(kg K), {off:+.0f} % from the scene's {cp:g}"
+    else:
+        heat = f"the specific heat ({cp:g} J/(kg K), the scene's material, not fitted)"
+    f = scene.actuation.coating_mass_fraction
+    if f > 0:
+        heat += f" with a coating of {100 * f:g} % of the mass at {scene.actuation.coating_specific_heat:g} J/(kg K)"
+    loss = "the convection correlation"
+    if "actuation.h_scale" in p:
+        loss += f" (scaled by {p['actuation.h_scale']:.3g}, bounded 0.5-2)"
+    return f"force alone does not fix the temperature scale; it comes from {heat} and {loss}"
+
+
+def _caveat(best, rows, baselines) -> tuple[str, str]:
+    """What the first line says: the caveats (parameters on a bound, held-out runs where a
+    baseline does as well as the model) and the facts (the held-out score against each
+    baseline, the hottest fibre temperature)."""
+    said, facts = [], []
     if best.at_bound:
         n = len(best.at_bound)
         said.append(f"{', '.join(best.at_bound)} at {'its bound' if n == 1 else 'their bounds'}: a finding")
-    worse = [r for r in rows if r["role"] == "predict" and not r["rmse_model"] < r.get("rmse_linear", math.inf)]
-    if worse:
-        said.append(f"the rod model does no better than the linear baseline on {len(worse)} held-out run(s)")
-    return "; ".join(said)
+    held = [r for r in rows if r["role"] == "predict"]
+    for name in baselines:
+        key = _slug(name)
+        worse = [r for r in held if not r["rmse_model"] < r.get(f"rmse_{key}", math.inf)]
+        if worse:
+            said.append(f"the {name} baseline does as well as the model on {len(worse)} of {len(held)} held-out runs")
+        elif held:
+            facts.append(f"held out, below the {name} baseline on {len(held)}/{len(held)} runs")
+    if rows:
+        facts.append(f"hottest fibre {max(r['hottest_C'] for r in rows):.4g} C")
+    return "; ".join(said), "; ".join(facts)
 
 
 def _runs(scene, paths, predict, fit_condition) -> tuple[list[Record], list[Record]]:
@@ -235,14 +285,25 @@ def fit_thermal(
     for mech in chosen:
         if progress is not None and len(chosen) > 1:
             progress(f"fitting: {mech.name}")
-        fits.append(fit_mechanism(scene, fitted, mech))
-    best = min(fits, key=lambda f: f.aic)
+        fits.append(fit_mechanism(scene, fitted, mech, held))
+    best = choose(fits)
     settings = best.mechanism.overrides()
     options = {k: v for k, v in settings.items() if isinstance(v, str)}  # written apart: not numbers
     numbers = {**{k: v for k, v in settings.items() if k not in options}, **best.params}
     final = scene.with_values({**settings, **best.params})
     R_0 = lumped_for(final).R_0
-    rows, runs, linear, held_preds = _reports(final, best, fitted, held, R_0)
+    rows, runs, baselines, held_preds = _reports(final, best, fitted, held, R_0)
+    caveat, facts = _caveat(best, rows, baselines)
+    baseline_info = {
+        name: {
+            **fit.params,
+            "aic": fit.aic,
+            "k": fit.k,
+            "at_bound": ",".join(fit.at_bound),
+            "notes": "; ".join(fit.notes),
+        }
+        for name, fit in baselines.items()
+    }
     derived, derived_sigma = _derived(final, best)
     content = {
         "params": numbers,
@@ -251,9 +312,10 @@ def fit_thermal(
         "derived": derived,
         "derived_uncertainty": {k: (math.nan if v is None else v) for k, v in derived_sigma.items()},
         "best_mechanism": best.mechanism.name,
+        "identification": _identification(scene.with_values(settings), best, fitted),
         "mechanisms": _mechanism_groups(fits),
         "runs": runs,
-        "linear_baseline": {"K": linear["K"], "tau_s": linear["tau_s"], "aic": linear["aic"]} if linear else {},
+        "baselines": {_slug(n): v for n, v in baseline_info.items()},
     }
     status_all = np.concatenate([p["status"] for p in best.predictions + held_preds])
     bad = _failures(best, held_preds)
@@ -264,9 +326,11 @@ def fit_thermal(
         mechanisms=_mechanism_rows(fits),
         best_mechanism=best.mechanism.name,
         runs=rows,
-        linear_baseline=content["linear_baseline"],
+        baselines=baseline_info,
         at_bound=best.at_bound,
         all_converged=bool(np.isin(status_all, CONVERGED_STATUSES).all()),
+        identification=_identification(scene.with_values(settings), best, fitted),
+        identifiability=dict(best.identifiability),
     )
     inputs = {f"fit_{i}": p for i, p in enumerate(paths)} | {f"predict_{i}": p for i, p in enumerate(predict)}
     readings = {r.name: r.reading for r in fitted + held if r.reading is not None}
@@ -278,7 +342,8 @@ def fit_thermal(
         failures=bad,
         total=int(status_all.size),
         unit="samples",
-        caveat=_caveat(best, rows),
+        caveat=caveat,
+        facts=facts,
         content=content,
         provenance=dict(scene=scene, inputs=inputs, wall_time_s=time.perf_counter() - t0, readings=readings),
     )

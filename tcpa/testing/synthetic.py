@@ -144,14 +144,34 @@ def joule_csv(
     noise: float = 0.01,
     floor: float = 2e-3,
     seed: int = 0,
+    t_on: float | None = None,
+    t_off: float | None = None,
+    after_off_s: float | None = None,
+    dt_s: float | None = None,
 ) -> Path:
     """A SYNTHETIC isometric Joule run (``time_s, power_W, force_change_N, force_change_std_N``):
     the scene's power step at ``power`` [W] made by the model, recorded ``replicates`` times with
     Gaussian noise of ``noise`` times the peak force change plus ``floor`` [N], reported as the
-    mean and standard deviation over the replicates (as labs report repeated muscles)."""
+    mean and standard deviation over the replicates (as labs report repeated muscles).
+
+    Made like a real record: ``t_on`` and ``t_off`` [s] of the step, the record's length after
+    switch-off ``after_off_s`` [s] and the sampling ``dt_s`` [s] (default: the scene's). How much
+    faster cooling is than heating, and whether the force grows faster or slower than the power,
+    come from the scene's physics (its temperature law and heat loss), reported by
+    :func:`tcpa.thermal.timeconstants.heating_cooling` on the record."""
     from tcpa.thermal.response import run
 
-    sc = scene.with_values({"actuation.amplitude": float(power)})
+    values: dict = {"actuation.amplitude": float(power)}
+    if t_on is not None:
+        values["actuation.t_on"] = float(t_on)
+    if t_off is not None:
+        values["actuation.t_off"] = float(t_off)
+    a0 = scene.with_values(values).actuation
+    duration = a0.duration if after_off_s is None else float(a0.t_off) + float(after_off_s)
+    dt = a0.duration / (a0.steps - 1) if dt_s is None else float(dt_s)
+    values["actuation.duration"] = duration
+    values["actuation.steps"] = int(round(duration / dt)) + 1
+    sc = scene.with_values(values)
     r = run(sc)
     dF = r["force"] - r["force"][0]
     rng = np.random.default_rng(seed)

@@ -25,7 +25,7 @@ from scipy.optimize import least_squares
 from tcpa.errors import InputError, SceneError
 from tcpa.physics.effects import assembly
 from tcpa.physics.model import build_model
-from tcpa.thermal.response import run
+from tcpa.thermal.response import ceiling_temperature, mark_past, run, thermal_path
 
 #: Physical bounds of the parameters a mechanism frees (overridden by ``[fit] free``), and
 #: whether each is searched on a log scale.
@@ -39,6 +39,15 @@ BOUNDS = {
     "material.glass_transition_width": (1.0, 40.0, False),
 }
 RUBBERY_BOUNDS = (0.02, 1.0)
+#: Without a recorded temperature the loss comes from the convection correlation, with at most
+#: this scale on it (correlations for a coil are good to about a factor of two).
+CORRELATION_SCALE = (0.5, 2.0, True)
+#: Residual (in noise units) per degree C that a run's hottest fibre temperature passes the
+#: annealing temperature: the fit is constrained to stay below it.
+ANNEAL_PENALTY = 100.0
+#: T_g grid (fractions of the material's range) and widths [C] searched before the polish.
+TG_GRID = (0.1, 0.3, 0.5, 0.7, 0.9)
+WIDTH_GRID = (4.0, 12.0, 30.0)
 #: Residual of a sample without a prediction (in noise units): large, finite.
 NO_PREDICTION = 1e3
 
@@ -84,7 +93,12 @@ def mechanisms(spec: str, records) -> list[Mechanism]:
     if spec == "scene":
         return [Mechanism("scene", "scene", mechanical)]
     if spec == "all":
-        return list(ALL) if mechanical else [m for m in ALL if m.law == "linear" and not m.lag]
+        if not mechanical:
+            return [m for m in ALL if m.law == "linear" and not m.lag]
+        has_T = any("temperature" in r.values for r in records)
+        # Without a temperature a constant h has no physical value to come from: the loss is
+        # the convection correlation's.
+        return [m for m in ALL if has_T or m.convection == "natural"]
     raise InputError(f"mechanisms = {spec!r}: 'scene' or 'all'")
 
 
@@ -103,10 +117,17 @@ def _law_parameters(scene, law: str) -> dict[str, tuple[float, float, bool]]:
     groups = _group_refs(scene)
     if law == "glass_transition":
         out = {k: BOUNDS[k] for k in ("material.glass_transition_temperature", "material.glass_transition_width")}
+        out["material.glass_transition_temperature"] = glass_range(scene)
         out.update({f"material.{g}_rubbery_fraction": (*RUBBERY_BOUNDS, False) for g in groups})
         return out
     span = max(scene.temperatures.actuation - scene.material.T_ref, 1.0)
     return {f"material.{g}_rigidity_slope": (-0.999 * X / span, 0.0, False) for g, X in groups.items()}
+
+
+def glass_range(scene) -> tuple[float, float, bool]:
+    """Bounds of T_g [C]: above the reference temperature, below the annealing temperature."""
+    m = scene.material
+    return (max(BOUNDS["material.glass_transition_temperature"][0], m.T_ref + 5.0), m.anneal_temperature, False)
 
 
 def free_parameters(scene, mech: Mechanism, records) -> dict[str, tuple[float, float, bool]]:
@@ -114,12 +135,18 @@ def free_parameters(scene, mech: Mechanism, records) -> dict[str, tuple[float, f
     sc = scene.with_values(mech.overrides())
     has_T = any("temperature" in r.values for r in records)
     mechanical = any(q != "temperature" for r in records for q in r.values)
-    free = {"actuation.specific_heat": BOUNDS["actuation.specific_heat"]}
-    if has_T:  # the loss is seen only in a recorded temperature (else it trades with the law)
+    free = {}
+    if has_T:  # a recorded temperature fixes the heat capacity and the loss
+        free["actuation.specific_heat"] = BOUNDS["actuation.specific_heat"]
         key = "actuation.h_scale" if sc.actuation.convection == "natural" else "actuation.h"
         free[key] = BOUNDS[key]
         if any(r.kind == "current" for r in records):
             free["actuation.resistance_coefficient"] = BOUNDS["actuation.resistance_coefficient"]
+    elif sc.actuation.convection == "natural" and "actuation.specific_heat" not in scene.fit.free:
+        # Force alone does not fix the temperature scale: the heat capacity is the material's
+        # (fitted only if [fit] free names it, and then the loss is the correlation's as it
+        # stands, since the two trade) and the loss the correlation's, at most scaled.
+        free["actuation.h_scale"] = CORRELATION_SCALE
     if mechanical and mech.lag:
         free["model.softening_lag"] = BOUNDS["model.softening_lag"]
     law_params = {**_law_parameters(sc, "linear"), **_law_parameters(sc, "glass_transition")}
@@ -132,15 +159,18 @@ def free_parameters(scene, mech: Mechanism, records) -> dict[str, tuple[float, f
     return free
 
 
-def simulate(scene, record, quiet: bool = True) -> dict:
+def simulate(scene, record, quiet: bool = True, ceiling: str = "anneal") -> dict:
     """What the model predicts of each recorded quantity of ``record`` (its times and input),
-    with the status of every sample and the warnings of the run."""
+    with the status of every sample and the warnings of the run. A fit or a prediction is
+    outside the material past ``ceiling`` (``"anneal"``: the annealing temperature; ``"melt"``):
+    those samples carry status 8."""
     sc = scene.with_values({"actuation.input": record.kind})
     with warnings.catch_warnings():
         if quiet:
             warnings.simplefilter("ignore")
         res = run(sc, t=record.time, u=record.input)
-    out = {"status": res["status"], "warnings": res["warnings"], "temperature_model": res["temperature"]}
+    status = mark_past(res["status"], res["temperature"], ceiling_temperature(sc, ceiling))
+    out = {"status": status, "warnings": res["warnings"], "temperature_model": res["temperature"]}
     for q in record.values:
         if q == "temperature":
             out[q] = res["temperature"]
@@ -169,6 +199,12 @@ class MechanismFit:
     success: bool
     message: str
     predictions: list[dict] = field(default_factory=list)
+    #: Rank, condition and strong correlations of the Jacobian (:func:`identifiability`).
+    identifiability: dict = field(default_factory=dict)
+    #: Hottest fibre temperature [C] over every fitted and predicted run.
+    hottest_C: float = math.nan
+    #: Whether the annealing constraint holds the fit (hottest within 1 C of it).
+    constraint_active: bool = False
 
     @property
     def aic(self) -> float:
@@ -222,12 +258,59 @@ def _sigmas(sol, p, names, logged, pinned, rss) -> list[float]:
     return sig
 
 
-def fit_mechanism(scene, records, mech: Mechanism) -> MechanismFit:
-    """Least squares (bounded) of this mechanism's free parameters to every record at once."""
+def _held_temperatures(base, held):
+    """Per held-out run (what the fit will predict): a function of the fitted values giving its
+    hottest fibre temperature [C] (the thermal path alone: no equilibrium is solved)."""
+
+    def hottest(values: dict) -> list[float]:
+        out = []
+        for r in held:
+            sc = base.with_values({**values, "actuation.input": r.kind})
+            T, _ = thermal_path(sc, r.time, r.input)
+            out.append(float(np.max(T)))
+        return out
+
+    return hottest
+
+
+def identifiability(jac: np.ndarray, names: list[str], pinned: np.ndarray) -> dict:
+    """What the records identify: the rank of the (column-scaled) Jacobian of the parameters
+    inside their bounds, its condition number and the pairs correlated beyond 0.95."""
+    free = ~pinned
+    J = jac[:, free]
+    kept = [n for n, f in zip(names, free, strict=True) if f]
+    if J.shape[1] == 0:
+        return {"rank": 0, "k": 0, "condition": math.nan, "correlated": ""}
+    norms = np.linalg.norm(J, axis=0)
+    Js = J / np.where(norms > 0, norms, 1.0)
+    sv = np.linalg.svd(Js, compute_uv=False)
+    rank = int(np.sum(sv > 1e-6 * sv[0])) if sv[0] > 0 else 0
+    pairs = []
+    try:
+        cov = np.linalg.inv(Js.T @ Js)
+        d = np.sqrt(np.abs(np.diag(cov)))
+        corr = cov / np.outer(d, d)
+        for i in range(len(kept)):
+            for j in range(i + 1, len(kept)):
+                if abs(corr[i, j]) > 0.95:
+                    pairs.append(f"{kept[i]} ~ {kept[j]} ({corr[i, j]:+.3f})")
+    except np.linalg.LinAlgError:
+        pairs.append("singular: some parameters are not identified")
+    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else math.inf
+    return {"rank": rank, "k": len(kept), "condition": cond, "correlated": "; ".join(pairs)}
+
+
+def fit_mechanism(scene, records, mech: Mechanism, held=()) -> MechanismFit:
+    """Least squares (bounded) of this mechanism's free parameters to every record at once,
+    constrained so that the hottest fibre temperature of every fitted and ``held`` (to be
+    predicted) run stays below the annealing temperature; a glass transition is searched on
+    a grid of T_g and widths over the material's range before the polish."""
     base = scene.with_values(mech.overrides())
     free = free_parameters(scene, mech, records)
     names, lo, hi, logged = _coords(free)
     n_samples = sum(r.time.size for r in records for _ in r.values)
+    limit = base.material.anneal_temperature
+    hottest_held = _held_temperatures(base, held)
 
     def values(q) -> dict[str, float]:
         return {n: float(math.exp(v) if lg else v) for n, v, lg in zip(names, q, logged, strict=True)}
@@ -236,41 +319,68 @@ def fit_mechanism(scene, records, mech: Mechanism) -> MechanismFit:
         try:
             sc = base.with_values(values(q))
         except (SceneError, ValueError):
-            return np.full(n_samples, NO_PREDICTION)
-        out = []
+            return np.full(n_samples + len(records) + len(held), NO_PREDICTION)
+        out, hot = [], []
         for r in records:
             m = simulate(sc, r)
+            hot.append(float(np.max(m["temperature_model"])))
             for quantity, y in r.values.items():
                 s = max(r.noise[quantity], 1e-9 * max(np.ptp(y), 1e-300))
                 out.append(
                     np.nan_to_num((m[quantity] - y) / s, nan=NO_PREDICTION, posinf=NO_PREDICTION, neginf=-NO_PREDICTION)
                 )
+        hot += hottest_held(values(q))
+        out.append(ANNEAL_PENALTY * np.maximum(np.array(hot) - limit, 0.0))
         return np.concatenate(out)
 
     best = None
-    for x0 in _starts(base, names, lo, hi, logged):
+    for x0 in _grid_starts(resid, _starts(base, names, lo, hi, logged), names, lo, hi):
         sol = least_squares(
             resid, x0, bounds=(lo, hi), method="trf", x_scale=np.maximum(hi - lo, 1e-12) / 10, xtol=1e-10, ftol=1e-10
         )
         if best is None or sol.cost < best.cost:
             best = sol
     p = values(best.x)
-    rss = float(np.sum(best.fun**2))
+    n_data = n_samples
+    rss = float(np.sum(best.fun[:n_data] ** 2))
     width = hi - lo
     pinned = np.array([min(v - a, b - v) < 1e-3 * w for v, a, b, w in zip(best.x, lo, hi, width, strict=True)])
     at_bound = [n for n, pin in zip(names, pinned, strict=True) if pin]
     sig = _sigmas(best, p, names, logged, pinned, rss)
     final = base.with_values(p)
     preds = [simulate(final, r) for r in records]
+    hot = [float(np.max(m["temperature_model"])) for m in preds] + hottest_held(p)
     return MechanismFit(
         mech,
         p,
         dict(zip(names, map(float, sig), strict=True)),
         at_bound,
         rss,
-        int(best.fun.size),
+        n_data,
         len(names),
         bool(best.success),
         str(best.message),
         preds,
+        identifiability=identifiability(best.jac[:n_data], names, pinned),
+        hottest_C=max(hot),
+        constraint_active=max(hot) > limit - 1.0,
     )
+
+
+def _grid_starts(resid, starts, names, lo, hi, keep: int = 3) -> list[np.ndarray]:
+    """For a glass transition, the ``keep`` best points of a grid of T_g (over its bounds) x
+    width around each start; other laws keep their starts."""
+    if "material.glass_transition_temperature" not in names:
+        return starts
+    i = names.index("material.glass_transition_temperature")
+    j = names.index("material.glass_transition_width")
+    cands = []
+    for x in starts[:1]:
+        for f, w in product(TG_GRID, WIDTH_GRID):
+            y = x.copy()
+            y[i] = lo[i] + f * (hi[i] - lo[i])
+            y[j] = min(max(w, lo[j]), hi[j])
+            cands.append(y)
+    costs = [float(np.sum(resid(y) ** 2)) for y in cands]
+    order = np.argsort(costs)[:keep]
+    return [cands[k] for k in order]

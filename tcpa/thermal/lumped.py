@@ -137,8 +137,9 @@ def lumped_for(scene) -> Lumped:
             return G_const + sum(e.conductance(scene, area, outer, T, T_amb) for e in effects)
 
         G = loss(a.ambient + a.convection_dT, a.ambient)
+    f = a.coating_mass_fraction  # the coating's mass is f/(1 - f) of the fibre's
     return Lumped(
-        C_th=mass * a.specific_heat,
+        C_th=mass * (a.specific_heat + f / (1.0 - f) * a.coating_specific_heat),
         G=G,
         R_0=a.resistance_per_length * S,
         beta=a.resistance_coefficient,

@@ -164,6 +164,20 @@ def temperature_checks(model, t, temperatures: dict) -> tuple[np.ndarray, list[s
     return outside, notes
 
 
+def ceiling_temperature(scene, ceiling: str) -> float:
+    """The hottest fibre temperature [C] a trajectory may reach: ``"melt"`` (a simulation) or
+    ``"anneal"`` (a fit or a prediction: past it the fibre's twist is reset)."""
+    m = scene.material
+    return {"melt": m.melt_temperature, "anneal": m.anneal_temperature}[ceiling]
+
+
+def mark_past(status: np.ndarray, T: np.ndarray, limit: float) -> np.ndarray:
+    """Status 8 (outside the material's range) at the steps whose fibre temperature passes
+    ``limit`` [C]; the values are kept (what the model would say), the status says not to
+    trust them."""
+    return np.where(np.asarray(T) > limit, Status.OUTSIDE_RANGE, status).astype(np.int8)
+
+
 def mark_outside(res: dict, outside: np.ndarray) -> None:
     """No equilibrium is claimed at the steps outside the material's range."""
     if outside.any():
@@ -190,6 +204,7 @@ def run(scene, t: np.ndarray | None = None, u: np.ndarray | None = None, load: L
         temps[a.input] = np.asarray(u, dtype=float)
     outside, notes = temperature_checks(model, t, temps)
     mark_outside(m, outside)
+    m["status"] = mark_past(m["status"], T, ceiling_temperature(scene, "melt"))
     for n in notes:
         warnings.warn(n, TcpaWarning, stacklevel=2)
     return {"time": t, "input": u, "temperature": T, "temperature_eff": T_eff, "power": P, **m, "warnings": notes}
