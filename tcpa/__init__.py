@@ -29,6 +29,7 @@ _LAZY = {
     "validate": "stages.validate",
     "validate_transfer": "stages.validate_transfer",
     "bootstrap": "stages.bootstrap",
+    "predict": "stages.predict",
 }
 
 

@@ -57,7 +57,7 @@ def validate_cmd(
     """Fit every shipped REAL dataset, or yours (SCENE --data CSV), under both readings and three
     mechanisms (microstructure, thermal untwist, both), with physical bounds from the specimen;
     RMSE against the data's own floor, at-bound flags, AIC/BIC, held-out RMSE."""
-    from tcpa.stages.validate import table, validate
+    from tcpa.stages.validate import apriori_table, table, validate
 
     if fit_on is not None or predict is not None:
         src = guarded(lambda: _dataset(fit_on, fit_data, "--fit-data", set_, reading))
@@ -87,6 +87,21 @@ def validate_cmd(
     for name, v in res.summary.verdicts.items():
         for frame, text in v.items():
             typer.echo(f"{name}, {frame} reading: {text}")
+    rungs = res.summary.apriori or []
+    if rungs:
+        print_table(
+            "predicted before any fit (RMSE in N): a priori, slack only, direct fit, floor", apriori_table(rungs)
+        )
+        for r in rungs:
+            for n in r.notes:
+                typer.echo(f"{r.dataset}: {n}")
+            if r.singles:
+                print_table(
+                    f"{r.dataset}: one parameter freed from the a priori scene (the datasheet most wrong first)",
+                    r.singles,
+                )
+    for n in res.summary.notes or []:
+        typer.echo(n)
     maybe_plot(res, plot)
     finish(res, allow_partial)
 

@@ -279,6 +279,14 @@ def _validate(f, path):
                     if j == 0 and not ok.all():
                         lab += f", {int((~ok).sum())} failed"
                     ax.plot(e[rows][ok], pred[ok], ls, color=f"C{j}", label=lab)
+            if "apriori" in g and reading == "normal":
+                a = g["apriori"]
+                pred = a["prediction"][()]
+                for j, t in enumerate(np.unique(T)):
+                    rows = np.flatnonzero(T == t)
+                    rows = rows[np.argsort(e[rows])]
+                    lab = f"a priori, nothing fitted (RMSE {a.attrs['a_priori_N']:.3g} N)" if j == 0 else None
+                    ax.plot(e[rows], pred[rows], "-.", color=f"C{j}", alpha=0.7, label=lab)
             ax.set(xlabel="strain (clamp reference) [-]", ylabel="force [N]", title=f"{name}: {reading} reading")
             ax.legend(fontsize=7)
         out.append(style.save(fig, style.stem(path, name)))

@@ -229,6 +229,27 @@ class Specimen(_Table):
         "tau_00 is taken proportional to it when predicted from another fibre)",
     )
     poisson: float = Field(0.4, ge=0, le=0.5, description="Poisson's ratio of the fibre (strand model) [-]")
+    modulus_curve: list[tuple[float, float]] | None = Field(
+        None,
+        description="the datasheet's Young's modulus against temperature, [[T_C, E_Pa], ...] in increasing "
+        "temperature (a DMA or tensile table; linear between points); with specimen.modulus it is scaled to "
+        "that value at T_ref",
+    )
+    glassy_modulus: float | None = Field(None, gt=0, description="Young's modulus below the glass transition [Pa]")
+    rubbery_modulus: float | None = Field(None, gt=0, description="Young's modulus above the glass transition [Pa]")
+    glass_transition_temperature: float | None = Field(
+        None, description="the datasheet's glass transition [C] (with glassy and rubbery moduli)"
+    )
+    glass_transition_width: float = Field(15.0, gt=0, description="width of the datasheet's glass transition [C]")
+    crystallinity: float | None = Field(
+        None, ge=0, lt=1, description="the datasheet's crystalline fraction [-] (default: material.crystallinity)"
+    )
+    mandrel_diameter: float | None = Field(
+        None, gt=0, description="diameter of the mandrel the fibre was coiled on, when recorded [m]"
+    )
+    coil_pitch: float | None = Field(
+        None, gt=0, description="axial advance per coil as made, when recorded [m] (none: turns touching)"
+    )
     not_recorded: dict[str, tuple[float, float]] = Field(
         default_factory=dict,
         description="geometry values the lab did not record, fitted by validate within [low, high] (dotted names)",
@@ -243,6 +264,7 @@ class Specimen(_Table):
                 )
             if not lo < hi:
                 raise ValueError(f"specimen.not_recorded.{name} = [{lo:g}, {hi:g}]: low must be below high")
+        self._check_datasheet()
         if self.fibers > 1 and self.ply_twist is None:
             raise ValueError(
                 f"specimen.fibers = {self.fibers}: a ply needs specimen.ply_twist [turns/m] (its lay angle)"
@@ -250,6 +272,34 @@ class Specimen(_Table):
         if self.fibers > 1 and self.fiber_diameter is None:
             raise ValueError(f"specimen.fibers = {self.fibers}: a ply needs specimen.fiber_diameter (one fibre) [m]")
         return self
+
+    def _check_datasheet(self) -> None:
+        if self.modulus_curve is not None:
+            curve = self.modulus_curve
+            if len(curve) < 2:
+                raise ValueError(f"specimen.modulus_curve = {curve!r}: at least two [T_C, E_Pa] points")
+            for i, (T, E) in enumerate(curve):
+                if not E > 0:
+                    raise ValueError(f"specimen.modulus_curve[{i}] = [{T:g}, {E:g}]: the modulus must be positive")
+                if i and not T > curve[i - 1][0]:
+                    raise ValueError(
+                        f"specimen.modulus_curve[{i}] = [{T:g}, {E:g}]: temperatures must increase "
+                        f"(the point before is at {curve[i - 1][0]:g} C)"
+                    )
+        glass = (self.glassy_modulus, self.rubbery_modulus, self.glass_transition_temperature)
+        if any(v is not None for v in glass) and not all(v is not None for v in glass):
+            raise ValueError(
+                "specimen.glassy_modulus, rubbery_modulus and glass_transition_temperature: give all three "
+                "(the datasheet's glass transition) or none"
+            )
+        if self.glassy_modulus is not None and self.rubbery_modulus is not None:
+            if self.rubbery_modulus > self.glassy_modulus:
+                raise ValueError(
+                    f"specimen.rubbery_modulus = {self.rubbery_modulus:g} Pa: above the glassy modulus "
+                    f"({self.glassy_modulus:g} Pa)"
+                )
+            if self.modulus_curve is not None:
+                raise ValueError("specimen.modulus_curve and a glass transition: give one temperature law")
 
     def one_fiber_diameter(self, material) -> float:
         """One fibre's diameter [m]."""

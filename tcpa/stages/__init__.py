@@ -17,5 +17,6 @@ validate               :func:`.validate.validate`                           :mod
 validate-transfer      :func:`.validate_transfer.validate_transfer`         :mod:`tcpa.validation.transfer`
 simulate-actuation     :func:`.actuation.simulate_actuation`                :mod:`tcpa.thermal`
 fit-thermal            :func:`.fit_thermal.fit_thermal`                     :mod:`tcpa.thermal.identify`
+predict                :func:`.predict.predict`                             :mod:`tcpa.validation.apriori`
 =====================  ===================================================  ===========================
 """

@@ -10,13 +10,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tcpa.errors import InputError
+from tcpa.errors import InputError, SceneError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets, table, verdict
+from tcpa.validation.apriori import APrioriRung, apriori_rung
 
-__all__ = ["ValidateSummary", "bound_caveat", "table", "validate"]
+__all__ = ["ValidateSummary", "apriori_table", "bound_caveat", "table", "validate"]
 
 
 @dataclass
@@ -27,6 +28,63 @@ class ValidateSummary(Summary):
     fits: list[ValidationFit]
     verdicts: dict[str, dict[str, str]]
     wall_time_s: float
+    #: Per dataset, the a priori rung (:class:`~tcpa.validation.apriori.APrioriRung`): nothing
+    #: fitted, slack only, the direct fit, the floor; for the dataset the a priori misses most,
+    #: the single parameters freed from it. Datasets without a datasheet are in ``notes``.
+    apriori: list[APrioriRung] | None = None
+    notes: list[str] | None = None
+
+
+def apriori_table(rungs: list[APrioriRung]) -> list[dict]:
+    """One row per dataset: the four RMSEs side by side [N] and the a priori over the direct fit."""
+    return [
+        {
+            "dataset": r.dataset,
+            "a_priori_N": r.apriori_N,
+            "slack_only_N": r.slack_only_N,
+            "direct_fit_N": r.direct_N,
+            "floor_N": r.floor_N,
+            "a_priori_over_direct": r.ratio,
+            "ply_bonded_a_priori_N": r.bonded_N if r.bonded_N is not None else "-",
+        }
+        for r in rungs
+    ]
+
+
+def _rungs(chosen, measured, rows) -> tuple[list[APrioriRung], list[str]]:
+    """The a priori rung of every dataset whose specimen has a datasheet, against its best
+    direct fit; the single parameters freed for the one it misses most."""
+    rungs, notes = [], []
+    for ds in chosen:
+        fits = [r.rmse_N for r in rows if r.dataset == ds.name and r.failed_points == 0]
+        if not fits:
+            continue
+        try:
+            rungs.append(apriori_rung(ds.name, ds.scene, measured[ds.name], min(fits)))
+        except SceneError as e:
+            notes.append(f"{ds.name}: no a priori prediction ({e})")
+    if rungs:
+        worst = max(rungs, key=lambda r: r.ratio)
+        ds = next(d for d in chosen if d.name == worst.dataset)
+        worst.singles = apriori_rung(ds.name, ds.scene, measured[ds.name], worst.direct_N, singles=True).singles
+    return rungs, notes
+
+
+def _rung_group(r: APrioriRung) -> dict:
+    return {
+        "prediction": Dataset(r.prediction, "N"),
+        "status": Dataset(r.status, ""),
+        "a_priori_N": r.apriori_N,
+        "slack_only_N": r.slack_only_N,
+        "direct_fit_N": r.direct_N,
+        "floor_N": r.floor_N,
+        "ratio": r.ratio,
+        "ply_bonded_a_priori_N": r.bonded_N if r.bonded_N is not None else float("nan"),
+        "values": {row["quantity"]: row["value"] for row in r.rows},
+        "sources": {row["quantity"]: row["from"] for row in r.rows},
+        "notes": "; ".join(r.notes),
+        **({"singles": {x["parameter"]: x["rmse_N"] for x in r.singles}} if r.singles else {}),
+    }
 
 
 def bound_caveat(fits: list[ValidationFit]) -> str:
@@ -77,8 +135,10 @@ def validate(
     content: dict[str, Any] = {}
     inputs: dict[str, Path] = {}
     how_read: dict[str, Any] = {}
+    measured_by = {}
     for ds in chosen:
         measured = read_tensile_csv(ds.data_path, ds.scene)
+        measured_by[ds.name] = measured
         inputs[ds.name] = ds.data_path
         if measured.reading:
             how_read[ds.name] = measured.reading
@@ -99,6 +159,9 @@ def validate(
         v = verdict([r for r in rows if r.dataset == ds.name])
         g["verdict"] = {k: s for k, s in v.items()}
         content[ds.name] = g
+    rungs, notes = _rungs(chosen, measured_by, rows)
+    for rung in rungs:
+        content[rung.dataset]["apriori"] = _rung_group(rung)
     verdicts = {d.name: verdict([r for r in rows if r.dataset == d.name]) for d in chosen}
     status = "ok" if all(r.failed_points == 0 for r in rows) else "some fits have failed points"
     bad = {
@@ -109,11 +172,12 @@ def validate(
     return StageResult(
         "validate",
         status,
-        ValidateSummary(rows, verdicts, time.perf_counter() - t0),
+        ValidateSummary(rows, verdicts, time.perf_counter() - t0, rungs, notes),
         failures=bad,
         total=sum(r.n for r in rows),
         unit="fitted data points",
         caveat=bound_caveat(rows),
+        facts="; ".join(f"{r.dataset} a priori {r.ratio:.3g}x the direct fit" for r in rungs),
         content=content,
         provenance=dict(
             inputs=inputs,

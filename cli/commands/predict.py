@@ -1,0 +1,36 @@
+"""``tcpa predict``: a muscle predicted from its datasheet and recipe, before any fit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from ..common import OutOpt, OverwriteOpt, SetOpt, app, guarded, print_table, run_stage, scene_arg, summary
+
+
+@app.command("predict")
+def predict_cmd(
+    ctx: typer.Context,
+    scene: Path,
+    out: Path | None = OutOpt,
+    overwrite: bool = OverwriteOpt,
+    set_: list[str] | None = SetOpt,
+):
+    """Predict the scene's muscle from its [specimen] datasheet (modulus or modulus_curve or a
+    glass transition, poisson, crystallinity) and recipe (link or inserted_twist), nothing
+    fitted and no data read: the table of what came from which field, then the protocol's
+    curves (held lengths: force against strain at both temperatures; else the DMA protocol)."""
+    from tcpa.stages.predict import predict
+
+    sc = guarded(lambda: scene_arg(scene, set_))
+    res = run_stage(ctx, "predict", out, overwrite, lambda _path: predict(sc))
+    summary(res, table=False)
+    s = res.summary
+    print_table(
+        "a priori values (nothing fitted)", [{k: r[k] for k in ("quantity", "value", "unit", "from")} for r in s.rows]
+    )
+    print_table(
+        f"{s.protocol} prediction",
+        [{"quantity": k, "value": v} for k, v in s.result.items() if not isinstance(v, dict)],
+    )
