@@ -157,5 +157,8 @@ def test_predict_command_writes_the_a_priori_curves(tmp_path):
         assert f["apriori/values"].attrs["material.bending_rigidity"] == pytest.approx(
             1.925e9 * math.pi * 0.74e-3**4 / 64
         )
+    from tcpa.plot import plot_result
+
+    assert [p.name for p in plot_result(out)] == ["p-isometric.png"]
     r = runner.invoke(app, ["predict", str(CONFIGS / "joule.toml")])
     assert r.exit_code == 2 and "no datasheet modulus" in r.output

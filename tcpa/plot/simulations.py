@@ -178,8 +178,28 @@ def _sweep(f, path):
 # --- figures computed on the spot (the isotropic analysis, existence maps) ---------------------
 
 
+def _isometric(f, path, title="held lengths"):
+    """Force against strain at both temperatures (passive and heated)."""
+    T, e, F = f["temperature"][()], f["strain"][()], f["force"][()]
+    fig, ax = plt.subplots(figsize=(5.6, 4.2))
+    for j, t in enumerate(T):
+        ax.plot(e, F[j], "-o", ms=3, color=f"C{j}", label=f"{t:g} C")
+    ax.set(xlabel="strain (clamp reference) [-]", ylabel="force [N]", title=title)
+    ax.legend(fontsize=7)
+    return [style.save(fig, style.stem(path, "isometric"))]
+
+
+def _predict(f, path):
+    """The a priori prediction (nothing fitted) of the scene's protocol."""
+    if style.plain(f["apriori"].attrs["protocol"]) == "isometric":
+        return _isometric(f, path, "a priori, nothing fitted: held lengths")
+    return _simulate_dma(f, path)
+
+
 #: The figures of each result kind this module draws.
 FIGURES = {
+    "simulate-isometric": _isometric,
+    "predict": _predict,
     "simulate-dma": _simulate_dma,
     "simulate-isobaric": _simulate_isobaric,
     "simulate-actuation": _actuation,
