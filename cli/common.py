@@ -40,6 +40,21 @@ OverwriteOpt = typer.Option(False, "--overwrite", help="replace an existing resu
 ParamsOpt = typer.Option(None, "--params", help="a fit result (.h5) whose fitted parameters apply")
 PlotOpt = typer.Option(False, "--plot", help="also write the result's figures (PNG) next to it")
 WorkersOpt = typer.Option(1, "--workers", help="local worker processes (1: this process, all cores)")
+#: Independent fits (mechanisms, readings) run on this many processes by default: the cores.
+FitWorkersOpt = typer.Option(
+    None, "--workers", help="processes for the independent fits (default: the machine's cores; 1: this process)"
+)
+
+
+def fit_workers(workers: int | None) -> int:
+    """``--workers`` of a stage of independent fits: the cores when not given."""
+    import os
+
+    if workers is not None and workers < 1:
+        raise typer.BadParameter(f"--workers {workers}: need at least 1")
+    return int(workers) if workers is not None else max(1, os.cpu_count() or 1)
+
+
 SchedulerOpt = typer.Option(None, "--scheduler", help="a Dask scheduler address, tcp://host:port (tcpa[dask])")
 DaskWorkersOpt = typer.Option(None, "--dask-workers", help="start a Dask LocalCluster of N workers here (tcpa[dask])")
 AllowPartialOpt = typer.Option(

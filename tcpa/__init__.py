@@ -6,19 +6,37 @@ Scenes describe a muscle and a test (:func:`~tcpa.scene.scene.load_scene`);
 each returning a :class:`~tcpa.io.outputs.StageResult` that the caller writes (HDF5 with
 provenance) where it wants it."""
 
+from typing import TYPE_CHECKING
+
 from tcpa._version import __version__
 from tcpa.errors import DataError, InputError, ResultExistsError, ResultFileError, SceneError, TcpaError
-from tcpa.io.outputs import StageResult
-from tcpa.io.paths import example_path
-from tcpa.physics.model import Model, build_model, rest_constants
-from tcpa.scene import Scene, load_scene
-from tcpa.solver import DEFAULT_TOL, EquilibriumResult, Status, equilibrium
-from tcpa.stages.simulate_dma import simulate_dma
-from tcpa.stages.simulate_isobaric import simulate_isobaric
 
-#: Stages imported when first used (``tcpa.design``), so ``import tcpa`` stays light (the fits
-#: bring scipy.optimize and scipy.stats, about 0.6 s).
+if TYPE_CHECKING:  # the names below are imported on first use (``__getattr__``)
+    from tcpa.io.outputs import StageResult
+    from tcpa.io.paths import example_path
+    from tcpa.physics.model import Model, build_model, rest_constants
+    from tcpa.scene import Scene, load_scene
+    from tcpa.solver import DEFAULT_TOL, EquilibriumResult, Status, equilibrium
+    from tcpa.stages.simulate_dma import simulate_dma
+    from tcpa.stages.simulate_isobaric import simulate_isobaric
+
+#: Every public name but the errors is imported when first used (``tcpa.load_scene``), so that
+#: ``import tcpa`` (and the command line's start, ``tcpa --help``) loads neither the scene's
+#: models, the solver, h5py nor the fits (scipy.optimize and scipy.stats, about 0.6 s).
 _LAZY = {
+    "StageResult": "io.outputs",
+    "example_path": "io.paths",
+    "Model": "physics.model",
+    "build_model": "physics.model",
+    "rest_constants": "physics.model",
+    "Scene": "scene",
+    "load_scene": "scene",
+    "DEFAULT_TOL": "solver",
+    "EquilibriumResult": "solver",
+    "Status": "solver",
+    "equilibrium": "solver",
+    "simulate_dma": "stages.simulate_dma",
+    "simulate_isobaric": "stages.simulate_isobaric",
     "fit_coupling": "stages.fit_coupling",
     "fit_fiber": "stages.fit_fiber",
     "sweep": "stages.sweep",
@@ -31,13 +49,20 @@ _LAZY = {
     "bootstrap": "stages.bootstrap",
     "predict": "stages.predict",
 }
+#: Subpackages reachable as attributes (``tcpa.io.results``) before anything imported them.
+_PACKAGES = ("coils", "fitting", "io", "parallel", "paper", "physics", "plot", "scene", "solver", "stages",
+             "testing", "thermal", "validation", "benchmark")  # fmt: skip
 
 
 def __getattr__(name: str):
-    if name in _LAZY:
-        from importlib import import_module
+    from importlib import import_module
 
-        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    if name in _PACKAGES:
+        return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'tcpa' has no attribute {name!r}")
 
 
@@ -55,12 +80,22 @@ __all__ = [
     "Status",
     "TcpaError",
     "__version__",
+    "bootstrap",
     "build_model",
+    "design",
     "equilibrium",
     "example_path",
+    "fit_coupling",
+    "fit_fiber",
+    "fit_thermal",
     "load_scene",
+    "predict",
     "rest_constants",
+    "simulate_actuation",
     "simulate_dma",
     "simulate_isobaric",
-    *_LAZY,
+    "simulate_isometric",
+    "sweep",
+    "validate",
+    "validate_transfer",
 ]

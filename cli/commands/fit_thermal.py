@@ -9,6 +9,7 @@ import typer
 
 from ..common import (
     AllowPartialOpt,
+    FitWorkersOpt,
     OutOpt,
     OverwriteOpt,
     PlotOpt,
@@ -16,6 +17,7 @@ from ..common import (
     SetOpt,
     app,
     finish,
+    fit_workers,
     guarded,
     maybe_plot,
     parse_condition,
@@ -50,6 +52,7 @@ def fit_thermal_cmd(
     condition: list[str] | None = typer.Option(
         None, "--condition", help="of a wide file's runs, those fitted: P=2 (the others are predicted; repeatable)"
     ),
+    workers: int | None = FitWorkersOpt,
     plot: bool = PlotOpt,
     out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
@@ -58,7 +61,7 @@ def fit_thermal_cmd(
     reading: ReadingOptions = None,
 ):
     """Identify a muscle from recorded runs (heat capacity, losses, lag, and what [fit] free names),
-    predict held-out runs, and compare with the first-order linear baseline."""
+    predict held-out runs, and compare with two baselines (first order; two time constants)."""
     from tcpa.scene import field_unit
     from tcpa.stages.fit_thermal import fit_thermal
 
@@ -76,6 +79,7 @@ def fit_thermal_cmd(
             mechanisms_spec=mechanisms,
             fit_condition=cond,
             progress=lambda msg: typer.echo(msg, err=True),
+            workers=fit_workers(workers),
         ),
     )
     guarded(lambda: save_tidy(res, [*data, *(predict or ())], sc, reading))

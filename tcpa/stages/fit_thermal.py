@@ -270,22 +270,65 @@ def _runs(scene, paths, predict, fit_condition) -> tuple[list[Record], list[Reco
     return fitted, held
 
 
+def _fit_chain(scene, fitted, held, chain) -> list:
+    """Mechanisms that contain one another, fitted in turn, each started also from the
+    previous one's optimum (the same law with the lag from without it)."""
+    fits: list = []
+    for mech in chain:
+        start = fits[-1].params if fits else None
+        fits.append(fit_mechanism(scene, fitted, mech, held, start=start))
+    return fits
+
+
+def _chains(chosen) -> list[list]:
+    """The mechanisms grouped by law and heat loss: without the lag, then with it."""
+    groups: dict = {}
+    for m in chosen:
+        groups.setdefault((m.law, m.convection), []).append(m)
+    return [sorted(g, key=lambda m: m.lag) for g in groups.values()]
+
+
+def _fit_all(scene, fitted, held, chosen, workers: int, progress) -> list:
+    """Every mechanism fitted, the chains of nested ones (:func:`_chains`) on ``workers``
+    processes when there are several (each with one kernel thread); the fits are the same on
+    any number of workers. Returned in the order of ``chosen``."""
+    from tcpa.parallel.executors import local_processes
+
+    chains = _chains(chosen)
+    n = max(1, min(int(workers), len(chains)))
+    if progress is not None and len(chosen) > 1:
+        progress(f"fitting {len(chosen)} mechanisms in {len(chains)} chains on {n} worker{'s' if n > 1 else ''}")
+    with local_processes(n) as ex:
+        futures = [ex.submit(_fit_chain, scene, fitted, held, chain) for chain in chains]
+        done = {}
+        for chain, fut in zip(chains, futures, strict=True):
+            for mech, fit in zip(chain, fut.result(), strict=True):
+                done[mech] = fit
+                if progress is not None and len(chosen) > 1:
+                    progress(f"fitted: {mech.name}")
+    return [done[m] for m in chosen]
+
+
 def fit_thermal(
-    scene, data, *, predict=(), mechanisms_spec="scene", fit_condition: dict[str, float] | None = None, progress=None
+    scene,
+    data,
+    *,
+    predict=(),
+    mechanisms_spec="scene",
+    fit_condition: dict[str, float] | None = None,
+    progress=None,
+    workers: int = 1,
 ) -> StageResult[ThermalSummary]:
     """Fit the muscle to the runs ``data`` (a path or several) and predict the runs ``predict``;
     ``mechanisms_spec``: ``"scene"`` (the scene's own law and heat loss), ``"all"``, or a list of
     :class:`tcpa.thermal.identify.Mechanism`; ``fit_condition``: of a wide file's runs, those
-    fitted (``{"P": 2.0}``; the others are predicted)."""
+    fitted (``{"P": 2.0}``; the others are predicted); ``workers``: processes for the
+    mechanisms' fits (each fit is the same on any number)."""
     t0 = time.perf_counter()
     paths = [data] if isinstance(data, (str, Path)) else list(data)
     fitted, held = _runs(scene, paths, predict, fit_condition)
     chosen = mechanisms(mechanisms_spec, fitted) if isinstance(mechanisms_spec, str) else list(mechanisms_spec)
-    fits = []
-    for mech in chosen:
-        if progress is not None and len(chosen) > 1:
-            progress(f"fitting: {mech.name}")
-        fits.append(fit_mechanism(scene, fitted, mech, held))
+    fits = _fit_all(scene, fitted, held, chosen, workers, progress)
     best = choose(fits)
     settings = best.mechanism.overrides()
     options = {k: v for k, v in settings.items() if isinstance(v, str)}  # written apart: not numbers

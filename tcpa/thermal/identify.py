@@ -258,9 +258,21 @@ def _sigmas(sol, p, names, logged, pinned, rss) -> list[float]:
     return sig
 
 
+def _energy(record) -> float:
+    """A run's input over time (its level times how long it is on): what makes it hot."""
+    u = np.abs(np.asarray(record.input, float))
+    return float(np.max(u)) * float(np.sum(np.diff(record.time) * (u[:-1] > 0)))
+
+
 def _held_temperatures(base, held):
-    """Per held-out run (what the fit will predict): a function of the fitted values giving its
-    hottest fibre temperature [C] (the thermal path alone: no equilibrium is solved)."""
+    """A function of the fitted values giving the hottest fibre temperature [C] of the held-out
+    runs (what the fit will predict) that can be hottest: the run of the largest input, or the
+    longest on at it (the thermal path alone: no equilibrium is solved). The final fit's
+    hottest temperature is measured on every run (:func:`fit_mechanism`)."""
+    if held:
+        top = max(float(np.max(np.abs(r.input))) for r in held)
+        at_top = [r for r in held if float(np.max(np.abs(r.input))) >= 0.999 * top]
+        held = [max(at_top, key=_energy)]
 
     def hottest(values: dict) -> list[float]:
         out = []
@@ -300,8 +312,9 @@ def identifiability(jac: np.ndarray, names: list[str], pinned: np.ndarray) -> di
     return {"rank": rank, "k": len(kept), "condition": cond, "correlated": "; ".join(pairs)}
 
 
-def fit_mechanism(scene, records, mech: Mechanism, held=()) -> MechanismFit:
-    """Least squares (bounded) of this mechanism's free parameters to every record at once,
+def fit_mechanism(scene, records, mech: Mechanism, held=(), start: dict[str, float] | None = None) -> MechanismFit:
+    """Least squares (bounded) of this mechanism's free parameters to every record at once
+    (``start``: the optimum of a mechanism it contains, e.g. the same law without the lag),
     constrained so that the hottest fibre temperature of every fitted and ``held`` (to be
     predicted) run stays below the annealing temperature; a glass transition is searched on
     a grid of T_g and widths over the material's range before the polish."""
@@ -333,13 +346,12 @@ def fit_mechanism(scene, records, mech: Mechanism, held=()) -> MechanismFit:
         out.append(ANNEAL_PENALTY * np.maximum(np.array(hot) - limit, 0.0))
         return np.concatenate(out)
 
-    best = None
-    for x0 in _grid_starts(resid, _starts(base, names, lo, hi, logged), names, lo, hi):
-        sol = least_squares(
-            resid, x0, bounds=(lo, hi), method="trf", x_scale=np.maximum(hi - lo, 1e-12) / 10, xtol=1e-10, ftol=1e-10
-        )
-        if best is None or sol.cost < best.cost:
-            best = sol
+    if start is None:
+        starts = _grid_starts(resid, _starts(base, names, lo, hi, logged), names, lo, hi)
+    else:  # a nested fit: from the simpler mechanism's optimum, and the best point of the grid
+        given = _starts(base.with_values({k: v for k, v in start.items() if k in names}), names, lo, hi, logged)[0]
+        starts = [given, *_grid_starts(resid, [given], names, lo, hi, keep=1)]
+    best = _polish(resid, starts, lo, hi)
     p = values(best.x)
     n_data = n_samples
     rss = float(np.sum(best.fun[:n_data] ** 2))
@@ -349,7 +361,10 @@ def fit_mechanism(scene, records, mech: Mechanism, held=()) -> MechanismFit:
     sig = _sigmas(best, p, names, logged, pinned, rss)
     final = base.with_values(p)
     preds = [simulate(final, r) for r in records]
-    hot = [float(np.max(m["temperature_model"])) for m in preds] + hottest_held(p)
+    hot = [float(np.max(m["temperature_model"])) for m in preds]
+    for r in held:  # every held-out run, not only the one the constraint watched
+        T, _ = thermal_path(final.with_values({"actuation.input": r.kind}), r.time, r.input)
+        hot.append(float(np.max(T)))
     return MechanismFit(
         mech,
         p,
@@ -365,6 +380,31 @@ def fit_mechanism(scene, records, mech: Mechanism, held=()) -> MechanismFit:
         hottest_C=max(hot),
         constraint_active=max(hot) > limit - 1.0,
     )
+
+
+#: A start after the first is polished this many evaluations first; it goes on only if its cost
+#: is then within :data:`CAN_WIN` of the best so far (a start that cannot win stops early).
+PROBE_NFEV = 12
+CAN_WIN = 1.0
+
+
+def _polish(resid, starts, lo, hi):
+    """Bounded least squares from each start, the best kept; a start after the first is probed
+    (:data:`PROBE_NFEV`) and dropped when it cannot win."""
+    opts = dict(bounds=(lo, hi), method="trf", x_scale=np.maximum(hi - lo, 1e-12) / 10, xtol=1e-10, ftol=1e-10)
+    best = None
+    for x0 in starts:
+        if best is not None:
+            probe = least_squares(resid, x0, max_nfev=PROBE_NFEV, **opts)
+            if probe.status != 0 or probe.cost > CAN_WIN * best.cost:
+                if probe.status != 0 and probe.cost < best.cost:
+                    best = probe
+                continue
+            x0 = probe.x
+        sol = least_squares(resid, x0, **opts)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    return best
 
 
 def _grid_starts(resid, starts, names, lo, hi, keep: int = 3) -> list[np.ndarray]:
