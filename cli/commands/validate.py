@@ -8,6 +8,7 @@ import typer
 
 from ..common import (
     AllowPartialOpt,
+    FitWorkersOpt,
     OutOpt,
     OverwriteOpt,
     PlotOpt,
@@ -15,6 +16,7 @@ from ..common import (
     SetOpt,
     app,
     finish,
+    fit_workers,
     guarded,
     maybe_plot,
     print_table,
@@ -47,6 +49,7 @@ def validate_cmd(
     ),
     starts: int = typer.Option(32, "--starts", help="multistart points per fit (fast route)"),
     seed: int = typer.Option(0, "--seed"),
+    workers: int | None = FitWorkersOpt,
     plot: bool = PlotOpt,
     out: Path | None = OutOpt,
     overwrite: bool = OverwriteOpt,
@@ -70,7 +73,13 @@ def validate_cmd(
         out,
         overwrite,
         lambda _path: validate(
-            datasets=dataset, scene=sc, data=data, starts=starts, seed=seed, progress=None if quiet else typer.echo
+            datasets=dataset,
+            scene=sc,
+            data=data,
+            starts=starts,
+            seed=seed,
+            progress=None if quiet else typer.echo,
+            workers=fit_workers(workers),
         ),
     )
     if sc is not None and data is not None:

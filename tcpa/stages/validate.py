@@ -14,6 +14,7 @@ from tcpa.errors import InputError, SceneError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
+from tcpa.parallel.executors import local_processes
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets, table, verdict
 from tcpa.validation.apriori import APrioriRung, apriori_rung
 
@@ -95,6 +96,11 @@ def bound_caveat(fits: list[ValidationFit]) -> str:
     )
 
 
+def _fit_task(ds, measured, mech, reading, starts, seed) -> ValidationFit:
+    """One fit of :func:`validate` (a worker process's task)."""
+    return fit_one(ds, ds.scene, measured, mech, reading, starts=starts, seed=seed)
+
+
 def _fit_group(r: ValidationFit) -> dict:
     """One fit's group of the result file."""
     return {
@@ -118,9 +124,11 @@ def validate(
     seed: int = 0,
     data_dir: Path | None = None,
     progress=None,
+    workers: int = 1,
 ) -> StageResult[ValidateSummary]:
     """Fit every shipped real dataset (or those named in ``datasets``), or the user's ``data``
-    with its ``scene``, under each reading and mechanism; one result."""
+    with its ``scene``, under each reading and mechanism; one result. ``workers``: processes
+    for the independent fits (each fit is the same on any number)."""
     if (scene is None) != (data is None):
         raise InputError("validate SCENE --data CSV: give both the scene of the specimen and its data")
     if scene is not None and data is not None:
@@ -149,16 +157,24 @@ def validate(
                 "force": Dataset(measured.force, "N"),
             }
         }
-        for reading in readings:
-            for mech in mechanisms:
-                r = fit_one(ds, ds.scene, measured, mech, reading, starts=starts, seed=seed)
-                rows.append(r)
-                g[f"{reading}/{mech}"] = _fit_group(r)
-                if progress is not None:
-                    progress(f"{ds.name} {reading} {mech}: RMSE {r.rmse_N:.4g} N")
-        v = verdict([r for r in rows if r.dataset == ds.name])
-        g["verdict"] = {k: s for k, s in v.items()}
         content[ds.name] = g
+    tasks = [(ds, reading, mech) for ds in chosen for reading in readings for mech in mechanisms]
+    n = max(1, min(int(workers), len(tasks)))
+    if progress is not None:
+        progress(f"validate: {len(tasks)} fits on {n} worker{'s' if n > 1 else ''}")
+    with local_processes(n) as ex:
+        futures = [
+            ex.submit(_fit_task, ds, measured_by[ds.name], mech, reading, starts, seed) for ds, reading, mech in tasks
+        ]
+        for (ds, reading, mech), fut in zip(tasks, futures, strict=True):
+            r = fut.result()
+            rows.append(r)
+            content[ds.name][f"{reading}/{mech}"] = _fit_group(r)
+            if progress is not None:
+                progress(f"{ds.name} {reading} {mech}: RMSE {r.rmse_N:.4g} N")
+    for ds in chosen:
+        v = verdict([r for r in rows if r.dataset == ds.name])
+        content[ds.name]["verdict"] = {k: s for k, s in v.items()}
     rungs, notes = _rungs(chosen, measured_by, rows)
     for rung in rungs:
         content[rung.dataset]["apriori"] = _rung_group(rung)
