@@ -18,9 +18,14 @@ EXTRAS = {
 
 
 @app.command("doctor")
-def doctor_cmd():
+def doctor_cmd(
+    warm: bool = typer.Option(
+        False, "--warm", help="compile the solver kernel now (the first stage then starts at once)"
+    ),
+):
     """Versions, the kernel cache (folder, size, whether the kernel is compiled), threads, the
-    registered effects and loads, and which extras are installed."""
+    registered effects and loads, and which extras are installed; ``--warm`` compiles the
+    kernel ahead (or loads it from the cache)."""
     import importlib.util
     import os
     import platform
@@ -40,6 +45,15 @@ def doctor_cmd():
     size = sum(p.stat().st_size for p in d.rglob("*") if p.is_file())
     typer.echo(f"kernel cache: {d} ({size / 1e6:.1f} MB; {unsafe_reason(d) or 'owned by you, writable by you only'})")
     k = kernel_for()
+    if warm:
+        import time
+
+        t0 = time.perf_counter()
+        was = compiled(k.path)
+        k.compile()
+        typer.echo(
+            f"kernel: {'loaded from the cache' if was else 'compiled'} in {time.perf_counter() - t0:.1f} s (--warm)"
+        )
     typer.echo(
         f"kernel: {k.path.name}: {'compiled' if compiled(k.path) else 'not compiled yet (the first solve compiles it)'}"
     )

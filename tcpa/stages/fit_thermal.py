@@ -309,6 +309,20 @@ def _fit_all(scene, fitted, held, chosen, workers: int, progress) -> list:
     return [done[m] for m in chosen]
 
 
+def _baseline_info(baselines) -> dict:
+    """Per baseline: its parameters, AIC, fitted parameters, those on a bound and its notes."""
+    return {
+        name: {
+            **fit.params,
+            "aic": fit.aic,
+            "k": fit.k,
+            "at_bound": ",".join(fit.at_bound),
+            "notes": "; ".join(fit.notes),
+        }
+        for name, fit in baselines.items()
+    }
+
+
 def fit_thermal(
     scene,
     data,
@@ -337,16 +351,7 @@ def fit_thermal(
     R_0 = lumped_for(final).R_0
     rows, runs, baselines, held_preds = _reports(final, best, fitted, held, R_0)
     caveat, facts = _caveat(best, rows, baselines)
-    baseline_info = {
-        name: {
-            **fit.params,
-            "aic": fit.aic,
-            "k": fit.k,
-            "at_bound": ",".join(fit.at_bound),
-            "notes": "; ".join(fit.notes),
-        }
-        for name, fit in baselines.items()
-    }
+    baseline_info = _baseline_info(baselines)
     derived, derived_sigma = _derived(final, best)
     content = {
         "params": numbers,
@@ -372,7 +377,7 @@ def fit_thermal(
         baselines=baseline_info,
         at_bound=best.at_bound,
         all_converged=bool(np.isin(status_all, CONVERGED_STATUSES).all()),
-        identification=_identification(scene.with_values(settings), best, fitted),
+        identification=content["identification"],
         identifiability=dict(best.identifiability),
     )
     inputs = {f"fit_{i}": p for i, p in enumerate(paths)} | {f"predict_{i}": p for i, p in enumerate(predict)}

@@ -113,6 +113,36 @@ def _fit_group(r: ValidationFit) -> dict:
     }
 
 
+def _chosen_datasets(datasets, scene, data, data_dir) -> list[RealDataset]:
+    if (scene is None) != (data is None):
+        raise InputError("validate SCENE --data CSV: give both the scene of the specimen and its data")
+    if scene is not None and data is not None:
+        return [RealDataset(Path(data).stem, Path(data), scene)]
+    shipped = shipped_datasets(data_dir, every=datasets is not None)
+    chosen = [d for d in shipped if datasets is None or d.name in datasets]
+    if not chosen:
+        raise InputError(f"datasets = {datasets!r}: none of {', '.join(d.name for d in shipped)}")
+    return chosen
+
+
+def _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, progress) -> list[ValidationFit]:
+    """Every dataset x reading x mechanism fitted, on ``workers`` processes, in that order."""
+    tasks = [(ds, reading, mech) for ds in chosen for reading in readings for mech in mechanisms]
+    n = max(1, min(int(workers), len(tasks)))
+    if progress is not None:
+        progress(f"validate: {len(tasks)} fits on {n} worker{'s' if n > 1 else ''}")
+    rows = []
+    with local_processes(n) as ex:
+        futures = [
+            ex.submit(_fit_task, ds, measured_by[ds.name], mech, reading, starts, seed) for ds, reading, mech in tasks
+        ]
+        for (ds, reading, mech), fut in zip(tasks, futures, strict=True):
+            rows.append(fut.result())
+            if progress is not None:
+                progress(f"{ds.name} {reading} {mech}: RMSE {rows[-1].rmse_N:.4g} N")
+    return rows
+
+
 def validate(
     *,
     datasets=None,
@@ -129,15 +159,7 @@ def validate(
     """Fit every shipped real dataset (or those named in ``datasets``), or the user's ``data``
     with its ``scene``, under each reading and mechanism; one result. ``workers``: processes
     for the independent fits (each fit is the same on any number)."""
-    if (scene is None) != (data is None):
-        raise InputError("validate SCENE --data CSV: give both the scene of the specimen and its data")
-    if scene is not None and data is not None:
-        chosen = [RealDataset(Path(data).stem, Path(data), scene)]
-    else:
-        shipped = shipped_datasets(data_dir, every=datasets is not None)
-        chosen = [d for d in shipped if datasets is None or d.name in datasets]
-        if not chosen:
-            raise InputError(f"datasets = {datasets!r}: none of {', '.join(d.name for d in shipped)}")
+    chosen = _chosen_datasets(datasets, scene, data, data_dir)
     t0 = time.perf_counter()
     rows: list[ValidationFit] = []
     content: dict[str, Any] = {}
@@ -158,20 +180,9 @@ def validate(
             }
         }
         content[ds.name] = g
-    tasks = [(ds, reading, mech) for ds in chosen for reading in readings for mech in mechanisms]
-    n = max(1, min(int(workers), len(tasks)))
-    if progress is not None:
-        progress(f"validate: {len(tasks)} fits on {n} worker{'s' if n > 1 else ''}")
-    with local_processes(n) as ex:
-        futures = [
-            ex.submit(_fit_task, ds, measured_by[ds.name], mech, reading, starts, seed) for ds, reading, mech in tasks
-        ]
-        for (ds, reading, mech), fut in zip(tasks, futures, strict=True):
-            r = fut.result()
-            rows.append(r)
-            content[ds.name][f"{reading}/{mech}"] = _fit_group(r)
-            if progress is not None:
-                progress(f"{ds.name} {reading} {mech}: RMSE {r.rmse_N:.4g} N")
+    rows += _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, progress)
+    for r in rows:
+        content[r.dataset][f"{r.reading}/{r.mechanism}"] = _fit_group(r)
     for ds in chosen:
         v = verdict([r for r in rows if r.dataset == ds.name])
         content[ds.name]["verdict"] = {k: s for k, s in v.items()}
