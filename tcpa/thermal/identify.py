@@ -383,7 +383,7 @@ def fit_mechanism(scene, records, mech: Mechanism, held=(), start: dict[str, flo
 
 
 #: A start after the first is polished this many evaluations first; it goes on only if its cost
-#: is then within :data:`CAN_WIN` of the best so far (a start that cannot win stops early).
+#: is then below CAN_WIN times the best so far (a start that cannot win stops early).
 PROBE_NFEV = 12
 CAN_WIN = 1.0
 
