@@ -8,9 +8,12 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import pytest
+
 import tcpa
 
 PKG = Path(tcpa.__file__).resolve().parent
+ROOT = PKG.parent
 
 
 def _modules():
@@ -136,3 +139,19 @@ def test_every_package_is_installed():
     listed = set(meta["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(PKG.parent).parts) for p in PKG.rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
+
+
+@pytest.mark.parametrize("args", [["--help"], ["scenes"], ["fit-thermal", "--help"]])
+def test_the_command_line_starts_without_the_heavy_libraries(args):
+    # A fresh interpreter runs the command and lists what it imported: --help, the scene list and
+    # a stage's help load none of the numerics (the stages import them when they run).
+    code = (
+        "import sys\n"
+        f"sys.argv = ['tcpa', *{args!r}]\n"
+        "from cli.main import app\n"
+        "try:\n    app(standalone_mode=False)\nexcept SystemExit:\n    pass\n"
+        "heavy = ('numba', 'scipy', 'optuna', 'matplotlib', 'sympy', 'h5py')\n"
+        "print('LOADED', [m for m in heavy if m in sys.modules])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True).stdout
+    assert "LOADED []" in out, out[-500:]
