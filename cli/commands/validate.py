@@ -65,7 +65,9 @@ def validate_cmd(
     if fit_on is not None or predict is not None:
         src = guarded(lambda: _dataset(fit_on, fit_data, "--fit-data", set_, reading))
         dst = guarded(lambda: _dataset(predict, predict_data, "--predict-data", set_, reading))
-        return _transfer(ctx, src, dst, limit, starts, seed, out, overwrite, quiet, plot, allow_partial)
+        return _transfer(
+            ctx, src, dst, limit, (starts, seed, fit_workers(workers)), out, overwrite, quiet, plot, allow_partial
+        )
     sc = guarded(lambda: scene_arg(scene, set_, reading)) if scene is not None else None
     res = run_stage(
         ctx,
@@ -126,8 +128,10 @@ def _dataset(name: str | None, data: Path | None, option: str, set_, reading):
     return RealDataset(Path(data).stem, Path(data), scene_arg(Path(name), set_, reading))
 
 
-def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, plot, allow_partial):
+def _transfer(ctx, fit_on, predict, limit, search, out, overwrite, quiet, plot, allow_partial):
     from tcpa.stages.validate_transfer import validate_transfer
+
+    starts, seed, workers = search
 
     if fit_on is None or predict is None:
         raise typer.BadParameter("a transfer needs both --fit-on and --predict")
@@ -143,6 +147,7 @@ def _transfer(ctx, fit_on, predict, limit, starts, seed, out, overwrite, quiet, 
             starts=min(starts, 16),
             seed=seed,
             progress=None if quiet else typer.echo,
+            workers=workers,
         ),
     )
     summary(res, table=False)

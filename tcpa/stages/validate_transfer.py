@@ -20,6 +20,7 @@ from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
+from tcpa.parallel.executors import local_processes
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets
 from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
 from tcpa.validation.ply import as_ply
@@ -179,37 +180,51 @@ def _chosen(fit_on, predict, limits) -> tuple:
     return out[0], out[1]
 
 
+def _reading(src, dst, src_data, dst_data, reading, limits, starts, seed):
+    """One reading of a transfer (a worker's task): the source's winning mechanism and fit, the
+    target's direct fit, and the transfer under each slip limit."""
+    mech, src_fit = _winner(src, src_data, reading, starts, seed)
+    direct = fit_one(dst, dst.scene, dst_data, mech, reading, starts=starts, seed=seed)  # one per reading
+    chain = [
+        transfer(
+            src, dst, src_data, dst_data, mech, reading, limit, starts=starts, seed=seed, src_fit=src_fit, direct=direct
+        )  # fmt: skip
+        for limit in limits
+    ]
+    return mech, src_fit, chain
+
+
 def validate_transfer(
-    *, fit_on, predict, limits=("slip", "bonded"), readings=READINGS, starts: int = 16, seed: int = 0, progress=None
+    *,
+    fit_on,
+    predict,
+    limits=("slip", "bonded"),
+    readings=READINGS,
+    starts: int = 16,
+    seed: int = 0,
+    progress=None,
+    workers: int = 1,
 ) -> StageResult[TransferSummary]:
     """Fit ``fit_on`` and predict ``predict`` from its fibre (module docstring): each a shipped
-    dataset's name or a :class:`~tcpa.validation.datasets.RealDataset` (a lab's own scene and data)."""
+    dataset's name or a :class:`~tcpa.validation.datasets.RealDataset` (a lab's own scene and data);
+    ``workers``: processes for the readings (the same result on any number)."""
     t0 = time.perf_counter()
     src, dst = _chosen(fit_on, predict, limits)
     src_data, dst_data = read_tensile_csv(src.data_path, src.scene), read_tensile_csv(dst.data_path, dst.scene)
     winners, won, results, content = {}, {}, [], {}
-    for reading in readings:
-        mech, src_fit = won[reading] = _winner(src, src_data, reading, starts, seed)
-        winners[reading] = mech
-        direct = fit_one(dst, dst.scene, dst_data, mech, reading, starts=starts, seed=seed)  # one per reading
-        for limit in limits:
-            if progress is not None:
-                progress(f"{src.name} -> {dst.name}: {reading} reading, {mech}, {limit}")
-            r = transfer(
-                src,
-                dst,
-                src_data,
-                dst_data,
-                mech,
-                reading,
-                limit,
-                starts=starts,
-                seed=seed,
-                src_fit=src_fit,
-                direct=direct,
-            )
-            results.append(r)
-            content[f"{reading}_{limit}"] = _group(r, dst_data)
+    n = max(1, min(int(workers), len(readings)))
+    if progress is not None:
+        progress(f"{src.name} -> {dst.name}: {len(readings)} readings x {len(limits)} limits on {n} worker(s)")
+    with local_processes(n) as ex:
+        futures = [ex.submit(_reading, src, dst, src_data, dst_data, r, tuple(limits), starts, seed) for r in readings]
+        for reading, fut in zip(readings, futures, strict=True):
+            mech, src_fit, chain = fut.result()
+            won[reading], winners[reading] = (mech, src_fit), mech
+            for limit, r in zip(limits, chain, strict=True):
+                if progress is not None:
+                    progress(f"{src.name} -> {dst.name}: {reading} reading, {mech}, {limit}")
+                results.append(r)
+                content[f"{reading}_{limit}"] = _group(r, dst_data)
     rows = [_row(r) for r in results]
     ply_rows = _ply_fits(dst, dst_data, winners, limits, starts, seed)
     iso = _isobaric(src, dst, src_data, dst_data, starts, seed, won)
