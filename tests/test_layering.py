@@ -141,17 +141,28 @@ def test_every_package_is_installed():
     assert found <= listed, sorted(found - listed)
 
 
-@pytest.mark.parametrize("args", [["--help"], ["scenes"], ["fit-thermal", "--help"]])
-def test_the_command_line_starts_without_the_heavy_libraries(args):
-    # A fresh interpreter runs the command and lists what it imported: --help, the scene list and
-    # a stage's help load none of the numerics (the stages import them when they run).
+@pytest.mark.parametrize(
+    "args, allowed", [(["--help"], ()), (["scenes"], ()), (["fit-thermal", "--help"], ()), (["doctor"], ("h5py",))]
+)
+def test_the_command_line_starts_without_the_heavy_libraries(args, allowed):
+    # A fresh interpreter runs the command and lists what it imported: --help, the scene list, a
+    # stage's help and doctor (which reads versions from h5py) load none of the numerics (the
+    # stages import them when they run; doctor --warm loads the kernel).
     code = (
         "import sys\n"
         f"sys.argv = ['tcpa', *{args!r}]\n"
         "from cli.main import app\n"
         "try:\n    app(standalone_mode=False)\nexcept SystemExit:\n    pass\n"
-        "heavy = ('numba', 'scipy', 'optuna', 'matplotlib', 'sympy', 'h5py')\n"
+        f"heavy = [m for m in ('numba', 'scipy', 'optuna', 'matplotlib', 'sympy', 'h5py') if m not in {allowed!r}]\n"
         "print('LOADED', [m for m in heavy if m in sys.modules])\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True).stdout
     assert "LOADED []" in out, out[-500:]
+
+
+def test_the_kernel_path_is_the_one_the_solver_loads():
+    # doctor names the kernel from its generated source alone (nothing imported or compiled):
+    # the same file the solver imports.
+    from tcpa.solver.kernel.build import kernel_for, kernel_path
+
+    assert kernel_path() == kernel_for().path

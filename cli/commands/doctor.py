@@ -30,13 +30,11 @@ def doctor_cmd(
     import os
     import platform
 
-    import numba
-
     from tcpa import __version__
     from tcpa.io.cache import cache_dir, unsafe_reason
     from tcpa.io.results import versions
     from tcpa.physics.registry import EFFECTS
-    from tcpa.solver.kernel.build import compiled, kernel_for
+    from tcpa.solver.kernel.build import compiled, kernel_for, kernel_path
     from tcpa.thermal.loads import LOADS
 
     typer.echo(f"tcpa {__version__} on Python {platform.python_version()} ({platform.platform()})")
@@ -44,22 +42,21 @@ def doctor_cmd(
     d = cache_dir()
     size = sum(p.stat().st_size for p in d.rglob("*") if p.is_file())
     typer.echo(f"kernel cache: {d} ({size / 1e6:.1f} MB; {unsafe_reason(d) or 'owned by you, writable by you only'})")
-    k = kernel_for()
+    path = kernel_path()
     if warm:
         import time
 
         t0 = time.perf_counter()
-        was = compiled(k.path)
-        k.compile()
+        was = compiled(path)
+        kernel_for().compile()
         typer.echo(
             f"kernel: {'loaded from the cache' if was else 'compiled'} in {time.perf_counter() - t0:.1f} s (--warm)"
         )
+    state = "compiled" if compiled(path) else "not compiled yet (the first solve, or doctor --warm, compiles it)"
+    typer.echo(f"kernel: {path.name}: {state}")
+    threads = os.environ.get("NUMBA_NUM_THREADS")
     typer.echo(
-        f"kernel: {k.path.name}: {'compiled' if compiled(k.path) else 'not compiled yet (the first solve compiles it)'}"
-    )
-    typer.echo(
-        f"threads: {numba.get_num_threads()} kernel threads "
-        f"(NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'unset')}), "
+        f"threads: {threads or os.cpu_count()} kernel threads (NUMBA_NUM_THREADS={threads or 'unset'}), "
         f"{os.cpu_count()} CPUs"
     )
     typer.echo(f"effects: {', '.join(EFFECTS.names())}")

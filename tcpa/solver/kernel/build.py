@@ -331,16 +331,25 @@ def generate(universe: Sequence) -> tuple[str, Layout, dict[str, int]]:
 
 
 def compiled(path: Path) -> bool:
-    """Whether numba's cache holds the compiled ``run_range`` of the kernel module at ``path``."""
-    import numba
+    """Whether numba's cache holds the compiled ``run_range`` of the kernel module at ``path``
+    (numba's cache folder from ``NUMBA_CACHE_DIR``, read without importing numba)."""
+    import os
 
-    where = [path.parent / "__pycache__"] + ([Path(numba.config.CACHE_DIR)] if numba.config.CACHE_DIR else [])
+    cache = os.environ.get("NUMBA_CACHE_DIR", "")
+    where = [path.parent / "__pycache__"] + ([Path(cache)] if cache else [])
     return any(any(w.rglob(f"{path.stem}.run_range-*.nbi")) for w in where if w.exists())
 
 
 def universe() -> list:
     """The registered effects a kernel is built from (strain, frame and end-load effects)."""
     return [e for e in EFFECTS.all() if isinstance(e, (StrainEffect, Frame, EndLoad))]
+
+
+def kernel_path(effects: Sequence | None = None) -> Path:
+    """Where the kernel of an effect universe (default: the registry's) lives in the cache, from
+    its generated source alone: nothing is imported or compiled."""
+    src, _, _ = generate(universe() if effects is None else list(effects))
+    return cache_dir() / f"tcpa_kernel_{hashlib.sha256(src.encode()).hexdigest()[:20]}.py"
 
 
 def kernel_for(effects: Sequence | None = None) -> Kernel:
