@@ -241,7 +241,7 @@ def test_cli_free_end_record_and_its_figures(tmp_path):
 
 
 def test_validate_takes_a_labs_own_pair():
-    from tcpa.stages.validate_transfer import _chosen
+    from tcpa.stages.validate_transfer import chosen_pair
     from tcpa.validation import RealDataset, shipped_datasets
 
     data = CONFIGS.parent / "experiments" / "data"
@@ -249,9 +249,9 @@ def test_validate_takes_a_labs_own_pair():
         RealDataset("a", data / "monocoil-0p74mm-isometric.csv", tcpa.load_scene(CONFIGS / "monocoil.toml")),
         RealDataset("b", data / "supercoil-3ply-0p74mm-isometric.csv", tcpa.load_scene(CONFIGS / "supercoil.toml")),
     ]
-    assert _chosen(own[0], own[1], ("slip",)) == (own[0], own[1])
+    assert chosen_pair(own[0], own[1], ("slip",)) == (own[0], own[1])
     shipped = {d.name: d for d in shipped_datasets(every=True)}
-    src, dst = _chosen("monocoil-0p74mm", own[1], ("slip",))
+    src, dst = chosen_pair("monocoil-0p74mm", own[1], ("slip",))
     assert src == shipped["monocoil-0p74mm"] and dst is own[1]
     r = runner.invoke(app, ["validate", "--fit-on", "x", "--fit-data", str(own[0].data_path), "--predict", "y"])
     assert r.exit_code == 2 and "x" in r.output

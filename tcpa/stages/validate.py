@@ -16,7 +16,7 @@ from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.parallel.executors import local_processes
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets, table, verdict
-from tcpa.validation.apriori import APrioriRung, apriori_rung
+from tcpa.validation.apriori import APrioriRung, a_priori, apriori_rung, single_parameters
 
 __all__ = ["ValidateSummary", "apriori_table", "bound_caveat", "table", "validate"]
 
@@ -67,7 +67,7 @@ def _rungs(chosen, measured, rows) -> tuple[list[APrioriRung], list[str]]:
     if rungs:
         worst = max(rungs, key=lambda r: r.ratio)
         ds = next(d for d in chosen if d.name == worst.dataset)
-        worst.singles = apriori_rung(ds.name, ds.scene, measured[ds.name], worst.direct_N, singles=True).singles
+        worst.singles = single_parameters(a_priori(ds.scene).scene, measured[ds.name], worst)
     return rungs, notes
 
 

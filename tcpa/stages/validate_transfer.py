@@ -26,7 +26,7 @@ from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
 from tcpa.validation.ply import as_ply
 from tcpa.validation.transfer import LADDER_TARGET_N, Transfer, isobaric_prediction, transfer
 
-__all__ = ["TransferSummary", "transfer_caveat", "validate_transfer"]
+__all__ = ["TransferSummary", "chosen_pair", "transfer_caveat", "validate_transfer"]
 
 
 @dataclass
@@ -158,7 +158,7 @@ def transfer_caveat(results: list[Transfer], won: dict[str, tuple[str, Validatio
     return "; ".join(parts)
 
 
-def _chosen(fit_on, predict, limits) -> tuple:
+def chosen_pair(fit_on, predict, limits) -> tuple:
     """The source and target datasets (a shipped dataset's name, or a lab's own
     :class:`~tcpa.validation.datasets.RealDataset`: its scene and data), after checking the names and
     limits."""
@@ -209,7 +209,7 @@ def validate_transfer(
     dataset's name or a :class:`~tcpa.validation.datasets.RealDataset` (a lab's own scene and data);
     ``workers``: processes for the readings (the same result on any number)."""
     t0 = time.perf_counter()
-    src, dst = _chosen(fit_on, predict, limits)
+    src, dst = chosen_pair(fit_on, predict, limits)
     src_data, dst_data = read_tensile_csv(src.data_path, src.scene), read_tensile_csv(dst.data_path, dst.scene)
     winners, won, results, content = {}, {}, [], {}
     n = max(1, min(int(workers), len(readings)))

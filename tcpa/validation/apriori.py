@@ -275,7 +275,7 @@ def _fit_only(scene, data, free: dict, starts: int, seed: int) -> float:
 def apriori_rung(name: str, scene, data, direct_N: float, *, singles: bool = False, starts: int = 8, seed: int = 0):
     """The a priori rung of one dataset (:class:`APrioriRung`); ``singles``: also free one
     parameter at a time from the a priori scene (validate's bounds around it)."""
-    from tcpa.validation.bounds import SLACK_BOUNDS, bounds
+    from tcpa.validation.bounds import SLACK_BOUNDS
     from tcpa.validation.scoring import data_floor
 
     ap = a_priori(scene)
@@ -288,14 +288,24 @@ def apriori_rung(name: str, scene, data, direct_N: float, *, singles: bool = Fal
         name, s0.rmse_N, slack, direct_N, data_floor(data), bonded, s0.prediction, s0.status, ap.rows, notes=ap.notes
     )
     if singles:
-        box = bounds(ap.scene, "microstructure", "normal")
-        box.pop("geometry.initial_internal_twist", None)
-        out = []
-        for pname, b in box.items():
-            rmse = _fit_only(ap.scene, data, {pname: b}, starts, seed)
-            out.append({"parameter": pname, "rmse_N": rmse, "closes_pct_of_gap": _closes(s0.rmse_N, rmse, direct_N)})
-        rung.singles = sorted(out, key=lambda r: r["rmse_N"] if math.isfinite(r["rmse_N"]) else math.inf)
+        rung.singles = single_parameters(ap.scene, data, rung, starts=starts, seed=seed)
     return rung
+
+
+def single_parameters(apriori_scene, data, rung: APrioriRung, *, starts: int = 8, seed: int = 0) -> list[dict]:
+    """One parameter at a time freed from the a priori scene (validate's bounds around it): the
+    RMSE [N] each reaches and the share of the gap to the direct fit it closes, best first."""
+    from tcpa.validation.bounds import bounds
+
+    box = bounds(apriori_scene, "microstructure", "normal")
+    box.pop("geometry.initial_internal_twist", None)
+    out = []
+    for pname, b in box.items():
+        rmse = _fit_only(apriori_scene, data, {pname: b}, starts, seed)
+        out.append(
+            {"parameter": pname, "rmse_N": rmse, "closes_pct_of_gap": _closes(rung.apriori_N, rmse, rung.direct_N)}
+        )
+    return sorted(out, key=lambda r: r["rmse_N"] if math.isfinite(r["rmse_N"]) else math.inf)
 
 
 def _closes(apriori: float, reached: float, direct: float) -> float:
