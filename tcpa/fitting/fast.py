@@ -41,6 +41,7 @@ def fit_fast(
             ftol=1e-12,
             gtol=1e-12,
             max_nfev=200,
+            workers=obj.jacobian_map,
         )
         f = float(np.sum(sol.fun**2))
         if best is None or f < best[0]:

@@ -56,7 +56,7 @@ _FIELDS = (*VARIABLES, "converged")
 FALLBACK_CHUNK = 4096
 
 
-def path_stages(scene, temperature, tol: float | None = None, **load):
+def path_stages(scene, temperature, tol: float | None = None, first=None, **load):
     """:func:`path_equilibrium` in stages: yields (result, pending), ``pending`` the flat indices
     of the points whose outcome is not yet known (their entries in the result are not final).
 
@@ -68,10 +68,12 @@ def path_stages(scene, temperature, tol: float | None = None, **load):
        others in its call), in chunks of doubling size.
 
     A caller that needs only a bound (a fit ranking its starts) stops early: far from the data
-    most points fail from rest too, each after many iterations."""
+    most points fail from rest too, each after many iterations.
+
+    ``first``: the result of stage 1 when the caller has it (:func:`first_stages`)."""
     ((kind, v),) = load.items()
     kw = {} if tol is None else {"tol": tol}
-    r = equilibrium(scene, temperature, path_axis=-1, fallback=False, path_stop="limit", **kw, **{kind: v})
+    r = first if first is not None else equilibrium(scene, temperature, **_FIRST_STAGE, **kw, **{kind: v})
     again = np.flatnonzero(r.status.ravel() != Status.CONVERGED)
     if again.size:
         Tb = np.broadcast_to(temperature, r.status.shape).ravel()
@@ -83,6 +85,19 @@ def path_stages(scene, temperature, tol: float | None = None, **load):
         _put(r, now, equilibrium(scene, Tb[now], **kw, **{kind: vb[now]}))
         size *= 2
     yield r, again
+
+
+#: The options of stage 1 of :func:`path_stages`: warm-started paths, each up to its first
+#: limit point, no fallback.
+_FIRST_STAGE = dict(path_axis=-1, fallback=False, path_stop="limit")
+
+
+def first_stages(calls: list[tuple]) -> list:
+    """Stage 1 of :func:`path_stages` of each ``(model, temperature, load)`` of ``calls`` in one
+    call of the kernel (:func:`~tcpa.solver.many.equilibria`; each result that of its own call)."""
+    from tcpa.solver.many import equilibria
+
+    return equilibria(calls, **_FIRST_STAGE)
 
 
 def _put(r, idx: np.ndarray, r2) -> None:
@@ -302,9 +317,39 @@ class Objective:
     def residuals(self, u: np.ndarray) -> np.ndarray:
         """Residuals whose squared sum is the objective: (pred - data)/sqrt(n_state)."""
         pred, _ = self._predict(self.params(u), status=False)
+        return self._residuals(pred)
+
+    def _residuals(self, pred: np.ndarray) -> np.ndarray:
         miss = pred - self.data.values
         miss[~np.isfinite(pred)] = self.penalty
         return miss * self.weights
+
+    def residuals_many(self, us) -> list[np.ndarray]:
+        """:meth:`residuals` of each of ``us``, the same arrays, with the warm-started paths of
+        every parameter set in one call of the kernel (:func:`first_stages`): a
+        finite-difference Jacobian's columns cost about one evaluation's fixed cost, not one
+        each."""
+        us = list(us)
+        self.evaluations += len(us)
+        models = [self._model(self.params(u)) for u in us]
+        which = list(range(len(self.states)))
+        loads = {i: self._load(m, which) for i, m in enumerate(models) if m is not None}
+        firsts = dict(zip(loads, first_stages([(models[i], T, ld) for i, (T, ld) in loads.items()]), strict=True))
+        out = []
+        for i, m in enumerate(models):
+            if m is None:
+                out.append(self._residuals(self._no_scene()[0]))
+                continue
+            T, ld = loads[i]
+            *_, (r, _) = path_stages(m, T, first=firsts[i], **ld)
+            out.append(self._residuals(self._rows(m, which, r, r.converged, False)[0]))
+        return out
+
+    def jacobian_map(self, fun, xs) -> list[np.ndarray]:
+        """A map-like ``workers`` for scipy's ``least_squares`` over this objective's
+        :meth:`residuals` (``fun``, wrapped by scipy): the finite-difference columns of a
+        Jacobian at once (:meth:`residuals_many`)."""
+        return [np.atleast_1d(f) for f in self.residuals_many(xs)]
 
 
 @dataclass

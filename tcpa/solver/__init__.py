@@ -13,6 +13,8 @@ module                        what it holds
 :mod:`.problem`               the low-level problem: :class:`~.problem.Problem`, batches, one
                               call of the kernel
 :mod:`.grid`                  the inputs as groups x steps, statuses decided before the solve
+:mod:`.many`                  :func:`~tcpa.solver.many.equilibria`: several models in one
+                              call of the kernel (a fit's Jacobian columns)
 :mod:`.continuation`          the fallback from the unloaded rest state
 :mod:`.params`                the kernel's parameters, packed by how they vary
 :mod:`.labelled`              named dimensions, coordinates and units

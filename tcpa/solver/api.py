@@ -75,11 +75,33 @@ def equilibrium(
         their own) or past its first point not plainly converged (``"failure"``: marked
         ``NO_CONVERGENCE``, for a bound from the converged start of each path)
     """
+    stop = _path_stop(path_stop, path_axis)
+    setup = _setup(scene, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, path_axis, tol)
+    if isinstance(setup, EquilibriumResult):
+        return setup
+    p, g, pre, dims, coords, warm = setup
+    ga = math.nan if gauge_alpha is None else float(gauge_alpha)
+    o = run_kernel(p, pack_grid(p, g), g.n, g.S, warm, tol, max_iter, pre=pre, gauge_alpha=ga, stop=stop)
+    if fallback:
+        fall_back(p, g, o, pre, warm, tol, max_iter, ga)
+    res = _to_result(p, g, o, tol)
+    res.dims, res.coords = dims, coords
+    return res
+
+
+def _path_stop(path_stop: str | None, path_axis) -> int:
+    """The kernel's ``stop`` code of ``path_stop``, checked."""
     stop = _PATH_STOP.get(path_stop)
     if stop is None or (stop and path_axis is None):
         raise InputError(
             f"path_stop = {path_stop!r}: expected None, 'limit' or 'failure', the last two with a path_axis"
         )
+    return stop
+
+
+def _setup(scene, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, path_axis, tol):
+    """(problem, grid, statuses decided before the solve, dims, coords, warm) of one call of
+    :func:`equilibrium`, or its (empty) result when the inputs have no points."""
     model = controlled(scene if isinstance(scene, Model) else build_model(scene), force, strain)
     p = Problem(model)
     sc = model.scene
@@ -99,15 +121,7 @@ def equilibrium(
     if 0 in shape:
         return empty_result(shape, sc.fiber_area, tol, p.free)
     g = prepare_grid(model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, shape, path_axis)
-    pre = pre_status(model, p, g, gauge_alpha)
-    warm = path_axis is not None
-    ga = math.nan if gauge_alpha is None else float(gauge_alpha)
-    o = run_kernel(p, pack_grid(p, g), g.n, g.S, warm, tol, max_iter, pre=pre, gauge_alpha=ga, stop=stop)
-    if fallback:
-        fall_back(p, g, o, pre, warm, tol, max_iter, ga)
-    res = _to_result(p, g, o, tol)
-    res.dims, res.coords = dims, coords
-    return res
+    return p, g, pre_status(model, p, g, gauge_alpha), dims, coords, path_axis is not None
 
 
 def _to_result(p: Problem, g: Grid, o: Outputs, tol: float) -> EquilibriumResult:

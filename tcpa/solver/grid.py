@@ -98,10 +98,10 @@ class Grid:
         """A flat per-point array in group-major order, back in the inputs' shape."""
         if not self.shape:
             return a.reshape(())
-        moved = tuple(np.delete(np.array(self.shape), self.axis)) + (self.shape[self.axis],)
+        if self.axis == len(self.shape) - 1:  # the steps are the last axis already
+            return a.reshape(self.shape)
+        moved = self.shape[: self.axis] + self.shape[self.axis + 1 :] + (self.shape[self.axis],)
         a = a.reshape(moved)
-        if self.axis == len(self.shape) - 1:
-            return a
         return np.ascontiguousarray(np.moveaxis(a, -1, self.axis))
 
 
@@ -147,8 +147,10 @@ def prepare_grid(
 
     def grid(v):
         a = np.asarray(v, dtype=float)
-        if not nd:
+        if not nd or a.ndim == 0:
             return a.reshape(1, 1)
+        if a.ndim == nd == 2 and ax == 1:  # groups x steps already (broadcastable to the shape)
+            return a
         a = np.moveaxis(a.reshape((1,) * (nd - a.ndim) + a.shape), ax, -1)
         by_group = any(k > 1 for k in a.shape[:-1])
         target = tuple(k for i, k in enumerate(shape) if i != ax) if by_group else a.shape[:-1]

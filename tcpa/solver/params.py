@@ -100,7 +100,14 @@ def pack_grid(names: tuple[str, ...], values: dict, G: int, S: int) -> GridParam
     const = np.empty(len(names))
     levels: dict[str, list] = {"g": [], "s": [], "v": []}
     for j, k in enumerate(names):
-        a = np.asarray(values[k], dtype=float)
+        v = values[k]
+        if isinstance(v, float):  # one value (the most common row): no array
+            const[j] = v
+            continue
+        a = np.asarray(v, dtype=float)
+        if a.size == 1:
+            const[j] = a.flat[0]
+            continue
         if a.ndim < 2:
             a = a.reshape((1,) * (2 - a.ndim) + a.shape)
         const[j] = a.flat[0] if a.size else np.nan

@@ -128,7 +128,10 @@ def _isobaric(src, dst, src_data, dst_data, starts, seed, src_winners: dict) -> 
         return {}
     mono_data = src_data if mono is src else dst_data
     known = src_winners if mono is src else {}
-    fits = [(r, *(known[r] if r in known else _winner(mono, mono_data, r, starts, seed))) for r in READINGS]
+    fits: list[tuple[str, str, ValidationFit]] = []
+    for r in READINGS:
+        mech_r, fit_r = known[r] if r in known else _winner(mono, mono_data, r, starts, seed)
+        fits.append((r, mech_r, fit_r))
     reading, mech, f = min(fits, key=lambda x: x[2].aic if math.isfinite(x[2].aic) else math.inf)
     values = {k: v for k, v in f.values.items() if not k.startswith("softening.")}
     over = {**mechanism_overrides(mech, reading), **values, **f.slopes}

@@ -1,0 +1,81 @@
+"""Several models in one kernel call (tcpa.solver.many): each result is that of its own call, bit
+for bit, and a fit's Jacobian columns evaluated together equal the columns one by one."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tcpa.io.data import read_tensile_csv
+from tcpa.physics.model import build_model
+from tcpa.scene import load_scene
+from tcpa.solver import equilibrium
+from tcpa.solver.many import equilibria
+from tcpa.validation.bounds import LossObjective, bounds, mechanism_overrides, tau00_from_link
+from tcpa.validation.datasets import shipped_datasets
+
+FIELDS = (
+    "alpha",
+    "l",
+    "tau_i",
+    "torque",
+    "force",
+    "strain",
+    "residual",
+    "iterations",
+    "stable",
+    "min_eigenvalue",
+    "status",
+)
+
+
+def _same(a, b) -> None:
+    for f in FIELDS:
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+
+
+def _dma_models():
+    sc = load_scene("dma")
+    twists = [20.0, 40.0, 400.0]  # the last far from the scene: points fail and fall back
+    return [build_model(sc.with_values({"geometry.initial_internal_twist": t})) for t in twists]
+
+
+@pytest.mark.parametrize("options", [dict(path_axis=-1, fallback=False, path_stop="limit"), dict(path_axis=-1), dict()])
+def test_each_result_is_its_own_call(options):
+    models = _dma_models()
+    T = np.array([[25.0], [45.0], [62.0], [np.nan]])  # a non-finite input: decided before the solve
+    F = np.linspace(0.0, 3.0, 40)[None, :]
+    many = equilibria([(m, T, {"force": F}) for m in models], **options)
+    alone = [equilibrium(m, T, force=F, **options) for m in models]
+    for a, b in zip(many, alone, strict=True):
+        _same(a, b)
+    # the calls differ (the check can fail): the models' helices are not one another's
+    assert not np.array_equal(many[0].alpha, many[1].alpha, equal_nan=True)
+    statuses = set(np.unique(np.concatenate([r.status.ravel() for r in many])))
+    assert len(statuses) >= 2
+
+
+def test_calls_that_cannot_share_run_alone():
+    m = _dma_models()[0]
+    T = np.array([[30.0]])
+    calls = [(m, T, {"force": np.linspace(0, 1, 5)[None, :]}), (m, T, {"force": np.linspace(0, 1, 7)[None, :]})]
+    for a, (mm, t, ld) in zip(equilibria(calls), calls, strict=True):
+        _same(a, equilibrium(mm, t, **ld))
+
+
+@pytest.mark.parametrize("mechanism", ["microstructure", "untwist", "both"])
+def test_jacobian_columns_together_equal_one_by_one(mechanism):
+    ds = shipped_datasets()[0]
+    data = read_tensile_csv(ds.data_path, ds.scene)
+    over = mechanism_overrides(mechanism, "normal")
+    tau00 = tau00_from_link(ds.scene)
+    if tau00 is not None:
+        over["geometry.initial_internal_twist"] = tau00
+    base = ds.scene.with_values(over)
+    obj = LossObjective(base, data, bounds(base, mechanism, "normal"))
+    rng = np.random.default_rng(3)
+    u0 = rng.uniform(0.2, 0.8, len(obj.names))
+    us = [u0] + [u0 + 1e-7 * np.eye(len(u0))[j] for j in range(len(u0))] + [rng.uniform(0, 1, len(u0))]
+    together = obj.residuals_many(us)
+    for u, r in zip(us, together, strict=True):
+        np.testing.assert_array_equal(r, obj.residuals(u))
