@@ -32,6 +32,11 @@ from tcpa.scene import Scene
 GEOMETRIC_REST = ("alpha_0", "l_0", "tau_00", "link_0", "kappa_p", "tau_p", "tau_r")
 
 
+#: Temperature arrays of at most this many points have their rigidities remembered
+#: (:meth:`Model.rigidities`).
+_REMEMBER_BELOW = 4096
+
+
 @dataclass
 class Model:
     """A scene turned into numbers: its effects, their reference rigidities and rest constants,
@@ -47,6 +52,7 @@ class Model:
         self.reference_rigidities = assembly.section_rigidities(self.scene, self.effects, self.part_rigidities)
         self.rest = rest_constants(self.scene, effects=self.effects, ref=self.reference_rigidities)
         self._kernel = None
+        self._rigidities_of: tuple | None = None  # (key of the last temperatures, their rigidities)
 
     # -- the effects by kind -----------------------------------------------------------------
     def _of(self, kind: type) -> list:
@@ -82,8 +88,18 @@ class Model:
         return self.rigidity_scale / np.asarray(l_0, dtype=float) ** 2
 
     def rigidities(self, temperature) -> Quantities:
-        """Rigidities at ``temperature`` [C] (any shape), by the scene's temperature law."""
-        return assembly.rigidities_at(self.scene, self.effects, temperature, self.part_rigidities)
+        """Rigidities at ``temperature`` [C] (any shape), by the scene's temperature law. The
+        last temperatures asked are remembered (a solve asks for its statuses and its
+        rows at the same ones); each call gets its own mapping."""
+        T = np.asarray(temperature, dtype=float)
+        key = (T.shape, T.tobytes()) if T.size <= _REMEMBER_BELOW else None
+        last = self._rigidities_of
+        if key is not None and last is not None and last[0] == key:
+            return Quantities(last[1])
+        rig = assembly.rigidities_at(self.scene, self.effects, T, self.part_rigidities)
+        if key is not None:
+            self._rigidities_of = (key, rig)
+        return Quantities(rig)
 
     def outside_range(self, temperature) -> np.ndarray:
         """Where a rigidity that must be positive is not, at ``temperature`` [C] (any shape): the

@@ -107,10 +107,7 @@ class Problem:
         self.flags = (self.force_control, self.clamped, self.mask)
         # The free coordinates as the kernel chooses them (one rule, compiled; numba is imported
         # with the first problem, not with the package).
-        from tcpa.solver.kernel.numerics.linalg import free_set
-
-        free, nf = free_set(*self.flags)
-        self.free = tuple(int(f) for f in free[:nf])
+        self.free = _free_coordinates(self.flags)
         self._readers = {r: e for e in model.strain_effects for r in e.rows}
 
     def coords(self, alpha, l, tau_i, b: Batch) -> np.ndarray:
@@ -237,6 +234,20 @@ class Outputs:
 
 
 _NO_PRE = np.empty(0, dtype=np.int8)
+_FREE: dict[tuple, tuple[int, ...]] = {}
+
+
+def _free_coordinates(flags: tuple) -> tuple[int, ...]:
+    """The free coordinates of the kernel's flags, as the kernel chooses them (one rule,
+    compiled, asked once per flags; numba is imported with the first problem, not with the
+    package)."""
+    free = _FREE.get(flags)
+    if free is None:
+        from tcpa.solver.kernel.numerics.linalg import free_set
+
+        f, nf = free_set(*flags)
+        free = _FREE[flags] = tuple(int(x) for x in f[:nf])
+    return free
 
 
 def run_kernel(
