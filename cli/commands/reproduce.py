@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from ..common import AllowPartialOpt, OverwriteOpt, app, guarded, print_table
+from ..common import AllowPartialOpt, FitWorkersOpt, OverwriteOpt, app, fit_workers, guarded, print_table
 
 
 @app.command("reproduce")
@@ -16,6 +16,7 @@ def reproduce_cmd(
     overwrite: bool = OverwriteOpt,
     quiet: bool = typer.Option(False, "--quiet"),
     allow_partial: bool = AllowPartialOpt,
+    workers: int | None = FitWorkersOpt,
 ):
     """Run the stages end to end on the bundled data and evaluate the paper's claims."""
     from tcpa.paper.reproduce import reproduce
@@ -28,7 +29,8 @@ def reproduce_cmd(
             if not quiet and not bar.enabled:
                 typer.echo(msg)
 
-        res = guarded(lambda: reproduce(out, full=full, overwrite=overwrite, echo=step))
+        n = fit_workers(workers)
+        res = guarded(lambda: reproduce(out, full=full, overwrite=overwrite, echo=step, workers=n))
     partial = [r for r in res["stages"] if r.partial]
     n = len(res["stages"])
     clean = sum(1 for r in res["stages"] if r.clean)

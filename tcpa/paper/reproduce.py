@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import time
 from datetime import datetime
 from pathlib import Path
@@ -25,6 +26,7 @@ from tcpa.paper.claims import (
     claim_moduli,
     claim_work_twist,
 )
+from tcpa.parallel.executors import LocalProcesses, in_process
 from tcpa.scene import load_scene
 from tcpa.stages.fit_coupling import fit_coupling
 from tcpa.stages.fit_fiber import fit_fiber
@@ -42,10 +44,16 @@ def _saved(res: StageResult, path: Path) -> StageResult:
 
 def _figures(run: Path, cfg: Path, stage_results) -> list[Path]:
     from tcpa.paper.figures import figure_existence, figure_isotropic
-    from tcpa.plot import plot_result
 
     figs = figure_isotropic(load_scene(cfg / "dma.toml"), run)
     figs.append(figure_existence(load_scene(cfg / "dma.toml"), run))
+    return figs + _plots(stage_results)
+
+
+def _plots(stage_results) -> list[Path]:
+    from tcpa.plot import plot_result
+
+    figs: list[Path] = []
     for r in stage_results:
         figs += plot_result(r.path)
     return figs
@@ -182,9 +190,13 @@ def _stages(run: Path, cfg: Path, exp: Path, full: bool, say) -> dict:
             )
             for frame in ("normal", "material")
         }
-    say("validate: every REAL dataset, both readings, three mechanisms ...")
-    val = _saved(validate(starts=32 if full else 8), run / "validate.h5")
-    return dict(fit_fiber=ff, fit_coupling=fc, dma=sd, isobaric=si, sweep=sw, real=real, validate=val, grid=grid)
+    return dict(fit_fiber=ff, fit_coupling=fc, dma=sd, isobaric=si, sweep=sw, real=real, grid=grid)
+
+
+def _validate(full: bool, workers: int) -> StageResult:
+    """The validation stage of the run (a worker process's task: its fits on ``workers``
+    processes of its own, which take both cores once the other stages are done)."""
+    return validate(starts=32 if full else 8, workers=workers)
 
 
 def _claims(run: Path, cfg: Path, st: dict, full: bool, say) -> list[dict]:
@@ -239,9 +251,13 @@ def _write_claims(run: Path, claims: list[dict]) -> Path:
     return claims_path
 
 
-def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: bool = False, echo=None) -> dict:
+def reproduce(
+    out: str | Path | None = None, *, full: bool = False, overwrite: bool = False, echo=None, workers: int | None = None
+) -> dict:
     """Run the stages end to end and evaluate the claims. Quick mode: small trial budgets and
-    grids (CI); ``full``: the paper's protocol (5000 trials per case) and the full grids."""
+    grids (CI); ``full``: the paper's protocol (5000 trials per case) and the full grids.
+    ``workers``: 1 runs everything in this process; more (default: the machine's cores) runs
+    the validation on a worker process beside the other stages (the results are the same)."""
     say = echo or (lambda *_: None)
     cfg = configs_dir()
     exp = experiments_dir()
@@ -250,17 +266,25 @@ def reproduce(out: str | Path | None = None, *, full: bool = False, overwrite: b
         raise FileExistsError(f"{run} exists and is not empty; pass --overwrite to replace its results")
     run.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    st = _stages(run, cfg, exp, full, say)
-    claims = _claims(run, cfg, st, full, say)
-    claims_path = _write_claims(run, claims)
-    say("figures and report ...")
-    real = st["real"]
-    figures = _figures(
-        run,
-        cfg,
-        [st[k] for k in ("fit_fiber", "fit_coupling", "dma", "isobaric", "sweep", "validate")]
-        + ([real["normal"], real["material"]] if real else []),
-    )
+    # The validation is independent of the other stages: on a second core it runs beside them
+    # (a worker process of one kernel thread; its fits are the same on any number of workers).
+    n = int(workers or os.cpu_count() or 1)
+    with LocalProcesses(1) if n > 1 else in_process() as ex:
+        say("validate: every REAL dataset, both readings, three mechanisms (beside the other stages) ...")
+        pending = ex.submit(_validate, full, n)
+        st = _stages(run, cfg, exp, full, say)
+        claims = _claims(run, cfg, st, full, say)
+        claims_path = _write_claims(run, claims)
+        say("figures and report ...")
+        real = st["real"]
+        figures = _figures(
+            run,
+            cfg,
+            [st[k] for k in ("fit_fiber", "fit_coupling", "dma", "isobaric", "sweep")]
+            + ([real["normal"], real["material"]] if real else []),
+        )
+        st["validate"] = _saved(pending.result(), run / "validate.h5")
+    figures += _plots([st["validate"]])
     report = _report(
         run, claims, st["fit_fiber"], st["fit_coupling"], real, figures, full, time.perf_counter() - t0, st["validate"]
     )
