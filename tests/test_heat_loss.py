@@ -88,3 +88,19 @@ def test_a_run_with_heat_loss_effects_keeps_its_energy_balance():
     loss = np.array([lump.conductance(x, 25.0) * (x - 25.0) for x in T])
     lost = float(np.sum(0.5 * (loss[1:] + loss[:-1]) * np.diff(t)))
     assert 0.2 * 60.0 == pytest.approx(lump.C_th * (T[-1] - 25.0) + lost, rel=1e-5)
+
+
+def test_each_effects_step_function_is_its_conductance_to_the_last_bit():
+    """What a time step calls (``conductance_of``, constants computed once) is the effect's
+    ``conductance`` exactly, and the lumped loss their sum in order, from zero."""
+    sc = _scene(NATURAL)
+    A, D = surface_area(sc), outer_diameter(sc)
+    effects = [e for e in build_model(sc).effects if e.name in ("natural_convection", "radiation")]
+    assert len(effects) == 2
+    lump = lumped_for(sc)
+    for T in np.concatenate([np.linspace(-20.0, 250.0, 541), [25.0, 25.0 + 1e-9]]):
+        for T_amb in (25.0, 40.0):
+            parts = [e.conductance(sc, A, D, float(T), T_amb) for e in effects]
+            for e, v in zip(effects, parts, strict=True):
+                assert e.conductance_of(sc, A, D)(float(T), T_amb) == v
+            assert lump.loss(float(T), T_amb) == 0.0 + sum(parts)

@@ -133,8 +133,7 @@ def lumped_for(scene) -> Lumped:
     if effects:
         G_const = 0.0 if any(e.replaces_convection for e in effects) else h * area
 
-        def loss(T: float, T_amb: float) -> float:
-            return G_const + sum(e.conductance(scene, area, outer, T, T_amb) for e in effects)
+        loss = _sum_of(G_const, [e.conductance_of(scene, area, outer) for e in effects])
 
         G = loss(a.ambient + a.convection_dT, a.ambient)
     f = a.coating_mass_fraction  # the coating's mass is f/(1 - f) of the fibre's
@@ -146,6 +145,18 @@ def lumped_for(scene) -> Lumped:
         T_0=a.ambient,
         loss=loss,
     )
+
+
+def _sum_of(G_const: float, parts: list[Callable[[float, float], float]]) -> Callable[[float, float], float]:
+    """``G_const`` plus the sum of the conductances ``parts`` at (T, T_amb), added in order from
+    zero (one or two parts, the usual cases, without the generator)."""
+    if len(parts) == 1:
+        (f,) = parts
+        return lambda T, T_amb: G_const + f(T, T_amb)
+    if len(parts) == 2:
+        f, f2 = parts
+        return lambda T, T_amb: G_const + (f(T, T_amb) + f2(T, T_amb))
+    return lambda T, T_amb: G_const + sum(f(T, T_amb) for f in parts)
 
 
 def ramp_fraction(rate: float, t_r: float, span: float) -> float:

@@ -80,16 +80,24 @@ def thermal_path(scene, t: np.ndarray, u: np.ndarray, lump: Lumped | None = None
     T[0] = a.ambient
     if a.input == "bath":
         lump = Lumped(lump.C_th, a.bath_h * surface_area(scene), lump.R_0, lump.beta, lump.T_0)
+    # Python floats step by step (numpy scalars cost several times more per operation; the
+    # values are the same).
+    times, inputs, amb = t.tolist(), np.asarray(u, dtype=float).tolist(), float(a.ambient)
+    Ts, Ps = [amb], [0.0] * n
+    step = lump.step
     for i in range(n - 1):
-        dt = t[i + 1] - t[i]
+        dt = times[i + 1] - times[i]
         if a.input == "current":
-            T[i + 1], P[i] = lump.step(T[i], dt, current=float(u[i]), T_amb=a.ambient)
+            Tn, Ps[i] = step(Ts[i], dt, current=inputs[i], T_amb=amb)
         elif a.input == "voltage":
-            T[i + 1], P[i] = lump.step(T[i], dt, voltage=float(u[i]), T_amb=a.ambient)
+            Tn, Ps[i] = step(Ts[i], dt, voltage=inputs[i], T_amb=amb)
         elif a.input == "power":
-            T[i + 1], P[i] = lump.step(T[i], dt, power=float(u[i]), T_amb=a.ambient)
+            Tn, Ps[i] = step(Ts[i], dt, power=inputs[i], T_amb=amb)
         else:  # bath: the ambient follows the profile
-            T[i + 1], _ = lump.step(T[i], dt, power=0.0, T_amb=float(u[i]))
+            Tn, _ = step(Ts[i], dt, power=0.0, T_amb=inputs[i])
+        Ts.append(Tn)
+    T[:] = Ts
+    P[:] = Ps
     return T, P
 
 

@@ -63,3 +63,20 @@ class NaturalConvection(HeatLoss):
     def conductance(self, scene, area_m2, outer_diameter_m, T, T_amb):
         h = natural_convection_h(outer_diameter_m, T - T_amb, T_amb) * scene.actuation.h_scale
         return h * area_m2
+
+    def conductance_of(self, scene, area_m2, outer_diameter_m):
+        """:meth:`conductance` with the correlation's constants computed once: the same
+        operations in the same order, so the same values to the last bit (tested)."""
+        g, nu_alpha, k = AIR["g"], AIR["nu"] * AIR["alpha"], AIR["k"]
+        D, D3 = outer_diameter_m, outer_diameter_m**3
+        shape = (1 + (0.559 / AIR["Pr"]) ** (9 / 16)) ** (8 / 27)
+        scale = scene.actuation.h_scale
+
+        def G(T: float, T_amb: float) -> float:
+            dT = max(abs(T - T_amb), 1e-3)
+            beta = 1.0 / (T_amb + 273.15 + 0.5 * dT)
+            Ra = g * beta * dT * D3 / nu_alpha
+            Nu = (0.60 + 0.387 * Ra ** (1 / 6) / shape) ** 2
+            return Nu * k / D * scale * area_m2
+
+        return G

@@ -46,3 +46,13 @@ class Radiation(HeatLoss):
 
     def conductance(self, scene, area_m2, outer_diameter_m, T, T_amb):
         return radiative_conductance(scene.actuation.emissivity, area_m2, T, T_amb)
+
+    def conductance_of(self, scene, area_m2, outer_diameter_m):
+        """:meth:`conductance` with ``eps sigma A`` computed once (the same values)."""
+        c = scene.actuation.emissivity * SIGMA * area_m2
+
+        def G(T: float, T_amb: float) -> float:
+            Tk, Ta = T + KELVIN, T_amb + KELVIN
+            return c * (Tk * Tk + Ta * Ta) * (Tk + Ta)
+
+        return G
