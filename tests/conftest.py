@@ -36,6 +36,7 @@ HEAVY = {
     "test_a_dask_worker_killed_mid_sweep_changes_nothing",
     "test_an_isotonic_displacement_run_is_fitted_too",
     "test_chunked_sweep_on_two_workers_equals_the_single_process_sweep",
+    "test_quick_rows_time_this_tree_against_a_checkout",
 }
 
 

@@ -24,9 +24,21 @@ def benchmark_cmd(
     out: Path = typer.Option(Path("runs/benchmark"), "--out", help="folder for the result"),
     overwrite: bool = OverwriteOpt,
     check: bool = typer.Option(False, "--check", help="exit 1 when a floor of the benchmark is not held (CI)"),
+    commands: bool = typer.Option(
+        False, "--commands", help="time whole commands instead (fresh interpreters: --help, stages, validate, ...)"
+    ),
+    against: Path | None = typer.Option(
+        None, "--against", help="with --commands: a checkout of other code (an earlier commit), run interleaved"
+    ),
+    rounds: int = typer.Option(2, "--rounds", help="with --commands: runs of each command per tree"),
 ):
-    """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost."""
+    """Solver throughput (batched, warm-started, vs a per-point scipy loop), sweep cost, fit cost;
+    with --commands, the wall time of whole commands (this tree against --against)."""
     from tcpa.benchmark.reports import benchmark_report
+
+    if commands:
+        _commands(out, quick, against, rounds, overwrite)
+        return
 
     res, target = guarded(
         lambda: benchmark_report(
@@ -104,3 +116,32 @@ def benchmark_cmd(
         typer.secho(f"benchmark: {len(failed)} floor(s) not held: {'; '.join(failed)}", fg=typer.colors.RED, err=True)
         if check:
             raise typer.Exit(1)
+
+
+def _commands(out: Path, quick: bool, against: Path | None, rounds: int, overwrite: bool) -> None:
+    from tcpa.benchmark.reports import commands_report
+
+    if rounds < 1:
+        raise typer.BadParameter(f"--rounds {rounds}: need at least 1")
+    rows, target = guarded(
+        lambda: commands_report(
+            out, quick=quick, against=against, rounds=rounds, overwrite=overwrite, command=plain_command()
+        )
+    )
+    table = []
+    for r in rows:
+        row = {"command": r["command"], "this [s]": r["this_s"]}
+        if against is not None:
+            row.update({"other [s]": r["other_s"], "this/other": f"{r['this/other']:.2f}"})
+        row["target [s]"] = "" if r["target_s"] != r["target_s"] else f"{r['target_s']:g}"
+        row["note"] = r["note"]
+        table.append(row)
+    how = " (interleaved with --against)" if against else ""
+    print_table(f"whole commands, wall time of each round in a fresh interpreter{how}", table)
+    typer.echo(f"written: {target}, {target.with_suffix('.json')}")
+    failed = [r["command"] for r in rows if "failed" in r["note"]]
+    if failed:
+        typer.secho(
+            f"benchmark --commands: {len(failed)} command(s) failed: {', '.join(failed)}", fg=typer.colors.RED, err=True
+        )
+        raise typer.Exit(1)

@@ -98,6 +98,25 @@ def benchmark_report(
     return res, target
 
 
+def commands_report(
+    out: Path, *, quick: bool = False, against=None, rounds: int = 2, overwrite: bool = False, command=None
+):
+    """The waits of whole commands (:func:`tcpa.benchmark.commands.command_rows`) to
+    benchmark-commands.{h5,json}."""
+    from tcpa.benchmark.commands import command_rows
+
+    res, target = timed_report(
+        out,
+        "benchmark-commands",
+        overwrite,
+        lambda: command_rows(quick=quick, against=against, rounds=rounds),
+        lambda rows: {"commands": rows_to_group(rows), "against": str(against or ""), "rounds": int(rounds)},
+        command=command,
+    )
+    target.with_suffix(".json").write_text(json.dumps({"against": str(against or ""), "rows": res}, indent=1))
+    return res, target
+
+
 def accuracy_report(out: Path, *, quick: bool = False, overwrite: bool = False, command=None):
     """Error against time (:func:`tcpa.testing.accuracy.run_accuracy`) to accuracy.h5 (and its CSVs, PNG)."""
     from tcpa.testing.accuracy import run_accuracy

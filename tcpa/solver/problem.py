@@ -238,14 +238,14 @@ _FREE: dict[tuple, tuple[int, ...]] = {}
 
 
 def _free_coordinates(flags: tuple) -> tuple[int, ...]:
-    """The free coordinates of the kernel's flags, as the kernel chooses them (one rule,
-    compiled, asked once per flags; numba is imported with the first problem, not with the
-    package)."""
+    """The free coordinates of the kernel's flags, as the kernel chooses them (its one rule,
+    run here as Python: calling the compiled function would load it from numba's cache on its
+    own; asked once per flags)."""
     free = _FREE.get(flags)
     if free is None:
         from tcpa.solver.kernel.numerics.linalg import free_set
 
-        f, nf = free_set(*flags)
+        f, nf = free_set.py_func(*flags)
         free = _FREE[flags] = tuple(int(x) for x in f[:nf])
     return free
 

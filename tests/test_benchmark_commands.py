@@ -1,0 +1,40 @@
+"""The whole-command benchmark (``tcpa benchmark --commands``): both trees timed round by round,
+the ratio of their bests, and clear refusals."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+import tcpa
+from tcpa.benchmark.commands import COMMANDS, command_rows
+
+ROOT = Path(tcpa.__file__).resolve().parents[1]
+
+
+def test_against_must_be_a_checkout(tmp_path):
+    with pytest.raises(FileNotFoundError, match="not a tcpa checkout"):
+        command_rows(quick=True, against=tmp_path, rounds=1)
+
+
+def test_every_row_names_what_it_runs():
+    names = [c.name for c in COMMANDS]
+    assert len(names) == len(set(names))
+    assert [c.name for c in COMMANDS if c.cold] == ["simulate-dma dma, empty caches"]
+    # the quick table is what CI can afford: no validation, no reproduction, no compile
+    assert not any(c.cold or c.args[0] in ("validate", "reproduce", "fit-thermal") for c in COMMANDS if c.quick)
+
+
+def test_quick_rows_time_this_tree_against_a_checkout():
+    if not (ROOT / "cli" / "__init__.py").is_file():
+        pytest.skip("the package is installed, not a checkout: no tree to run against")
+    rows = command_rows(quick=True, against=ROOT, rounds=1)
+    assert [r["command"] for r in rows] == [c.name for c in COMMANDS if c.quick]
+    for r in rows:
+        assert r["note"] in ("", "target: the stage's fixed cost"), r["note"]
+        a, b = r["this_best_s"], r["other_best_s"]
+        assert 0 < a < 60 and 0 < b < 60
+        assert r["this/other"] == pytest.approx(a / b)
+        assert math.isnan(r["target_s"]) or r["target_s"] > 0
