@@ -5,6 +5,7 @@ The readings, mechanisms, physical bounds and scores are those of :mod:`tcpa.val
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,7 +17,7 @@ from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
 from tcpa.parallel.executors import local_processes
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets, table, verdict
-from tcpa.validation.apriori import APrioriRung, a_priori, apriori_rung, single_parameters
+from tcpa.validation.apriori import APrioriRung, a_priori, apriori_rung, single_fits, with_gap_closed
 
 __all__ = ["ValidateSummary", "apriori_table", "bound_caveat", "table", "validate"]
 
@@ -52,22 +53,34 @@ def apriori_table(rungs: list[APrioriRung]) -> list[dict]:
     ]
 
 
-def _rungs(chosen, measured, rows) -> tuple[list[APrioriRung], list[str]]:
+def _apriori_task(ds, data) -> tuple[APrioriRung | None, list[dict], str]:
+    """A dataset's a priori rung and its single-parameter fits, before any direct fit (a worker
+    process's task; the rung's direct fit is set when it is known): (rung or None, fits, why
+    there is none)."""
+    try:
+        rung = apriori_rung(ds.name, ds.scene, data, math.nan)
+    except SceneError as e:
+        return None, [], f"{ds.name}: no a priori prediction ({e})"
+    return rung, single_fits(a_priori(ds.scene).scene, data), ""
+
+
+def _rungs(chosen, aprioris, rows) -> tuple[list[APrioriRung], list[str]]:
     """The a priori rung of every dataset whose specimen has a datasheet, against its best
     direct fit; the single parameters freed for the one it misses most."""
-    rungs, notes = [], []
-    for ds in chosen:
+    rungs, notes, singles = [], [], {}
+    for ds, (rung, fits_1, why) in zip(chosen, aprioris, strict=True):
         fits = [r.rmse_N for r in rows if r.dataset == ds.name and r.failed_points == 0]
         if not fits:
             continue
-        try:
-            rungs.append(apriori_rung(ds.name, ds.scene, measured[ds.name], min(fits)))
-        except SceneError as e:
-            notes.append(f"{ds.name}: no a priori prediction ({e})")
+        if rung is None:
+            notes.append(why)
+            continue
+        rung.direct_N = min(fits)
+        rungs.append(rung)
+        singles[ds.name] = fits_1
     if rungs:
         worst = max(rungs, key=lambda r: r.ratio)
-        ds = next(d for d in chosen if d.name == worst.dataset)
-        worst.singles = single_parameters(a_priori(ds.scene).scene, measured[ds.name], worst)
+        worst.singles = with_gap_closed(singles[worst.dataset], worst)
     return rungs, notes
 
 
@@ -125,22 +138,25 @@ def _chosen_datasets(datasets, scene, data, data_dir) -> list[RealDataset]:
     return chosen
 
 
-def _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, progress) -> list[ValidationFit]:
-    """Every dataset x reading x mechanism fitted, on ``workers`` processes, in that order."""
+def _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, progress) -> tuple[list, list]:
+    """Every dataset x reading x mechanism fitted, on ``workers`` processes, in that order, and
+    beside them each dataset's a priori rung (:func:`_apriori_task`)."""
     tasks = [(ds, reading, mech) for ds in chosen for reading in readings for mech in mechanisms]
     n = max(1, min(int(workers), len(tasks)))
     if progress is not None:
-        progress(f"validate: {len(tasks)} fits on {n} worker{'s' if n > 1 else ''}")
+        progress(f"validate: {len(tasks)} fits and {len(chosen)} a priori rungs on {n} worker{'s' if n > 1 else ''}")
     rows = []
     with local_processes(n) as ex:
         futures = [
             ex.submit(_fit_task, ds, measured_by[ds.name], mech, reading, starts, seed) for ds, reading, mech in tasks
         ]
+        rung_futures = [ex.submit(_apriori_task, ds, measured_by[ds.name]) for ds in chosen]
         for (ds, reading, mech), fut in zip(tasks, futures, strict=True):
             rows.append(fut.result())
             if progress is not None:
                 progress(f"{ds.name} {reading} {mech}: RMSE {rows[-1].rmse_N:.4g} N")
-    return rows
+        aprioris = [f.result() for f in rung_futures]
+    return rows, aprioris
 
 
 def validate(
@@ -180,13 +196,14 @@ def validate(
             }
         }
         content[ds.name] = g
-    rows += _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, progress)
+    fitted, aprioris = _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, progress)
+    rows += fitted
     for r in rows:
         content[r.dataset][f"{r.reading}/{r.mechanism}"] = _fit_group(r)
     for ds in chosen:
         v = verdict([r for r in rows if r.dataset == ds.name])
         content[ds.name]["verdict"] = {k: s for k, s in v.items()}
-    rungs, notes = _rungs(chosen, measured_by, rows)
+    rungs, notes = _rungs(chosen, aprioris, rows)
     for rung in rungs:
         content[rung.dataset]["apriori"] = _rung_group(rung)
     verdicts = {d.name: verdict([r for r in rows if r.dataset == d.name]) for d in chosen}

@@ -295,17 +295,23 @@ def apriori_rung(name: str, scene, data, direct_N: float, *, singles: bool = Fal
 def single_parameters(apriori_scene, data, rung: APrioriRung, *, starts: int = 8, seed: int = 0) -> list[dict]:
     """One parameter at a time freed from the a priori scene (validate's bounds around it): the
     RMSE [N] each reaches and the share of the gap to the direct fit it closes, best first."""
+    return with_gap_closed(single_fits(apriori_scene, data, starts=starts, seed=seed), rung)
+
+
+def single_fits(apriori_scene, data, *, starts: int = 8, seed: int = 0) -> list[dict]:
+    """The fits of :func:`single_parameters` (parameter, RMSE [N]), best first: they need no
+    direct fit, so they can run beside it."""
     from tcpa.validation.bounds import bounds
 
     box = bounds(apriori_scene, "microstructure", "normal")
     box.pop("geometry.initial_internal_twist", None)
-    out = []
-    for pname, b in box.items():
-        rmse = _fit_only(apriori_scene, data, {pname: b}, starts, seed)
-        out.append(
-            {"parameter": pname, "rmse_N": rmse, "closes_pct_of_gap": _closes(rung.apriori_N, rmse, rung.direct_N)}
-        )
+    out = [{"parameter": p, "rmse_N": _fit_only(apriori_scene, data, {p: b}, starts, seed)} for p, b in box.items()]
     return sorted(out, key=lambda r: r["rmse_N"] if math.isfinite(r["rmse_N"]) else math.inf)
+
+
+def with_gap_closed(fits: list[dict], rung: APrioriRung) -> list[dict]:
+    """:func:`single_fits` rows with the share of the rung's gap each closes [%]."""
+    return [dict(r, closes_pct_of_gap=_closes(rung.apriori_N, r["rmse_N"], rung.direct_N)) for r in fits]
 
 
 def _closes(apriori: float, reached: float, direct: float) -> float:
