@@ -93,24 +93,17 @@ def _group(r: Transfer, data) -> dict:
     return g
 
 
-def _ply_fits(target, data, winners, limits, starts, seed) -> list[dict]:
-    """The target fitted directly as a ply of fibres: are its rigidities still at a bound?"""
-    if target.scene.specimen.fibers == 1:
-        return []
-    rows = []
-    for reading, mech in winners.items():
-        for limit in limits:
-            f = fit_one(target, as_ply(target.scene, limit), data, mech, reading, starts=starts, seed=seed)
-            rows.append(
-                {
-                    "reading": reading,
-                    "mechanism": mech,
-                    "limit": limit,
-                    "rmse_N": f.rmse_N,
-                    "at_bound": ", ".join(f.at_bound) or "-",
-                }
-            )
-    return rows
+def _ply_fit(target, data, mech, reading, limit, starts, seed) -> dict:
+    """The target fitted directly as a ply of fibres under one slip limit (a worker's task): are
+    its rigidities still at a bound?"""
+    f = fit_one(target, as_ply(target.scene, limit), data, mech, reading, starts=starts, seed=seed)
+    return {
+        "reading": reading,
+        "mechanism": mech,
+        "limit": limit,
+        "rmse_N": f.rmse_N,
+        "at_bound": ", ".join(f.at_bound) or "-",
+    }
 
 
 def _temperatures(src, dst) -> tuple[float, float]:
@@ -218,18 +211,24 @@ def validate_transfer(
     n = max(1, min(int(workers), len(readings)))
     if progress is not None:
         progress(f"{src.name} -> {dst.name}: {len(readings)} readings x {len(limits)} limits on {n} worker(s)")
+    ply = dst.scene.specimen.fibers != 1  # the target fitted directly as a ply too
     with local_processes(n) as ex:
         futures = [ex.submit(_reading, src, dst, src_data, dst_data, r, tuple(limits), starts, seed) for r in readings]
+        ply_futures = []
         for reading, fut in zip(readings, futures, strict=True):
             mech, src_fit, chain = fut.result()
             won[reading], winners[reading] = (mech, src_fit), mech
+            # The reading's ply fits go to the workers as soon as its mechanism is known.
+            ply_futures += [
+                ex.submit(_ply_fit, dst, dst_data, mech, reading, limit, starts, seed) for limit in limits if ply
+            ]
             for limit, r in zip(limits, chain, strict=True):
                 if progress is not None:
                     progress(f"{src.name} -> {dst.name}: {reading} reading, {mech}, {limit}")
                 results.append(r)
                 content[f"{reading}_{limit}"] = _group(r, dst_data)
+        ply_rows = [f.result() for f in ply_futures]
     rows = [_row(r) for r in results]
-    ply_rows = _ply_fits(dst, dst_data, winners, limits, starts, seed)
     iso = _isobaric(src, dst, src_data, dst_data, starts, seed, won)
     if iso:
         content["isobaric_prediction"] = iso
