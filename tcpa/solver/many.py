@@ -136,7 +136,7 @@ def _stacked_rows(ps: list[Problem], gs: list[Grid]) -> GridParams:
                 merged[k] = arrs[0]
                 continue
         width = S if any(a.shape[1] > 1 for a in arrs) else 1
-        merged[k] = np.concatenate([np.broadcast_to(a, (G, width)) for a in arrs])
+        merged[k] = np.concatenate([a if a.shape == (G, width) else np.broadcast_to(a, (G, width)) for a in arrs])
     return _pack_rows(names, merged, len(gs) * G, S)
 
 
