@@ -42,7 +42,9 @@ PlotOpt = typer.Option(False, "--plot", help="also write the result's figures (P
 WorkersOpt = typer.Option(1, "--workers", help="local worker processes (1: this process, all cores)")
 #: Independent fits (mechanisms, readings) run on this many processes by default: the cores.
 FitWorkersOpt = typer.Option(
-    None, "--workers", help="processes for the independent fits (default: the machine's cores; 1: this process)"
+    None,
+    "--workers",
+    help="processes for the independent fits, this one included (default: the machine's cores; 1: this process)",
 )
 
 

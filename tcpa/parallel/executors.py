@@ -117,6 +117,118 @@ def local_processes(workers: int) -> Executor:
     return in_process() if int(workers) <= 1 else LocalProcesses(workers)
 
 
+class _Shared:
+    """A task of :class:`HereAndProcesses`: waiting, on a worker process, or run here."""
+
+    def __init__(self, owner: HereAndProcesses, fn, args):
+        self._owner, self._fn, self._args = owner, fn, args
+        self.future: cf.Future | None = None  # set when a worker process has it
+        self.here: _Done | None = None  # set when this process ran it
+
+    def done(self) -> bool:
+        return self.here is not None or (self.future is not None and self.future.done())
+
+    def result(self):
+        return self._owner._result_of(self)
+
+
+class HereAndProcesses(Executor):
+    """``workers - 1`` worker processes (one kernel thread each) and this process. The workers
+    take the tasks from the front, one at a time each (the next is handed over when one
+    finishes); while this process waits for a result it runs the last task no worker has taken
+    (with one kernel thread), so that it works instead of waiting and one worker fewer has to
+    start. A task's result does not depend on where it ran."""
+
+    kind = "this process and local processes"
+    task_threads = 1
+
+    def __init__(self, workers: int):
+        import threading
+
+        self.workers = int(workers)
+        self._pool = LocalProcesses(self.workers - 1)
+        self._waiting: list[_Shared] = []
+        self._busy = 0  # tasks on the workers
+        self._lock = threading.Lock()
+
+    def submit(self, fn, *args):
+        t = _Shared(self, fn, args)
+        with self._lock:
+            self._waiting.append(t)
+        self._hand_over()
+        return t
+
+    def _hand_over(self, _finished=None) -> None:
+        """Give waiting tasks to free workers (also called as each worker's task finishes)."""
+        with self._lock:
+            if _finished is not None:
+                self._busy -= 1
+            while self._waiting and self._busy < self.workers - 1:
+                t = self._waiting.pop(0)
+                try:
+                    t.future = self._pool.submit(t._fn, *t._args)
+                except RuntimeError:  # the pool is shutting down: this process runs what is left
+                    self._waiting.insert(0, t)
+                    return
+                self._busy += 1
+                t.future.add_done_callback(self._hand_over)
+
+    def _take_last(self) -> _Shared | None:
+        with self._lock:
+            return self._waiting.pop() if self._waiting else None
+
+    def _run_here(self, t: _Shared) -> None:
+        import numba
+
+        before = numba.get_num_threads()
+        set_kernel_threads(1)
+        try:
+            t.here = _Done(t._fn, t._args)
+            t.here._run()
+        finally:
+            numba.set_num_threads(before)
+
+    def _result_of(self, t: _Shared):
+        while not t.done():
+            if t.future is None:  # no worker has it: run it here
+                with self._lock:
+                    mine = t in self._waiting
+                    if mine:
+                        self._waiting.remove(t)
+                if mine:
+                    self._run_here(t)
+                    continue
+            other = self._take_last()
+            if other is None:
+                break
+            self._run_here(other)
+        if t.here is not None:
+            return t.here.result()
+        assert t.future is not None
+        return t.future.result()
+
+    def as_completed(self, futures):
+        futures = list(futures)
+        for f in futures:
+            f.result()
+            yield f
+
+    def close(self):
+        self._pool.close()
+
+
+def processes(workers: int) -> str:
+    """How :func:`here_and_processes` runs on ``workers``, in words."""
+    n = int(workers)
+    return "this process" if n <= 1 else f"{n} processes (this one and {n - 1} worker{'s' if n > 2 else ''})"
+
+
+def here_and_processes(workers: int) -> Executor:
+    """This process and ``workers - 1`` worker processes (:class:`HereAndProcesses`); one: this
+    process alone."""
+    return in_process() if int(workers) <= 1 else HereAndProcesses(workers)
+
+
 class Dask(Executor):
     kind = "dask"
 

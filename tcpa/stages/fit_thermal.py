@@ -292,13 +292,13 @@ def _fit_all(scene, fitted, held, chosen, workers: int, progress) -> list:
     """Every mechanism fitted, the chains of nested ones (:func:`_chains`) on ``workers``
     processes when there are several (each with one kernel thread); the fits are the same on
     any number of workers. Returned in the order of ``chosen``."""
-    from tcpa.parallel.executors import local_processes
+    from tcpa.parallel.executors import here_and_processes, processes
 
     chains = _chains(chosen)
     n = max(1, min(int(workers), len(chains)))
     if progress is not None and len(chosen) > 1:
-        progress(f"fitting {len(chosen)} mechanisms in {len(chains)} chains on {n} worker{'s' if n > 1 else ''}")
-    with local_processes(n) as ex:
+        progress(f"fitting {len(chosen)} mechanisms in {len(chains)} chains on {processes(n)}")
+    with here_and_processes(n) as ex:
         futures = [ex.submit(_fit_chain, scene, fitted, held, chain) for chain in chains]
         done = {}
         for chain, fut in zip(chains, futures, strict=True):

@@ -15,7 +15,7 @@ from tcpa.errors import InputError, SceneError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
-from tcpa.parallel.executors import local_processes
+from tcpa.parallel.executors import here_and_processes, processes
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets, table, verdict
 from tcpa.validation.apriori import APrioriRung, a_priori, apriori_rung, single_fits, with_gap_closed
 
@@ -144,9 +144,11 @@ def _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, p
     tasks = [(ds, reading, mech) for ds in chosen for reading in readings for mech in mechanisms]
     n = max(1, min(int(workers), len(tasks)))
     if progress is not None:
-        progress(f"validate: {len(tasks)} fits and {len(chosen)} a priori rungs on {n} worker{'s' if n > 1 else ''}")
+        progress(
+            f"validate: {len(tasks)} fits and {len(chosen)} a priori rung{'s' if len(chosen) != 1 else ''} on {processes(n)}"
+        )
     rows = []
-    with local_processes(n) as ex:
+    with here_and_processes(n) as ex:
         futures = [
             ex.submit(_fit_task, ds, measured_by[ds.name], mech, reading, starts, seed) for ds, reading, mech in tasks
         ]

@@ -20,7 +20,7 @@ from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
-from tcpa.parallel.executors import local_processes
+from tcpa.parallel.executors import here_and_processes, processes
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets
 from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
 from tcpa.validation.ply import as_ply
@@ -210,9 +210,9 @@ def validate_transfer(
     winners, won, results, content = {}, {}, [], {}
     n = max(1, min(int(workers), len(readings)))
     if progress is not None:
-        progress(f"{src.name} -> {dst.name}: {len(readings)} readings x {len(limits)} limits on {n} worker(s)")
+        progress(f"{src.name} -> {dst.name}: {len(readings)} readings x {len(limits)} limits on {processes(n)}")
     ply = dst.scene.specimen.fibers != 1  # the target fitted directly as a ply too
-    with local_processes(n) as ex:
+    with here_and_processes(n) as ex:
         futures = [ex.submit(_reading, src, dst, src_data, dst_data, r, tuple(limits), starts, seed) for r in readings]
         ply_futures = []
         for reading, fut in zip(readings, futures, strict=True):
