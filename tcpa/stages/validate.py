@@ -144,9 +144,8 @@ def _fit_all(chosen, measured_by, readings, mechanisms, starts, seed, workers, p
     tasks = [(ds, reading, mech) for ds in chosen for reading in readings for mech in mechanisms]
     n = max(1, min(int(workers), len(tasks)))
     if progress is not None:
-        progress(
-            f"validate: {len(tasks)} fits and {len(chosen)} a priori rung{'s' if len(chosen) != 1 else ''} on {processes(n)}"
-        )
+        rungs = f"{len(chosen)} a priori rung{'s' if len(chosen) != 1 else ''}"
+        progress(f"validate: {len(tasks)} fits and {rungs} on {processes(n)}")
     rows = []
     with here_and_processes(n) as ex:
         futures = [
