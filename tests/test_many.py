@@ -10,23 +10,13 @@ from tcpa.io.data import read_tensile_csv
 from tcpa.physics.model import build_model
 from tcpa.scene import load_scene
 from tcpa.solver import equilibrium
+from tcpa.solver.labelled import VARIABLES
 from tcpa.solver.many import equilibria
 from tcpa.validation.bounds import LossObjective, bounds, mechanism_overrides, tau00_from_link
 from tcpa.validation.datasets import shipped_datasets
 
-FIELDS = (
-    "alpha",
-    "l",
-    "tau_i",
-    "torque",
-    "force",
-    "strain",
-    "residual",
-    "iterations",
-    "stable",
-    "min_eigenvalue",
-    "status",
-)
+#: Every per-point field of a result.
+FIELDS = (*VARIABLES, "converged")
 
 
 def _same(a, b) -> None:

@@ -16,6 +16,7 @@ with its exit code and the end of its error output, never as a time.
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -165,7 +166,7 @@ def _row(c: Command, times: dict[str, list[float]], failed: dict[str, str]) -> d
         row[f"{side}_best_s"] = min(ts) if ts and side not in failed else float("nan")
     if "other" in times:
         a, b = row["this_best_s"], row["other_best_s"]
-        row["this/other"] = a / b if b == b and a == a else float("nan")
+        row["this/other"] = a / b if not (math.isnan(a) or math.isnan(b)) else math.nan
     row["target_s"] = c.target_s if c.target_s is not None else float("nan")
     row["note"] = "; ".join(filter(None, [c.note, *(f"{s} failed: {w}" for s, w in failed.items())]))
     return row

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from tcpa.solver.api import _path_stop, _setup, _to_result, equilibrium
+from tcpa.solver.api import _path_stop, _setup, _to_result
 from tcpa.solver.continuation import fall_back
 from tcpa.solver.grid import Grid
 from tcpa.solver.params import GridParams
@@ -42,7 +42,8 @@ def equilibria(
     with the options shared; the results in order, each equal to its own call's.
 
     Calls whose inputs broadcast to one shape and whose models share a kernel, its effects and
-    the boundary conditions run in one call of the kernel; any other call runs on its own."""
+    the boundary conditions run in one call of the kernel; any other call runs on its own
+    (each call is set up once)."""
     stop = _path_stop(path_stop, path_axis)
     out: list[EquilibriumResult | None] = [None] * len(calls)
     setups = []
@@ -63,13 +64,7 @@ def equilibria(
             out[i] = s
         else:
             setups.append((i, s))
-    opts = dict(tol=tol, max_iter=max_iter, path_axis=path_axis, fallback=fallback, path_stop=path_stop)
-    for members in _together(setups):
-        if len(members) == 1:
-            i = members[0][0]
-            scene, temperature, loads = calls[i]
-            out[i] = equilibrium(scene, temperature, **loads, **opts)  # type: ignore[arg-type]
-            continue
+    for members in _together(setups):  # a call that shares with none is solved alone the same way
         for (i, _), r in zip(
             members, _solve_together([s for _, s in members], tol, max_iter, stop, fallback), strict=True
         ):
