@@ -52,6 +52,10 @@ def free_parameters(scene, case: str) -> dict[str, tuple[float, float]]:
 #: The fields of an :class:`~tcpa.solver.EquilibriumResult` a re-solve replaces per point: its
 #: per-point variables (:data:`tcpa.solver.labelled.VARIABLES`) and the converged flags.
 _FIELDS = (*VARIABLES, "converged")
+#: Equilibria per parameter set above which a Jacobian's columns are solved one by one
+#: (:meth:`Objective.jacobian_map`): measured on the 1,000,000-row benchmark fit, stacking
+#: gains nothing there.
+STACK_BELOW = 65536
 #: Points in the first call of the re-solves in :func:`path_stages` (doubling: 4096, 8192, ...).
 FALLBACK_CHUNK = 4096
 
@@ -348,7 +352,11 @@ class Objective:
     def jacobian_map(self, fun, xs) -> list[np.ndarray]:
         """A map-like ``workers`` for scipy's ``least_squares`` over this objective's
         :meth:`residuals` (``fun``, wrapped by scipy): the finite-difference columns of a
-        Jacobian at once (:meth:`residuals_many`)."""
+        Jacobian at once (:meth:`residuals_many`), for objectives of at most
+        ``STACK_BELOW`` equilibria; larger ones column by column, as scipy would (their kernel
+        time outweighs the Python saved, and the stacked arrays cost memory)."""
+        if self.loads.size > STACK_BELOW:
+            return list(map(fun, xs))
         return [np.atleast_1d(f) for f in self.residuals_many(xs)]
 
 

@@ -130,16 +130,21 @@ def _stacked_rows(ps: list[Problem], gs: list[Grid]) -> GridParams:
             if all(a.flat[0] == first for a in arrs) or all(math.isnan(a.flat[0]) for a in arrs):
                 merged[k] = arrs[0]
                 continue
+        if all(a.shape[0] == 1 for a in arrs) and all(a is arrs[0] or np.array_equal(a, arrs[0]) for a in arrs):
+            merged[k] = arrs[0]  # one step row shared by every model (a load ramp): kept once
+            continue
         width = S if any(a.shape[1] > 1 for a in arrs) else 1
         merged[k] = np.concatenate([a if a.shape == (G, width) else np.broadcast_to(a, (G, width)) for a in arrs])
     return _pack_rows(names, merged, len(gs) * G, S)
 
 
 def _part(o: Outputs, lo: int, hi: int) -> Outputs:
-    """The points ``lo`` to ``hi`` of ``o`` as outputs of their own (copies, with their counts)."""
+    """The points ``lo`` to ``hi`` of ``o`` as outputs of their own, with their counts (views:
+    the models' parts are disjoint, and copying a large call's outputs costs more than its
+    Python)."""
     part = Outputs(
-        Y=o.Y[:, lo:hi].copy() if o.Y.shape[1] else o.Y,
-        **{f: getattr(o, f)[lo:hi].copy() for f in ("iterations", *Outputs.POINT_FIELDS)},
+        Y=o.Y[:, lo:hi] if o.Y.shape[1] else o.Y,
+        **{f: getattr(o, f)[lo:hi] for f in ("iterations", *Outputs.POINT_FIELDS)},
     )
     part.counts = np.zeros((1, N_STATUS), dtype=np.int64)
     part.counts[0] = np.bincount(part.status, minlength=N_STATUS)
