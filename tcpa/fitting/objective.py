@@ -167,16 +167,33 @@ class Objective:
     def _scale(self, j):
         return 1e-3 * max(abs(self.lo[j]), abs(self.hi[j]))
 
+    def _maps(self) -> list[tuple]:
+        """Per parameter: (name, lo, hi, None) for a linear one, (name, lo, hi, (c, a, b)) for one on
+        an asinh scale (numpy scalars, as :meth:`params` has always computed with them); kept
+        while the bounds are these."""
+        key = (tuple(self.names), self.lo.tobytes(), self.hi.tobytes())
+        held = getattr(self, "_maps_of", None)
+        if held is None or held[0] != key:
+            maps = []
+            for j, n in enumerate(self.names):
+                lo, hi = self.lo[j], self.hi[j]
+                if n in self._ASINH:
+                    c = self._scale(j)
+                    maps.append((n, lo, hi, (c, np.arcsinh(lo / c), np.arcsinh(hi / c))))
+                else:
+                    maps.append((n, lo, hi, None))
+            held = self._maps_of = (key, maps)
+        return held[1]
+
     def params(self, u: np.ndarray) -> dict[str, float]:
         u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
         out = {}
-        for j, n in enumerate(self.names):
-            if n in self._ASINH:
-                c = self._scale(j)
-                a, b = np.arcsinh(self.lo[j] / c), np.arcsinh(self.hi[j] / c)
-                out[n] = float(np.clip(c * np.sinh(a + u[j] * (b - a)), self.lo[j], self.hi[j]))
+        for (n, lo, hi, asinh), uj in zip(self._maps(), u, strict=True):
+            if asinh is not None:
+                c, a, b = asinh
+                out[n] = float(min(max(c * np.sinh(a + uj * (b - a)), lo), hi))
             else:
-                out[n] = float(self.lo[j] + u[j] * (self.hi[j] - self.lo[j]))
+                out[n] = float(lo + uj * (hi - lo))
         return out
 
     def unit(self, params: dict[str, float]) -> np.ndarray:

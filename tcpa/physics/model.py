@@ -52,11 +52,16 @@ class Model:
         self.reference_rigidities = assembly.section_rigidities(self.scene, self.effects, self.part_rigidities)
         self.rest = rest_constants(self.scene, effects=self.effects, ref=self.reference_rigidities)
         self._kernel = None
+        self._by_kind: dict[type, list] = {}
         self._rigidities_of: tuple | None = None  # (key of the last temperatures, their rigidities)
 
     # -- the effects by kind -----------------------------------------------------------------
     def _of(self, kind: type) -> list:
-        return [e for e in self.effects if isinstance(e, kind)]
+        """The effects of ``kind``, in assembly order (kept per kind: a model's effects are fixed)."""
+        out = self._by_kind.get(kind)
+        if out is None:
+            out = self._by_kind[kind] = [e for e in self.effects if isinstance(e, kind)]
+        return out
 
     @property
     def strain_effects(self) -> list[StrainEffect]:

@@ -4,6 +4,7 @@ vary (see :class:`~tcpa.solver.params.Params`), packed by name in a kernel's lay
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -104,14 +105,14 @@ def pack_grid(names: tuple[str, ...], values: dict, G: int, S: int) -> GridParam
         if isinstance(v, float):  # one value (the most common row): no array
             const[j] = v
             continue
-        a = np.asarray(v, dtype=float)
+        a = v if type(v) is np.ndarray and v.dtype == np.float64 else np.asarray(v, dtype=float)
         if a.size == 1:
-            const[j] = a.flat[0]
+            const[j] = a.item()
             continue
         if a.ndim < 2:
             a = a.reshape((1,) * (2 - a.ndim) + a.shape)
         const[j] = a.flat[0] if a.size else np.nan
-        if a.size <= 1 or uniform(a.ravel() if a.shape[0] == 1 or a.shape[1] == 1 else a):
+        if a.size <= 1 or _uniform_rows(a):
             continue
         if a.shape[1] == 1:
             levels["g"].append((j, a[:, 0]))
@@ -119,14 +120,26 @@ def pack_grid(names: tuple[str, ...], values: dict, G: int, S: int) -> GridParam
             levels["s"].append((j, a[0]))
         else:
             levels["v"].append((j, np.broadcast_to(a, (G, S)).ravel()))
-
-    def stack(items, width):
-        out = np.empty((len(items), width))
-        for r, (_, v) in enumerate(items):
-            out[r] = v
-        return out, np.array([j for j, _ in items], dtype=np.int64)
-
-    g, gr = stack(levels["g"], G)
-    s, sr = stack(levels["s"], S)
-    v, vr = stack(levels["v"], G * S)
+    g, gr = _stack(levels["g"], G)
+    s, sr = _stack(levels["s"], S)
+    v, vr = _stack(levels["v"], G * S)
     return GridParams(const, g, gr, s, sr, v, vr)
+
+
+def _uniform_rows(a: np.ndarray) -> bool:
+    """``uniform(a.ravel() if a.shape[0] == 1 or a.shape[1] == 1 else a)`` of a 2-D row value of
+    more than one entry, without the calls."""
+    if a.shape[0] == 1 or a.shape[1] == 1:
+        b = a.ravel()
+        if b.strides[0] == 0:
+            return True
+        first = b[0]
+        return bool(math.isfinite(first) and (b == first).all())
+    return one_value(a)
+
+
+def _stack(items: list, width: int) -> tuple[np.ndarray, np.ndarray]:
+    out = np.empty((len(items), width))
+    for r, (_, v) in enumerate(items):
+        out[r] = v
+    return out, np.array([j for j, _ in items], dtype=np.int64) if items else _NONE

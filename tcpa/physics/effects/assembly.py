@@ -16,7 +16,24 @@ from tcpa.physics.effects.base import (
     StrainEffect,
     TemperatureLaw,
 )
-from tcpa.physics.registry import EFFECTS, LOADS
+from tcpa.physics.registry import EFFECTS, LOADS, version
+
+#: What :func:`softening_groups` derives from the registered parts,
+#: kept per registry version (they are asked at every model and solve; the parts do not change
+#: without a new version).
+_DERIVED: dict = {}
+
+
+def _derived(key, build):
+    """``build()`` kept under ``key`` for the registry's current version."""
+    v = version()
+    if _DERIVED.get("version") != v:
+        _DERIVED.clear()
+        _DERIVED["version"] = v
+    hit = _DERIVED.get(key)
+    if hit is None:
+        hit = _DERIVED[key] = build()
+    return hit
 
 
 def enabled_effects(scene) -> list:
@@ -33,6 +50,10 @@ def enabled_effects(scene) -> list:
 
 def softening_groups() -> dict[str, str]:
     """Softening group -> unit of its rigidities, over every registered strain effect."""
+    return dict(_derived("softening_groups", _softening_groups))
+
+
+def _softening_groups() -> dict[str, str]:
     out: dict[str, str] = {}
     for e in EFFECTS.all():
         for r in getattr(e, "rigidities", ()):
@@ -124,9 +145,12 @@ def check_scene(scene) -> None:
     rig = rigidities_at(scene, effects, T)
     for name, spec in rigidity_specs(effects).items():
         v = rig[name]
-        if not spec.positive or not np.isfinite(v).all():
+        if not spec.positive:
             continue
-        bad = np.flatnonzero(v <= 0)
+        nonpositive = v <= 0
+        if not nonpositive.any() or not np.isfinite(v).all():  # (NaN is not <= 0)
+            continue
+        bad = np.flatnonzero(nonpositive)
         if bad.size:
             j = len(T) - 1 if v[-1] <= 0 else (0 if v[0] <= 0 else bad[0])
             raise SceneError(
