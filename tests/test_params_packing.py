@@ -76,3 +76,54 @@ def test_every_point_reads_its_own_value(G, S):
 def test_a_missing_row_is_named():
     with pytest.raises(KeyError, match="r1"):
         pack_grid(("r0", "r1"), {"r0": 1.0}, 1, 1)
+
+
+def _pack_by_definition(names, values):
+    """:func:`tcpa.solver.params.pack` as its docstring defines it, one row at a time: a row is
+    held per point unless it is one value (:func:`tcpa.solver.params.uniform`)."""
+    from tcpa.solver.params import uniform
+
+    cols = [np.asarray(values[k], dtype=float) for k in names]
+    n = max(a.size for a in cols)
+    const = np.array([a.flat[0] if a.size else np.nan for a in cols])
+    rows = [j for j, a in enumerate(cols) if not uniform(a)]
+    var = np.empty((len(rows), n))
+    for r, j in enumerate(rows):
+        var[r] = cols[j]
+    return const, var, np.array(rows, dtype=np.int64), n
+
+
+@pytest.mark.parametrize("n", [1, 2, 9, 64])
+def test_flat_rows_packed_as_defined(n):
+    from tcpa.solver.params import pack
+
+    rng = np.random.default_rng(n)
+    special = [np.nan, np.inf, -np.inf]
+    for _ in range(30):
+        vals = {}
+        for k in range(30):
+            form = int(rng.integers(7))
+            x = float(rng.normal())
+            if form == 0:
+                v = x
+            elif form == 1:
+                v = np.array(x)
+            elif form == 2:
+                v = np.broadcast_to(np.array(x), (n,))
+            elif form == 3:
+                v = rng.normal(size=n)
+            elif form == 4:
+                v = np.full(n, special[k % 3] if k % 2 else x)
+            elif form == 5:
+                v = rng.normal(size=n)
+                v[int(rng.integers(n))] = special[k % 3]
+            else:
+                v = rng.normal(size=n)[::-1]  # a strided view
+            vals[f"r{k}"] = v
+        names = tuple(vals)
+        P = pack(names, vals)
+        const, var, rows, size = _pack_by_definition(names, vals)
+        np.testing.assert_array_equal(P.const, const)
+        np.testing.assert_array_equal(P.rows, rows)
+        np.testing.assert_array_equal(P.var, var)
+        assert P.n == size

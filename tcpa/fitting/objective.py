@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tcpa.io.data import TensileData
+from tcpa.physics.effects import assembly
 from tcpa.physics.model import build_model
 from tcpa.scene.cases import case_of, case_overrides
 from tcpa.solver import Status, equilibrium
@@ -246,7 +247,8 @@ class Objective:
         """The model of a parameter vector, or None where it makes no valid scene (say, a
         rigidity <= 0)."""
         try:
-            return build_model(self.base.with_fitted(self.scene_values(params)))
+            scene = self.base.with_fitted(self.scene_values(params), check=False)
+            return build_model(scene, assembly.check_scene(scene))  # with_fitted's check, its effects kept
         except ValueError:
             return None
 

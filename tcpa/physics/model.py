@@ -83,9 +83,13 @@ class Model:
     @property
     def rigidity_scale(self) -> float:
         """Sum of the reference rigidities in N m^2 (B + C_tot for the paper's cases) [N m^2]:
-        the moment scale of the balance equations is this over l_0."""
-        specs = assembly.rigidity_specs(self.effects)
-        return float(sum(abs(self.reference_rigidities[n]) for n, r in specs.items() if r.unit == "N m^2"))
+        the moment scale of the balance equations is this over l_0 (computed once per model)."""
+        held = self.__dict__.get("_rigidity_scale")
+        if held is None:
+            specs = assembly.rigidity_specs(self.effects)
+            ref = self.reference_rigidities
+            held = self._rigidity_scale = float(sum(abs(ref[n]) for n, r in specs.items() if r.unit == "N m^2"))
+        return held
 
     def energy_scale(self, l_0=None):
         """Energy scale per fibre length, rigidity scale / l_0^2 [J/m]."""
@@ -241,9 +245,10 @@ def rest_constants(
     return rest
 
 
-def build_model(scene: Scene) -> Model:
-    """Assemble the model from exactly the effects the scene calls for (the registry, filtered)."""
-    effects = assembly.enabled_effects(scene)
+def build_model(scene: Scene, effects: list | None = None) -> Model:
+    """Assemble the model from exactly the effects the scene calls for (the registry, filtered;
+    ``effects``: those, when the caller has them from :func:`~tcpa.physics.effects.assembly.check_scene`)."""
+    effects = assembly.enabled_effects(scene) if effects is None else effects
     if any(r.reference(scene) is None for r in assembly.rigidity_specs(effects).values()):
         missing = [r.source for r in assembly.rigidity_specs(effects).values() if r.reference(scene) is None]
         raise SceneError(f"{', '.join(missing)}: required for a coiled muscle (not set)")

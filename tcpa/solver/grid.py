@@ -8,6 +8,7 @@ ramp) is held once, not per point, and packed so (:func:`pack_grid`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -142,7 +143,7 @@ def prepare_grid(
     force_control = sc.boundary.axial == "force"
     nd = len(shape)
     ax = (nd - 1 if axis is None else axis) if nd else -1
-    G = int(np.prod([k for i, k in enumerate(shape) if i != ax])) if nd else 1
+    G = math.prod(k for i, k in enumerate(shape) if i != ax) if nd else 1
     S = shape[ax] if nd else 1
 
     def grid(v):

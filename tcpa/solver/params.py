@@ -53,14 +53,40 @@ def pack(names: tuple[str, ...], values: dict) -> Params:
     missing = [k for k in names if k not in values]
     if missing:
         raise KeyError(f"no value for the parameter rows {missing}")
-    cols = [np.asarray(values[k], dtype=float) for k in names]
-    n = max(a.size for a in cols)
-    const = np.array([a.flat[0] if a.size else np.nan for a in cols])
-    rows = [j for j, a in enumerate(cols) if not uniform(a)]
-    var = np.empty((len(rows), n))
-    for j, k in enumerate(rows):
-        var[j] = cols[k]
-    return Params(const, var, np.array(rows, dtype=np.int64), n)
+    const = np.empty(len(names))
+    n = 0
+    flat: list[tuple[int, np.ndarray]] = []  # rows of one axis and several entries: uniform or not, checked at once
+    other: list[tuple[int, np.ndarray]] = []  # rows of several axes and entries: not uniform (as uniform() says)
+    for j, k in enumerate(names):
+        v = values[k]
+        if isinstance(v, float):
+            const[j] = v
+            n = max(n, 1)
+            continue
+        a = v if type(v) is np.ndarray and v.dtype == np.float64 else np.asarray(v, dtype=float)
+        n = max(n, a.size)
+        if a.size <= 1:
+            const[j] = a.item() if a.size else np.nan
+            continue
+        const[j] = a.flat[0]
+        if not any(a.strides):  # a broadcast view of one value
+            continue
+        (flat if a.ndim == 1 else other).append((j, a))
+    varying = other
+    if flat:
+        sizes = {a.size for _, a in flat}
+        if len(sizes) == 1:
+            M = np.array([a for _, a in flat])
+            first = M[:, 0]
+            same = np.isfinite(first) & (M == first[:, None]).all(axis=1)
+            varying = varying + [ja for ja, s in zip(flat, same, strict=True) if not s]
+        else:
+            varying = varying + [(j, a) for j, a in flat if not uniform(a)]
+    varying.sort(key=lambda ja: ja[0])
+    var = np.empty((len(varying), n))
+    for r, (_, a) in enumerate(varying):
+        var[r] = a
+    return Params(const, var, np.array([j for j, _ in varying], dtype=np.int64), n)
 
 
 _NONE = np.empty(0, dtype=np.int64)

@@ -24,7 +24,7 @@ from tcpa.parallel.executors import here_and_processes, processes
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets
 from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
 from tcpa.validation.ply import as_ply
-from tcpa.validation.transfer import LADDER_TARGET_N, Transfer, isobaric_prediction, transfer
+from tcpa.validation.transfer import LADDER_TARGET_N, Transfer, isobaric_prediction, predicted_rungs
 
 __all__ = ["TransferSummary", "chosen_pair", "transfer_caveat", "validate_transfer"]
 
@@ -45,9 +45,19 @@ class TransferSummary(Summary):
 
 def _winner(ds, data, reading, starts, seed) -> tuple[str, ValidationFit]:
     """The mechanism with the lowest AIC on ``ds`` in this reading, and its fit."""
-    fits = {m: fit_one(ds, ds.scene, data, m, reading, starts=starts, seed=seed) for m in MECHANISMS}
-    best = min(fits, key=lambda m: fits[m].aic if math.isfinite(fits[m].aic) else math.inf)
+    fits = {m: _fit(ds, ds.scene, data, m, reading, starts, seed) for m in MECHANISMS}
+    best = _best(fits)
     return best, fits[best]
+
+
+def _best(fits: dict[str, ValidationFit]) -> str:
+    """The mechanism of lowest AIC among ``fits`` (the first of equals, in their order)."""
+    return min(fits, key=lambda m: fits[m].aic if math.isfinite(fits[m].aic) else math.inf)
+
+
+def _fit(ds, scene, data, mech, reading, starts, seed) -> ValidationFit:
+    """One fit of a transfer (a worker's task)."""
+    return fit_one(ds, scene, data, mech, reading, starts=starts, seed=seed)
 
 
 def _row(r: Transfer) -> dict:
@@ -176,18 +186,9 @@ def chosen_pair(fit_on, predict, limits) -> tuple:
     return out[0], out[1]
 
 
-def _reading(src, dst, src_data, dst_data, reading, limits, starts, seed):
-    """One reading of a transfer (a worker's task): the source's winning mechanism and fit, the
-    target's direct fit, and the transfer under each slip limit."""
-    mech, src_fit = _winner(src, src_data, reading, starts, seed)
-    direct = fit_one(dst, dst.scene, dst_data, mech, reading, starts=starts, seed=seed)  # one per reading
-    chain = [
-        transfer(
-            src, dst, src_data, dst_data, mech, reading, limit, starts=starts, seed=seed, src_fit=src_fit, direct=direct
-        )  # fmt: skip
-        for limit in limits
-    ]
-    return mech, src_fit, chain
+def _chain(src, dst, dst_data, mech, reading, limit, src_fit, starts, seed):
+    """The target predicted under one slip limit (a worker's task): the fibre, notes and ladder."""
+    return predicted_rungs(src, dst, dst_data, mech, reading, limit, src_fit, starts, seed)
 
 
 def validate_transfer(
@@ -208,25 +209,40 @@ def validate_transfer(
     src, dst = chosen_pair(fit_on, predict, limits)
     src_data, dst_data = read_tensile_csv(src.data_path, src.scene), read_tensile_csv(dst.data_path, dst.scene)
     winners, won, results, content = {}, {}, [], {}
-    n = max(1, min(int(workers), len(readings)))
+    n = max(1, min(int(workers), len(readings) * len(MECHANISMS)))
     if progress is not None:
         progress(f"{src.name} -> {dst.name}: {len(readings)} readings x {len(limits)} limits on {processes(n)}")
     ply = dst.scene.specimen.fibers != 1  # the target fitted directly as a ply too
     with here_and_processes(n) as ex:
-        futures = [ex.submit(_reading, src, dst, src_data, dst_data, r, tuple(limits), starts, seed) for r in readings]
-        ply_futures = []
-        for reading, fut in zip(readings, futures, strict=True):
-            mech, src_fit, chain = fut.result()
-            won[reading], winners[reading] = (mech, src_fit), mech
-            # The reading's ply fits go to the workers as soon as its mechanism is known.
-            ply_futures += [
-                ex.submit(_ply_fit, dst, dst_data, mech, reading, limit, starts, seed) for limit in limits if ply
+        # Every fit of the source first; each reading's target fits go out as soon as its
+        # mechanism is known (every fit is a task of its own: one long fit does not hold others).
+        src_fits = {
+            r: {m: ex.submit(_fit, src, src.scene, src_data, m, r, starts, seed) for m in MECHANISMS} for r in readings
+        }
+        later = []
+        for reading in readings:
+            fits = {m: f.result() for m, f in src_fits[reading].items()}
+            mech = _best(fits)
+            won[reading], winners[reading] = (mech, fits[mech]), mech
+            # The longest first (the ply fits, which run into the fallback most): workers take
+            # from the front.
+            plies = [ex.submit(_ply_fit, dst, dst_data, mech, reading, lim, starts, seed) for lim in limits if ply]
+            chains = [
+                ex.submit(_chain, src, dst, dst_data, mech, reading, lim, fits[mech], starts, seed) for lim in limits
             ]
-            for limit, r in zip(limits, chain, strict=True):
+            direct = ex.submit(_fit, dst, dst.scene, dst_data, mech, reading, starts, seed)  # one per reading
+            later.append((reading, mech, fits[mech], direct, chains, plies))
+        ply_futures = []
+        for reading, mech, src_fit, direct, chains, plies in later:
+            for limit, chain in zip(limits, chains, strict=True):
+                fibre, notes, rungs = chain.result()
+                d = direct.result()
+                r = Transfer(src.name, dst.name, mech, reading, limit, fibre, notes, src_fit.rmse_N, d, rungs)
                 if progress is not None:
                     progress(f"{src.name} -> {dst.name}: {reading} reading, {mech}, {limit}")
                 results.append(r)
                 content[f"{reading}_{limit}"] = _group(r, dst_data)
+            ply_futures += plies
         ply_rows = [f.result() for f in ply_futures]
     rows = [_row(r) for r in results]
     iso = _isobaric(src, dst, src_data, dst_data, starts, seed, won)

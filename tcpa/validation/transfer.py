@@ -41,7 +41,17 @@ from tcpa.validation.bounds import (
 from tcpa.validation.ply import fibre_values, rod_factors, to_diameter
 from tcpa.validation.scoring import Score, ValidationFit, fit_one, score
 
-__all__ = ["LADDER", "LADDER_TARGET_N", "Rung", "Transfer", "isobaric_prediction", "ladder", "predict", "transfer"]
+__all__ = [
+    "LADDER",
+    "LADDER_TARGET_N",
+    "Rung",
+    "Transfer",
+    "isobaric_prediction",
+    "ladder",
+    "predict",
+    "predicted_rungs",
+    "transfer",
+]
 
 #: The order in which the ladder frees fibre parameters.
 LADDER = (
@@ -180,15 +190,23 @@ def transfer(
     reading; they do not depend on the limit)."""
     if src_fit is None:
         src_fit = fit_one(source, source.scene, src_data, mechanism, reading, starts=starts, seed=seed)
+    if direct is None:
+        direct = fit_one(target, target.scene, dst_data, mechanism, reading, starts=starts, seed=seed)
+    fibre, notes, rungs = predicted_rungs(source, target, dst_data, mechanism, reading, limit, src_fit, starts, seed)
+    return Transfer(source.name, target.name, mechanism, reading, limit, fibre, notes, src_fit.rmse_N, direct, rungs)
+
+
+def predicted_rungs(
+    source, target, dst_data, mechanism: str, reading: str, limit: str, src_fit: ValidationFit, starts=16, seed=0
+) -> tuple[dict, list[str], list[Rung]]:
+    """The part of :func:`transfer` after the source's fit and apart from the target's direct fit:
+    the fibre the source's fit ``src_fit`` gives under ``limit`` (scaled to the target's
+    diameter), the notes on it, and the ladder of the target predicted from it."""
     fibre, scaled = to_diameter(
         fibre_values(source.scene, src_fit.values, src_fit.slopes, limit), source.scene, target.scene
     )
     tgt, notes = target_scene(target.scene, fibre, mechanism, reading, limit)
-    notes = scaled + notes
-    if direct is None:
-        direct = fit_one(target, target.scene, dst_data, mechanism, reading, starts=starts, seed=seed)
-    rungs = ladder(tgt, dst_data, mechanism, reading, starts=starts, seed=seed)
-    return Transfer(source.name, target.name, mechanism, reading, limit, fibre, notes, src_fit.rmse_N, direct, rungs)
+    return fibre, scaled + notes, ladder(tgt, dst_data, mechanism, reading, starts=starts, seed=seed)
 
 
 def solid_strain(scene) -> float:

@@ -124,9 +124,10 @@ def rigidities_at(scene, effects, temperature, ref: Quantities | None = None) ->
 RANGE_POINTS = 33
 
 
-def check_scene(scene) -> None:
+def check_scene(scene) -> list:
     """The rules that span effects: known softening groups, each enabled effect's own rules, and
-    every rigidity that must be positive positive over the scene's temperature range."""
+    every rigidity that must be positive positive over the scene's temperature range. Returns
+    the enabled effects (:func:`enabled_effects`), for a model built next."""
     groups = softening_groups()
     unknown = [g for g in scene.model.softening if g not in groups]
     if unknown:
@@ -157,3 +158,4 @@ def check_scene(scene) -> None:
                 f"{spec.source or name} = {v[j]:.4g} at {T[j]:g} C is not positive: the temperature range "
                 f"[{lo:g}, {hi:g}] C of this scene would make it non-positive (check its slope or the temperatures)"
             )
+    return effects
