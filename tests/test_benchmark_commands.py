@@ -38,3 +38,26 @@ def test_quick_rows_time_this_tree_against_a_checkout():
         assert 0 < a < 60 and 0 < b < 60
         assert r["this/other"] == pytest.approx(a / b)
         assert math.isnan(r["target_s"]) or r["target_s"] > 0
+
+
+def test_the_other_side_imports_the_other_checkout_from_any_folder(tmp_path, monkeypatch):
+    # `python -m` puts the working folder first on the path: run from a checkout, its own `tcpa`
+    # would shadow the other side's. A stand-in checkout whose command line says which `tcpa` it
+    # imported (on stderr, exiting 3) shows what the other side runs.
+    import os
+
+    from tcpa.benchmark.commands import Command, _run_once, _source_path
+
+    fake = tmp_path / "other"
+    (fake / "tcpa").mkdir(parents=True)
+    (fake / "tcpa" / "__init__.py").write_text("")
+    (fake / "cli").mkdir()
+    (fake / "cli" / "__init__.py").write_text("")
+    (fake / "cli" / "main.py").write_text("import sys, tcpa\nsys.stderr.write(tcpa.__file__)\nsys.exit(3)\n")
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(ROOT)  # a folder with a `tcpa` of its own when this is a checkout
+    env = {**{k: v for k, v in os.environ.items() if k != "PYTHONPATH"}, "PYTHONPATH": str(_source_path(fake, work))}
+    _, why = _run_once(Command("which tcpa", ("--help",)), env, work, "other")
+    assert why.startswith("exit 3: ")
+    assert Path(why.removeprefix("exit 3: ")).resolve() == (fake / "tcpa" / "__init__.py").resolve()

@@ -119,7 +119,9 @@ def _source_path(root: Path, tmp: Path) -> Path:
 
 
 def _run_once(c: Command, env: dict, tmp: Path, side: str) -> tuple[float, str]:
-    """One run of ``c``: (wall time [s], "" or what failed)."""
+    """One run of ``c``: (wall time [s], "" or what failed). It runs in ``tmp``: ``python -m``
+    puts the working folder first on the path, and a checkout's own ``tcpa`` folder there would
+    be imported by either side."""
     out = tmp / side
     out.mkdir(exist_ok=True)
     env = dict(env)
@@ -127,7 +129,9 @@ def _run_once(c: Command, env: dict, tmp: Path, side: str) -> tuple[float, str]:
         cold = Path(tempfile.mkdtemp(dir=tmp, prefix=f"cold-{side}-"))
         env.update(TCPA_KERNEL_CACHE=str(cold / "kernels"), NUMBA_CACHE_DIR=str(cold / "numba"))
     t0 = time.perf_counter()
-    r = subprocess.run([sys.executable, "-m", "tcpa_cli.main", *_argv(c, out)], env=env, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "tcpa_cli.main", *_argv(c, out)], env=env, capture_output=True, text=True, cwd=tmp
+    )
     wall = time.perf_counter() - t0
     return wall, "" if r.returncode == 0 else f"exit {r.returncode}: {r.stderr.strip()[-300:]}"
 
@@ -144,7 +148,9 @@ def command_rows(quick: bool = False, against: str | Path | None = None, rounds:
         if against is not None:
             envs["other"] = {**envs["this"], "PYTHONPATH": str(_source_path(Path(against), tmp))}
         for env in envs.values():  # each tree's kernel compiled or loaded once, not timed
-            subprocess.run([sys.executable, "-m", "tcpa_cli.main", "doctor", "--warm"], env=env, capture_output=True)
+            subprocess.run(
+                [sys.executable, "-m", "tcpa_cli.main", "doctor", "--warm"], env=env, capture_output=True, cwd=tmp
+            )
         for c in chosen:
             times: dict[str, list[float]] = {side: [] for side in envs}
             failed: dict[str, str] = {}
