@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
@@ -148,17 +149,22 @@ class Problem:
                 torque=torque,
                 temperature=T,
             )
-        core = dict(
-            zip(
-                PACKED_CORE,
-                (rest.alpha_0, rest.l_0, rest.tau_00, rest.link_0, force, torque, link, alpha_fix, Ls, Es),
-                strict=True,
-            )  # fmt: skip
-        )
+        core = (rest.alpha_0, rest.l_0, rest.tau_00, rest.link_0, force, torque, link, alpha_fix, Ls, Es)
         return {
-            n: core[n] if n in core else (row_value(n, ctx, self._readers[n]) if n in self._readers else np.nan)
-            for n in self.kernel.layout.names
+            n: core[c] if c >= 0 else (np.nan if e is None else row_value(n, ctx, e)) for n, c, e in self._row_plan()
         }
+
+    def _row_plan(self) -> list[tuple[str, int, Any]]:
+        """Per row of the kernel's layout: its name, its place in ``PACKED_CORE`` (-1: none), and the
+        effect that reads it (None: a core row, or one only effects that are off read); made on
+        the first call (a fallback's continuation asks at every step)."""
+        plan = self.__dict__.get("_plan")
+        if plan is None:
+            plan = self._plan = [
+                (n, PACKED_CORE.index(n) if n in PACKED_CORE else -1, self._readers.get(n))
+                for n in self.kernel.layout.names
+            ]
+        return plan
 
     def derivatives(self, y: np.ndarray, b: Batch) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Scaled gradient (3, n) and Hessian (3, 3, n) in y, the helix x (3, n), and the elastic
