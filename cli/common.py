@@ -57,6 +57,14 @@ def fit_workers(workers: int | None) -> int:
     return int(workers) if workers is not None else max(1, os.cpu_count() or 1)
 
 
+def workers_ahead(workers: int | None, stage: str) -> None:
+    """Start the worker processes of a stage of independent fits now (``stage``: its module),
+    before this process imports it: they are ready when its first fits are handed out."""
+    from tcpa.parallel.executors import prestart
+
+    prestart(fit_workers(workers), (stage,))
+
+
 SchedulerOpt = typer.Option(None, "--scheduler", help="a Dask scheduler address, tcp://host:port (tcpa[dask])")
 DaskWorkersOpt = typer.Option(None, "--dask-workers", help="start a Dask LocalCluster of N workers here (tcpa[dask])")
 AllowPartialOpt = typer.Option(

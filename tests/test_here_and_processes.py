@@ -47,3 +47,34 @@ def test_one_worker_is_this_process_alone():
     ex = here_and_processes(1)
     assert type(ex) is type(in_process())
     assert ex.submit(_square, 5).result() == (25, os.getpid())
+
+
+def test_workers_started_ahead_are_taken_by_the_stage_and_ready():
+    # prestart (the command line, before it imports a stage) starts the workers; the stage's
+    # executor takes that pool, whose worker has imported the module named and loaded the kernel.
+    from tcpa.parallel import executors as E
+
+    E.prestart(2, ("json",))
+    ahead = E._AHEAD[-1]
+    with here_and_processes(2) as ex:
+        assert ex._pool is ahead and not E._AHEAD
+        futures = [ex.submit(_square, x, 0.2) for x in range(4)]
+        out = [f.result() for f in futures]
+    assert [v for v, _ in out] == [0, 1, 4, 9]
+    assert len({pid for _, pid in out}) == 2
+
+
+def test_workers_started_ahead_and_not_taken_are_ended():
+    from tcpa.parallel import executors as E
+
+    E.prestart(3, ())  # two workers
+    ahead = E._AHEAD[-1]
+    procs = list(ahead._pool._processes.values())
+    with here_and_processes(2) as ex:  # asks for one worker: the pool of two is ended, not taken
+        assert ex._pool is not ahead and not E._AHEAD
+        assert ex.submit(_square, 5).result()[0] == 25
+    assert procs and not any(p.is_alive() for p in procs)
+    E.prestart(2, ())
+    procs = list(E._AHEAD[-1]._pool._processes.values())
+    E._end_ahead()  # what runs at exit when no stage took them
+    assert not E._AHEAD and not any(p.is_alive() for p in procs)

@@ -25,6 +25,7 @@ from ..common import (
     save_tidy,
     scene_arg,
     summary,
+    workers_ahead,
 )
 
 
@@ -60,6 +61,8 @@ def validate_cmd(
     """Fit every shipped REAL dataset, or yours (SCENE --data CSV), under both readings and three
     mechanisms (microstructure, thermal untwist, both), with physical bounds from the specimen;
     RMSE against the data's own floor, at-bound flags, AIC/BIC, held-out RMSE."""
+    transfer = fit_on is not None or predict is not None
+    workers_ahead(workers, "tcpa.stages.validate_transfer" if transfer else "tcpa.stages.validate")
     from tcpa.stages.validate import apriori_table, table, validate
 
     if fit_on is not None or predict is not None:

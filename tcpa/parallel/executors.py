@@ -112,6 +112,16 @@ class LocalProcesses(Executor):
     def close(self):
         self._pool.shutdown(wait=True, cancel_futures=True)
 
+    def end(self) -> None:
+        """Close without waiting: the workers are stopped where they are (a pool started ahead
+        that no stage took)."""
+        procs = list(getattr(self._pool, "_processes", {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.join(timeout=5)
+
 
 def local_processes(workers: int) -> Executor:
     return in_process() if int(workers) <= 1 else LocalProcesses(workers)
@@ -132,6 +142,58 @@ class _Shared:
         return self._owner._result_of(self)
 
 
+#: Worker pools started ahead of a stage (:func:`prestart`), waiting for it to take them; and
+#: whether they are ended at exit.
+_AHEAD: list[LocalProcesses] = []
+_ENDED_AT_EXIT: list[bool] = []
+
+
+def _warm(modules: tuple[str, ...]) -> None:
+    """A worker's first task from :func:`prestart`: import ``modules`` and load the kernel."""
+    import importlib
+
+    for m in modules:
+        importlib.import_module(m)
+    from tcpa.solver.kernel.build import kernel_for
+
+    kernel_for().compile()
+
+
+def prestart(workers: int, modules: tuple[str, ...] = ()) -> None:
+    """Start the ``workers - 1`` worker processes of a coming :func:`here_and_processes` now, each
+    importing ``modules`` (the stage's) and loading the kernel while this process imports the
+    rest, so that they take the stage's first tasks ready. The stage takes them if it asks for
+    as many; otherwise (or if no stage runs) they are ended at exit."""
+    n = int(workers) - 1
+    if n < 1 or _AHEAD:
+        return
+    pool = LocalProcesses(n)
+    for _ in range(n):
+        pool.submit(_warm, tuple(modules))
+    if not _ENDED_AT_EXIT:
+        import atexit
+
+        atexit.register(_end_ahead)
+        _ENDED_AT_EXIT.append(True)
+    _AHEAD.append(pool)
+
+
+def _taken_ahead(workers: int) -> LocalProcesses | None:
+    """The pool :func:`prestart` started, if it has ``workers`` workers (one of another size is ended)."""
+    if not _AHEAD:
+        return None
+    pool = _AHEAD.pop()
+    if pool.workers == workers:
+        return pool
+    pool.end()
+    return None
+
+
+def _end_ahead() -> None:
+    while _AHEAD:
+        _AHEAD.pop().end()
+
+
 class HereAndProcesses(Executor):
     """``workers - 1`` worker processes (one kernel thread each) and this process. The workers
     take the tasks from the front, one at a time each (the next is handed over when one
@@ -146,7 +208,7 @@ class HereAndProcesses(Executor):
         import threading
 
         self.workers = int(workers)
-        self._pool = LocalProcesses(self.workers - 1)
+        self._pool = _taken_ahead(self.workers - 1) or LocalProcesses(self.workers - 1)
         self._waiting: list[_Shared] = []
         self._busy = 0  # tasks on the workers
         self._lock = threading.Lock()
