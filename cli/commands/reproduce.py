@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from ..common import AllowPartialOpt, FitWorkersOpt, OverwriteOpt, app, fit_workers, guarded, print_table
+from ..common import AllowPartialOpt, FitWorkersOpt, OverwriteOpt, app, fit_workers, guarded, print_table, workers_ahead
 
 
 @app.command("reproduce")
@@ -19,6 +19,8 @@ def reproduce_cmd(
     workers: int | None = FitWorkersOpt,
 ):
     """Run the stages end to end on the bundled data and evaluate the paper's claims."""
+    # The validation runs on one worker process beside the other stages: it starts now.
+    workers_ahead(2 if fit_workers(workers) > 1 else 1, "tcpa.paper.reproduce")
     from tcpa.paper.reproduce import reproduce
     from tcpa.parallel.progress import Progress
 

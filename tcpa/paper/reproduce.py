@@ -26,7 +26,7 @@ from tcpa.paper.claims import (
     claim_moduli,
     claim_work_twist,
 )
-from tcpa.parallel.executors import LocalProcesses, in_process
+from tcpa.parallel.executors import in_process, started_processes
 from tcpa.scene import load_scene
 from tcpa.stages.fit_coupling import fit_coupling
 from tcpa.stages.fit_fiber import fit_fiber
@@ -269,7 +269,7 @@ def reproduce(
     # The validation is independent of the other stages: on a second core it runs beside them
     # (a worker process of one kernel thread; its fits are the same on any number of workers).
     n = int(workers or os.cpu_count() or 1)
-    with LocalProcesses(1) if n > 1 else in_process() as ex:
+    with started_processes(1) if n > 1 else in_process() as ex:
         say("validate: every REAL dataset, both readings, three mechanisms (beside the other stages) ...")
         pending = ex.submit(_validate, full, n)
         st = _stages(run, cfg, exp, full, say)

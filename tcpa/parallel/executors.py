@@ -178,15 +178,15 @@ def prestart(workers: int, modules: tuple[str, ...] = ()) -> None:
     _AHEAD.append(pool)
 
 
-def _taken_ahead(workers: int) -> LocalProcesses | None:
-    """The pool :func:`prestart` started, if it has ``workers`` workers (one of another size is ended)."""
-    if not _AHEAD:
-        return None
-    pool = _AHEAD.pop()
-    if pool.workers == workers:
-        return pool
-    pool.end()
-    return None
+def started_processes(workers: int) -> LocalProcesses:
+    """``workers`` local worker processes: the pool :func:`prestart` started if it has as many
+    (one of another size is ended), else a new one."""
+    if _AHEAD:
+        pool = _AHEAD.pop()
+        if pool.workers == workers:
+            return pool
+        pool.end()
+    return LocalProcesses(workers)
 
 
 def _end_ahead() -> None:
@@ -208,7 +208,7 @@ class HereAndProcesses(Executor):
         import threading
 
         self.workers = int(workers)
-        self._pool = _taken_ahead(self.workers - 1) or LocalProcesses(self.workers - 1)
+        self._pool = started_processes(self.workers - 1)
         self._waiting: list[_Shared] = []
         self._busy = 0  # tasks on the workers
         self._lock = threading.Lock()
