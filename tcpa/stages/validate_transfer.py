@@ -56,8 +56,9 @@ def _best(fits: dict[str, ValidationFit]) -> str:
 
 
 def _fit(ds, scene, data, mech, reading, starts, seed) -> ValidationFit:
-    """One fit of a transfer (a worker's task)."""
-    return fit_one(ds, scene, data, mech, reading, starts=starts, seed=seed)
+    """One fit of a transfer (a worker's task), without the held-out check, which a transfer does
+    not report."""
+    return fit_one(ds, scene, data, mech, reading, starts=starts, seed=seed, heldout=False)
 
 
 def _row(r: Transfer) -> dict:
@@ -106,7 +107,7 @@ def _group(r: Transfer, data) -> dict:
 def _ply_fit(target, data, mech, reading, limit, starts, seed) -> dict:
     """The target fitted directly as a ply of fibres under one slip limit (a worker's task): are
     its rigidities still at a bound?"""
-    f = fit_one(target, as_ply(target.scene, limit), data, mech, reading, starts=starts, seed=seed)
+    f = _fit(target, as_ply(target.scene, limit), data, mech, reading, starts, seed)
     return {
         "reading": reading,
         "mechanism": mech,

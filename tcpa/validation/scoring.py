@@ -84,6 +84,7 @@ class ValidationFit:
     bic: float
     n: int
     k: int
+    #: NaN where the caller did not ask for it (``fit_one(..., heldout=False)``).
     heldout_rmse_N: float
     floor_N: float
     tau_00_source: str
@@ -164,9 +165,19 @@ def _heldout(base, data: TensileData, free: dict, starts: int, seed: int) -> flo
 
 
 def fit_one(
-    ds: RealDataset, scene, data: TensileData, mechanism: str, reading: str, *, starts: int = 32, seed: int = 0
+    ds: RealDataset,
+    scene,
+    data: TensileData,
+    mechanism: str,
+    reading: str,
+    *,
+    starts: int = 32,
+    seed: int = 0,
+    heldout: bool = True,
 ) -> ValidationFit:
-    """One dataset under one reading and mechanism: the fit, its scores and the held-out check."""
+    """One dataset under one reading and mechanism: the fit, its scores and the held-out check
+    (a second fit, on every other strain point; ``heldout=False``: not made, for a caller that
+    does not report it, and ``heldout_rmse_N`` is NaN)."""
     over = mechanism_overrides(mechanism, reading)
     tau00 = tau00_from_link(scene)
     if tau00 is not None:
@@ -199,7 +210,7 @@ def fit_one(
         bic=bic,
         n=n,
         k=k,
-        heldout_rmse_N=_heldout(base, data, free, starts, seed),
+        heldout_rmse_N=_heldout(base, data, free, starts, seed) if heldout else math.nan,
         floor_N=data_floor(data),
         tau_00_source="recorded link" if tau00 is not None else "fitted (no link recorded)",
         params=params,
