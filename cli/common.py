@@ -57,12 +57,14 @@ def fit_workers(workers: int | None) -> int:
     return int(workers) if workers is not None else max(1, os.cpu_count() or 1)
 
 
-def workers_ahead(workers: int | None, stage: str) -> None:
+def workers_ahead(ctx: typer.Context, workers: int | None, stage: str) -> None:
     """Start the worker processes of a stage of independent fits now (``stage``: its module),
-    before this process imports it: they are ready when its first fits are handed out."""
-    from tcpa.parallel.executors import prestart
+    before this process imports it: they are ready when its first fits are handed out. Those no
+    stage took (an error before it) are ended when the command ends, not waited for."""
+    from tcpa.parallel.executors import end_ahead, prestart
 
     prestart(fit_workers(workers), (stage,))
+    ctx.call_on_close(end_ahead)
 
 
 SchedulerOpt = typer.Option(None, "--scheduler", help="a Dask scheduler address, tcp://host:port (tcpa[dask])")

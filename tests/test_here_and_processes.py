@@ -76,5 +76,29 @@ def test_workers_started_ahead_and_not_taken_are_ended():
     assert procs and not any(p.is_alive() for p in procs)
     E.prestart(2, ())
     procs = list(E._AHEAD[-1]._pool._processes.values())
-    E._end_ahead()  # what runs at exit when no stage took them
+    E.end_ahead()  # what runs at exit when no stage took them
     assert not E._AHEAD and not any(p.is_alive() for p in procs)
+
+
+def test_a_command_that_fails_before_its_stage_ends_the_workers_it_started(monkeypatch):
+    # validate starts its worker when the command starts; a bad dataset name fails before the
+    # stage takes it: the command ends it when it ends (not the interpreter, which would first
+    # wait for its warm-up).
+    from typer.testing import CliRunner
+
+    from cli.main import app
+    from tcpa.parallel import executors as E
+
+    started, procs = [], []
+    real = E.prestart
+
+    def watched(workers, modules=()):
+        real(workers, modules)
+        started.extend(E._AHEAD)
+        procs.extend(p for pool in E._AHEAD for p in pool._pool._processes.values())
+
+    monkeypatch.setattr(E, "prestart", watched)
+    r = CliRunner().invoke(app, ["validate", "--dataset", "no-such-dataset", "--workers", "2"])
+    assert r.exit_code != 0 and "no-such-dataset" in r.output
+    assert len(started) == 1 and not E._AHEAD
+    assert procs and not any(p.is_alive() for p in procs)

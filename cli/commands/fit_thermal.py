@@ -64,7 +64,7 @@ def fit_thermal_cmd(
     """Identify a muscle from recorded runs (heat capacity, losses, lag, and what [fit] free names),
     predict held-out runs, and compare with two baselines (first order; two time constants)."""
     if mechanisms == "all":  # several chains of fits: their workers start now
-        workers_ahead(workers, "tcpa.stages.fit_thermal")
+        workers_ahead(ctx, workers, "tcpa.stages.fit_thermal")
     from tcpa.scene import field_unit
     from tcpa.stages.fit_thermal import fit_thermal
 

@@ -11,6 +11,7 @@ from ..common import AllowPartialOpt, FitWorkersOpt, OverwriteOpt, app, fit_work
 
 @app.command("reproduce")
 def reproduce_cmd(
+    ctx: typer.Context,
     full: bool = typer.Option(False, "--full", help="the paper's protocol (5000 trials, full grids)"),
     out: Path | None = typer.Option(None, "--out", help="run folder (default runs/reproduce-<time>)"),
     overwrite: bool = OverwriteOpt,
@@ -20,7 +21,7 @@ def reproduce_cmd(
 ):
     """Run the stages end to end on the bundled data and evaluate the paper's claims."""
     # The validation runs on one worker process beside the other stages: it starts now.
-    workers_ahead(2 if fit_workers(workers) > 1 else 1, "tcpa.paper.reproduce")
+    workers_ahead(ctx, 2 if fit_workers(workers) > 1 else 1, "tcpa.paper.reproduce")
     from tcpa.paper.reproduce import reproduce
     from tcpa.parallel.progress import Progress
 

@@ -62,7 +62,7 @@ def validate_cmd(
     mechanisms (microstructure, thermal untwist, both), with physical bounds from the specimen;
     RMSE against the data's own floor, at-bound flags, AIC/BIC, held-out RMSE."""
     transfer = fit_on is not None or predict is not None
-    workers_ahead(workers, "tcpa.stages.validate_transfer" if transfer else "tcpa.stages.validate")
+    workers_ahead(ctx, workers, "tcpa.stages.validate_transfer" if transfer else "tcpa.stages.validate")
     from tcpa.stages.validate import apriori_table, table, validate
 
     if fit_on is not None or predict is not None:

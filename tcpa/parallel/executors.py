@@ -142,10 +142,8 @@ class _Shared:
         return self._owner._result_of(self)
 
 
-#: Worker pools started ahead of a stage (:func:`prestart`), waiting for it to take them; and
-#: whether they are ended at exit.
+#: Worker pools started ahead of a stage (:func:`prestart`), waiting for it to take them.
 _AHEAD: list[LocalProcesses] = []
-_ENDED_AT_EXIT: list[bool] = []
 
 
 def _warm(modules: tuple[str, ...]) -> None:
@@ -163,18 +161,14 @@ def prestart(workers: int, modules: tuple[str, ...] = ()) -> None:
     """Start the ``workers - 1`` worker processes of a coming :func:`here_and_processes` now, each
     importing ``modules`` (the stage's) and loading the kernel while this process imports the
     rest, so that they take the stage's first tasks ready. The stage takes them if it asks for
-    as many; otherwise (or if no stage runs) they are ended at exit."""
+    as many; the caller ends those no stage took with :func:`end_ahead` (the command line, when
+    the command ends: at exit the interpreter would first wait for their tasks)."""
     n = int(workers) - 1
     if n < 1 or _AHEAD:
         return
     pool = LocalProcesses(n)
     for _ in range(n):
         pool.submit(_warm, tuple(modules))
-    if not _ENDED_AT_EXIT:
-        import atexit
-
-        atexit.register(_end_ahead)
-        _ENDED_AT_EXIT.append(True)
     _AHEAD.append(pool)
 
 
@@ -189,7 +183,8 @@ def started_processes(workers: int) -> LocalProcesses:
     return LocalProcesses(workers)
 
 
-def _end_ahead() -> None:
+def end_ahead() -> None:
+    """End the worker pools :func:`prestart` started that no stage took, without waiting for them."""
     while _AHEAD:
         _AHEAD.pop().end()
 
