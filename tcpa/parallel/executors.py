@@ -8,6 +8,10 @@ sweep (chunks of the geometry grid) and the bootstrap (one fit per resample) use
   compiled kernel uses every core through its own threads.
 - ``local_processes(n)``: ``n`` spawned worker processes (``concurrent.futures``), each with one
   kernel thread so that ``n`` workers use ``n`` cores.
+- ``here_and_processes(n)``: this process and ``n - 1`` workers (the independent fits of
+  ``validate``, transfers, ``fit-thermal``); ``prestart(n, modules)`` starts those workers before
+  the stage is imported (the command line does, when the command starts), and the stage's
+  executor takes them (``started_processes``).
 - ``dask(scheduler=..., workers=...)``: a Dask distributed cluster (the optional extra
   ``tcpa[dask]``): an existing scheduler at ``tcp://host:port``, or a ``LocalCluster`` of
   ``workers`` single-threaded worker processes started here.
