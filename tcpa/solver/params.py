@@ -57,16 +57,20 @@ def pack(names: tuple[str, ...], values: dict) -> Params:
     n = 0
     flat: list[tuple[int, np.ndarray]] = []  # rows of one axis and several entries: uniform or not, checked at once
     other: list[tuple[int, np.ndarray]] = []  # rows of several axes and entries: not uniform (as uniform() says)
+    f64 = np.dtype(np.float64)
     for j, k in enumerate(names):
         v = values[k]
         if isinstance(v, float):
             const[j] = v
-            n = max(n, 1)
+            if n < 1:
+                n = 1
             continue
-        a = v if type(v) is np.ndarray and v.dtype == np.float64 else np.asarray(v, dtype=float)
-        n = max(n, a.size)
-        if a.size <= 1:
-            const[j] = a.item() if a.size else np.nan
+        a = v if type(v) is np.ndarray and v.dtype == f64 else np.asarray(v, dtype=float)
+        size = a.size
+        if size > n:
+            n = size
+        if size <= 1:
+            const[j] = a.item() if size else np.nan
             continue
         const[j] = a.flat[0]
         if not any(a.strides):  # a broadcast view of one value

@@ -220,7 +220,7 @@ class Outputs:
     @property
     def kernel(self) -> KernelOutputs:
         """The per-point arrays, as the kernel takes them."""
-        return KernelOutputs(*(getattr(self, f.name) for f in fields(self) if f.name != "counts"))
+        return KernelOutputs(*(getattr(self, name) for name in _KERNEL_FIELDS))
 
     def status_counts(self) -> np.ndarray:
         """Points per status code, as the kernel counted them (kept up to date by :meth:`put`)."""
@@ -254,6 +254,10 @@ def _free_coordinates(flags: tuple) -> tuple[int, ...]:
         f, nf = free_set.py_func(*flags)
         free = _FREE[flags] = tuple(int(x) for x in f[:nf])
     return free
+
+
+#: The fields of :class:`Outputs` the kernel writes, in :class:`KernelOutputs`' order.
+_KERNEL_FIELDS = tuple(f.name for f in fields(Outputs) if f.name != "counts")
 
 
 def run_kernel(
