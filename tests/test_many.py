@@ -69,3 +69,70 @@ def test_jacobian_columns_together_equal_one_by_one(mechanism):
     together = obj.residuals_many(us)
     for u, r in zip(us, together, strict=True):
         np.testing.assert_array_equal(r, obj.residuals(u))
+
+
+def _ply_slip_objective():
+    """A ply read as its fibres in the slip limit, fitted in the microstructure mechanism: toward
+    its bounds many points fail from rest and the continuation saves them."""
+    from tcpa.validation.ply import as_ply
+
+    ds = next(d for d in shipped_datasets(every=True) if d.scene.specimen.fibers > 1)
+    data = read_tensile_csv(ds.data_path, ds.scene)
+    base = as_ply(ds.scene, "slip").with_values(mechanism_overrides("microstructure", "normal"))
+    return LossObjective(base, data, bounds(base, "microstructure", "normal"))
+
+
+#: Unit parameter vectors of :func:`_ply_slip_objective` whose points fall back (found by a search
+#: over the bounds' corners; the tests check that they do).
+_FALLING_BACK = (
+    [0, 0, 1, 0.98, 1, 0.5],
+    [0, 0.5, 1, 0, 0.02, 0.5],
+    [0.5, 0.5, 0.02, 0, 0.5, 0.98],
+    [1, 0.02, 0.98, 0, 0.02, 1],
+)
+
+
+def test_failed_points_of_several_calls_continue_together_as_alone(monkeypatch):
+    # Flat calls of different sizes (each its own kernel call) and reference temperatures: every
+    # call's failed points go into one homotopy, and each result is its call's.
+    import tcpa.solver.continuation as cont
+
+    obj = _ply_slip_objective()
+    calls = []
+    for u, k, T_ref in zip(_FALLING_BACK, (42, 30, 36, 25), (25.0, 30.0, 25.0, 20.0), strict=True):
+        m = obj._model(obj.params(np.array(u, float)))
+        m = build_model(m.scene.with_values({"material.T_ref": T_ref}))
+        T, ld = obj._load(m, [0, 1])
+        ((kind, v),) = ld.items()
+        Tf, vf = np.broadcast_to(T, v.shape).ravel(), v.ravel()
+        fails = equilibrium(m, Tf, fallback=False, **{kind: vf}).status != 0
+        pick = np.sort(np.concatenate([np.flatnonzero(fails), np.flatnonzero(~fails)[: k - fails.sum()]]))
+        calls.append((m, Tf[pick], {kind: vf[pick]}))
+    alone = [equilibrium(m, T, **ld) for m, T, ld in calls]
+    homotopies = []
+    real = cont.continuation
+    monkeypatch.setattr(cont, "continuation", lambda p, b, *a, **k: homotopies.append(b.T.size) or real(p, b, *a, **k))
+    together = equilibria(calls)
+    for a, b in zip(together, alone, strict=True):
+        _same(a, b)
+    # the check can fail: every call fell back, in one homotopy, and each had points it saved
+    assert len(homotopies) == 1
+    for (m, T, ld), r in zip(calls, together, strict=True):
+        first = equilibrium(m, T, fallback=False, **ld).status
+        assert ((first != 0) & (r.status == 0)).any()
+
+
+def test_jacobian_columns_of_a_ply_in_the_slip_limit_equal_one_by_one():
+    # Far from its fit most points of a column fall back: the columns' re-solves are continued
+    # together, each column as alone.
+    obj = _ply_slip_objective()
+    u0 = np.array([0.5, 0.5, 0.02, 0.01, 0.5, 0.97])
+    us = [u0] + [u0 + 1e-7 * np.eye(len(u0))[j] for j in range(len(u0))]
+    together = obj.residuals_many(us)
+    for u, r in zip(us, together, strict=True):
+        np.testing.assert_array_equal(r, obj.residuals(u))
+    m = obj._model(obj.params(u0))
+    T, ld = obj._load(m, [0, 1])
+    ((kind, v),) = ld.items()
+    flat = equilibrium(m, np.broadcast_to(T, v.shape).ravel(), fallback=False, **{kind: v.ravel()})
+    assert (flat.status != 0).sum() >= 5  # the points fall back from rest

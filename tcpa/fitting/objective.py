@@ -79,10 +79,7 @@ def path_stages(scene, temperature, tol: float | None = None, first=None, **load
     ((kind, v),) = load.items()
     kw = {} if tol is None else {"tol": tol}
     r = first if first is not None else equilibrium(scene, temperature, **_FIRST_STAGE, **kw, **{kind: v})
-    again = np.flatnonzero(r.status.ravel() != Status.CONVERGED)
-    if again.size:
-        Tb = np.broadcast_to(temperature, r.status.shape).ravel()
-        vb = np.broadcast_to(v, r.status.shape).ravel()
+    again, Tb, vb = _pending(r, temperature, v)
     size = FALLBACK_CHUNK
     while again.size:
         yield r, again
@@ -90,6 +87,33 @@ def path_stages(scene, temperature, tol: float | None = None, first=None, **load
         _put(r, now, equilibrium(scene, Tb[now], **kw, **{kind: vb[now]}))
         size *= 2
     yield r, again
+
+
+def _pending(r, temperature, v) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The flat indices of the points stage 1 gave ``r`` as not plainly converged, and the
+    temperatures and loads ``v`` of every point, flat (the latter two empty when none is)."""
+    again = np.flatnonzero(r.status.ravel() != Status.CONVERGED)
+    if not again.size:
+        return again, again, again
+    return again, np.broadcast_to(temperature, r.status.shape).ravel(), np.broadcast_to(v, r.status.shape).ravel()
+
+
+def resolved_stages(calls: list[tuple], firsts: list) -> None:
+    """Stage 2 of :func:`path_stages` of each ``(model, temperature, load)`` of ``calls``, in place
+    on its stage 1 result of ``firsts``, all in one call (:func:`~tcpa.solver.many.equilibria`:
+    the points that fail from rest continued together); each result that of its own
+    :func:`path_equilibrium`."""
+    from tcpa.solver.many import equilibria
+
+    todo, again_of = [], []
+    for (model, T, load), r in zip(calls, firsts, strict=True):
+        ((kind, v),) = load.items()
+        again, Tb, vb = _pending(r, T, v)
+        if again.size:
+            todo.append((model, Tb[again], {kind: vb[again]}))
+            again_of.append((r, again))
+    for (r, again), r2 in zip(again_of, equilibria(todo), strict=True):
+        _put(r, again, r2)
 
 
 #: The options of stage 1 of :func:`path_stages`: warm-started paths, each up to its first
@@ -349,22 +373,24 @@ class Objective:
 
     def residuals_many(self, us) -> list[np.ndarray]:
         """:meth:`residuals` of each of ``us``, the same arrays, with the warm-started paths of
-        every parameter set in one call of the kernel (:func:`first_stages`): a
-        finite-difference Jacobian's columns cost about one evaluation's fixed cost, not one
-        each."""
+        every parameter set in one call of the kernel (:func:`first_stages`) and their re-solves in
+        one more (:func:`resolved_stages`): a finite-difference Jacobian's columns cost about
+        one evaluation's fixed cost, not one each."""
         us = list(us)
         self.evaluations += len(us)
         models = [self._model(self.params(u)) for u in us]
         which = list(range(len(self.states)))
         loads = {i: self._load(m, which) for i, m in enumerate(models) if m is not None}
-        firsts = dict(zip(loads, first_stages([(models[i], T, ld) for i, (T, ld) in loads.items()]), strict=True))
+        calls = [(models[i], T, ld) for i, (T, ld) in loads.items()]
+        stage_1 = first_stages(calls)
+        resolved_stages(calls, stage_1)
+        firsts = dict(zip(loads, stage_1, strict=True))
         out = []
         for i, m in enumerate(models):
             if m is None:
                 out.append(self._residuals(self._no_scene()[0]))
                 continue
-            T, ld = loads[i]
-            *_, (r, _) = path_stages(m, T, first=firsts[i], **ld)
+            r = firsts[i]
             out.append(self._residuals(self._rows(m, which, r, r.converged, False)[0]))
         return out
 

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from tcpa.solver.api import _path_stop, _setup, _to_result
-from tcpa.solver.continuation import fall_back
+from tcpa.solver.continuation import fall_back_joint
 from tcpa.solver.grid import Grid
 from tcpa.solver.params import GridParams
 from tcpa.solver.params import pack_grid as _pack_rows
@@ -43,7 +43,8 @@ def equilibria(
 
     Calls whose inputs broadcast to one shape and whose models share a kernel, its effects and
     the boundary conditions run in one call of the kernel; any other call runs on its own
-    (each call is set up once)."""
+    (each call is set up once). The points that fail from their start in any of the calls are
+    continued together (:func:`~tcpa.solver.continuation.fall_back_joint`)."""
     stop = _path_stop(path_stop, path_axis)
     out: list[EquilibriumResult | None] = [None] * len(calls)
     setups = []
@@ -64,11 +65,17 @@ def equilibria(
             out[i] = s
         else:
             setups.append((i, s))
+    parts: list[tuple[int, tuple]] = []
     for members in _together(setups):  # a call that shares with none is solved alone the same way
-        for (i, _), r in zip(
-            members, _solve_together([s for _, s in members], tol, max_iter, stop, fallback), strict=True
-        ):
-            out[i] = r
+        solved = _solve_together([s for _, s in members], tol, max_iter, stop)
+        parts += [(i, part) for (i, _), part in zip(members, solved, strict=True)]
+    if fallback:
+        warm = path_axis is not None
+        fall_back_joint([(p, g, o, pre) for _, (p, g, o, pre, _, _) in parts], warm, tol, max_iter, math.nan)
+    for i, (p, g, o, _, dims, coords) in parts:
+        r = _to_result(p, g, o, tol)
+        r.dims, r.coords = dims, coords
+        out[i] = r
     return out  # type: ignore[return-value]
 
 
@@ -82,8 +89,9 @@ def _together(setups: list) -> list[list]:
     return list(runs.values())
 
 
-def _solve_together(setups: list, tol: float, max_iter: int, stop: int, fallback: bool) -> list[EquilibriumResult]:
-    """One kernel call on the stacked grids of ``setups``; each model's result."""
+def _solve_together(setups: list, tol: float, max_iter: int, stop: int) -> list[tuple]:
+    """One kernel call on the stacked grids of ``setups``; each model's (problem, grid, outputs,
+    statuses decided before the solve, dims, coords), before any fallback."""
     ps: list[Problem] = [s[0] for s in setups]
     gs: list[Grid] = [s[1] for s in setups]
     G, S, warm = gs[0].G, gs[0].S, setups[0][5]
@@ -95,15 +103,10 @@ def _solve_together(setups: list, tol: float, max_iter: int, stop: int, fallback
         else np.concatenate([np.full(g.n, -1, np.int8) if x is None else x for x, g in zip(pres, gs, strict=True)])
     )
     o = run_kernel(ps[0], P, len(gs) * G * S, S, warm, tol, max_iter, pre=pre, stop=stop)
-    results = []
-    for m, (p, g, pre_m, dims, coords, _) in enumerate(setups):
-        om = _part(o, m * g.n, (m + 1) * g.n)
-        if fallback:
-            fall_back(p, g, om, pre_m, warm, tol, max_iter, math.nan)
-        r = _to_result(p, g, om, tol)
-        r.dims, r.coords = dims, coords
-        results.append(r)
-    return results
+    return [
+        (p, g, _part(o, m * g.n, (m + 1) * g.n), pre_m, dims, coords)
+        for m, (p, g, pre_m, dims, coords, _) in enumerate(setups)
+    ]
 
 
 def _stacked_rows(ps: list[Problem], gs: list[Grid]) -> GridParams:

@@ -30,7 +30,7 @@ from tcpa.solver.kernel.numerics.constants import PACKED_CORE
 from tcpa.solver.params import GridParams, Params, pack
 from tcpa.solver.status import N_STATUS
 
-__all__ = ["Batch", "Outputs", "Problem", "run_kernel", "solve_flat", "stability"]
+__all__ = ["Batch", "JointProblem", "Outputs", "Problem", "run_kernel", "solve_flat", "stability"]
 
 
 @dataclass
@@ -42,7 +42,8 @@ class Batch:
     T : temperature [C]; force : axial force [N]; torque : end torque [N m]; link : linking rate
     a clamped end holds [rad/m]; alpha_fix : helix angle displacement control imposes [rad];
     rest : the as-made rest state per point; Ls : length scale l_0 [m]; Es : energy scale
-    (B + C_tot) / l_0^2 [J/m]; P : the kernel's parameters, once built.
+    (B + C_tot) / l_0^2 [J/m]; P : the kernel's parameters, once built; owner : per point, the
+    index of its problem in a :class:`JointProblem` (None: one problem).
     """
 
     T: np.ndarray
@@ -54,6 +55,7 @@ class Batch:
     Ls: np.ndarray
     Es: np.ndarray
     P: Params | None = None
+    owner: np.ndarray | None = None
 
     def take(self, idx: np.ndarray) -> Batch:
         """The points ``idx`` of this batch."""
@@ -67,11 +69,13 @@ class Batch:
             self.Ls[idx],
             self.Es[idx],
             None if self.P is None else self.P.take(idx),
+            None if self.owner is None else self.owner[idx],
         )
 
-    def toward(self, t: np.ndarray, model: Model) -> Batch:
-        """The homotopy from the unloaded rest state (t = 0) to this batch (t = 1)."""
-        r, T_ref = self.rest, model.scene.material.T_ref
+    def toward(self, t: np.ndarray, T_ref) -> Batch:
+        """The homotopy from the unloaded rest state (t = 0) to this batch (t = 1); ``T_ref``: the
+        reference temperature [C] (per point, or one), where the homotopy starts."""
+        r = self.rest
         return Batch(
             T_ref + t * (self.T - T_ref),
             t * self.force,
@@ -81,6 +85,31 @@ class Batch:
             r,
             self.Ls,
             self.Es,
+            None,
+            self.owner,
+        )
+
+    @classmethod
+    def joined(cls, batches: list[Batch]) -> Batch:
+        """The points of ``batches`` one after another, each owned by its batch's index (the
+        batch of a :class:`JointProblem` of their problems, in the same order)."""
+
+        def cat(f: str) -> np.ndarray:
+            return np.concatenate([getattr(b, f) for b in batches])
+
+        rest = Quantities({k: np.concatenate([b.rest[k] for b in batches]) for k in batches[0].rest})
+        owner = np.repeat(np.arange(len(batches)), [b.T.shape[0] for b in batches])
+        return cls(
+            cat("T"),
+            cat("force"),
+            cat("torque"),
+            cat("link"),
+            cat("alpha_fix"),
+            rest,
+            cat("Ls"),
+            cat("Es"),
+            None,
+            owner,
         )
 
 
@@ -110,6 +139,10 @@ class Problem:
         # with the first problem, not with the package).
         self.free = _free_coordinates(self.flags)
         self._readers = {r: e for e in model.strain_effects for r in e.rows}
+
+    def reference_temperature(self, b: Batch) -> float | np.ndarray:
+        """T_ref [C] of the points of ``b``: where a fallback's homotopy starts."""
+        return self.model.scene.material.T_ref
 
     def coords(self, alpha, l, tau_i, b: Batch) -> np.ndarray:
         """Scaled coordinates y (3, n) of the helix (alpha [rad], l [m], tau_i [rad/m])."""
@@ -175,6 +208,51 @@ class Problem:
         for (i, j), k in {(0, 0): 3, (1, 1): 4, (2, 2): 5, (0, 1): 6, (0, 2): 7, (1, 2): 8}.items():
             H[i, j] = H[j, i] = W[k]
         return g, H, W[9:12], W[12:14]
+
+
+class JointProblem(Problem):
+    """Several problems of one kernel and one boundary condition as one, for flat batches whose
+    points each carry the index of their problem (:attr:`Batch.owner`, in increasing order:
+    :meth:`Batch.joined`): every point reads the kernel's rows its own problem gives it, so its
+    solution is the one it has alone. A fallback continues the failed points of several calls
+    together (:func:`~tcpa.solver.continuation.fall_back_joint`) at the Python cost of one."""
+
+    def __init__(self, problems: list[Problem]):
+        p0 = problems[0]
+        self.problems = problems
+        self.model = p0.model  # the first problem's; the rows come from each point's own (matrix)
+        self.kernel, self.flags, self.free, self.mask = p0.kernel, p0.flags, p0.free, p0.mask
+        self.material_frame, self.force_control, self.clamped = p0.material_frame, p0.force_control, p0.clamped
+        self._T_ref = np.array([p.model.scene.material.T_ref for p in problems])
+
+    def reference_temperature(self, b: Batch) -> np.ndarray:
+        assert b.owner is not None
+        return self._T_ref[b.owner]
+
+    def row_values(self, T, rest, force, torque, link, alpha_fix, Ls, Es) -> dict:
+        raise TypeError("a joint problem's rows come from each point's own problem: use matrix(batch)")
+
+    def matrix(self, b: Batch) -> Params:
+        """The kernel's per-point parameters, each point's from its own problem."""
+        if b.P is None:
+            assert b.owner is not None
+            n = b.T.shape[0]
+            edges = np.searchsorted(b.owner, np.arange(len(self.problems) + 1))
+            merged: dict[str, np.ndarray] = {}
+            for m, p in enumerate(self.problems):
+                s = slice(int(edges[m]), int(edges[m + 1]))
+                if s.start == s.stop:
+                    continue
+                vals = p.row_values(
+                    b.T[s], b.rest.take(s), b.force[s], b.torque[s], b.link[s], b.alpha_fix[s], b.Ls[s], b.Es[s]
+                )
+                for k, v in vals.items():
+                    a = merged.get(k)
+                    if a is None:
+                        a = merged[k] = np.empty(n)
+                    a[s] = v
+            b.P = pack(self.kernel.layout.names, merged)
+        return b.P
 
 
 @dataclass
