@@ -58,6 +58,7 @@ def test_workers_started_ahead_are_taken_by_the_stage_and_ready():
     ahead = E._AHEAD[-1]
     with here_and_processes(2) as ex:
         assert ex._pool is ahead and not E._AHEAD
+        ahead.warming[0].result()  # imported and loaded: the worker takes tasks from now on
         futures = [ex.submit(_square, x, 0.2) for x in range(4)]
         out = [f.result() for f in futures]
     assert [v for v, _ in out] == [0, 1, 4, 9]
@@ -102,3 +103,38 @@ def test_a_command_that_fails_before_its_stage_ends_the_workers_it_started(monke
     assert r.exit_code != 0 and "no-such-dataset" in r.output
     assert len(started) == 1 and not E._AHEAD
     assert procs and not any(p.is_alive() for p in procs)
+
+
+def test_tasks_wait_in_the_order_of_their_priority():
+    # While the worker is busy, waiting tasks are kept by priority (lower first), in the order
+    # given within one priority: the worker takes them from the front.
+    with here_and_processes(2) as ex:
+        blocker = ex.submit(_square, 0, 1.0)
+        futures = [ex.submit(_square, x, 0.0, priority=p) for x, p in ((1, 3), (2, 1), (3, 2), (4, 1), (5, 0))]
+        waiting = [t._args[0] for t in ex._waiting]
+        out = [f.result()[0] for f in futures]
+        blocker.result()
+    assert waiting == [5, 2, 4, 3, 1]
+    assert out == [1, 4, 9, 16, 25]
+
+
+def test_a_worker_still_warming_up_is_handed_no_task(tmp_path, monkeypatch):
+    # A worker started ahead imports the stage's modules first (here one that takes a second):
+    # a task given meanwhile is not queued behind that warm-up but run here when asked for.
+    import sys
+
+    from tcpa.parallel import executors as E
+
+    (tmp_path / "tcpa_slow_warm_up.py").write_text("import time\ntime.sleep(1.5)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    sys.modules.pop("tcpa_slow_warm_up", None)
+    E.prestart(2, ("tcpa_slow_warm_up",))
+    with here_and_processes(2) as ex:
+        first = ex.submit(_square, 2)
+        assert not first.taken()
+        assert first.result() == (4, os.getpid())
+        ahead = ex._pool.warming
+        ahead[0].result()  # the warm-up ends: from now on the worker takes tasks
+        later = [ex.submit(_square, x, 0.3) for x in range(4)]
+        pids = {f.result()[1] for f in later}
+    assert len(pids) == 2

@@ -52,6 +52,13 @@ class _Done:
             except Exception as exc:  # re-raised by result(), as a pool's future would
                 self._error = exc
 
+    def done(self) -> bool:
+        return self._ran
+
+    def taken(self) -> bool:
+        """Whether the task has started (here: run)."""
+        return self._ran
+
     def result(self):
         self._run()
         if self._error is not None:
@@ -67,7 +74,9 @@ class Executor:
     #: kernel threads each task should use (None: the process default)
     task_threads: int | None = None
 
-    def submit(self, fn: Callable, *args) -> Any:
+    def submit(self, fn: Callable, *args, priority: int = 0) -> Any:
+        """Run ``fn(*args)`` as a task; ``priority``: where an executor keeps a queue (this
+        process and workers), tasks of a lower number are handed out first (the same result)."""
         return _Done(fn, args)
 
     def as_completed(self, futures: Iterable) -> Iterator:
@@ -103,11 +112,12 @@ class LocalProcesses(Executor):
 
     def __init__(self, workers: int):
         self.workers = int(workers)
+        self.warming: list[cf.Future] = []  # the warm-up tasks of a pool started ahead (prestart)
         self._pool = cf.ProcessPoolExecutor(
             max_workers=self.workers, mp_context=mp.get_context("spawn"), initializer=_init_worker, initargs=(1,)
         )
 
-    def submit(self, fn, *args):
+    def submit(self, fn, *args, priority: int = 0):
         return self._pool.submit(fn, *args)
 
     def as_completed(self, futures):
@@ -134,13 +144,17 @@ def local_processes(workers: int) -> Executor:
 class _Shared:
     """A task of :class:`HereAndProcesses`: waiting, on a worker process, or run here."""
 
-    def __init__(self, owner: HereAndProcesses, fn, args):
-        self._owner, self._fn, self._args = owner, fn, args
+    def __init__(self, owner: HereAndProcesses, fn, args, priority: int = 0):
+        self._owner, self._fn, self._args, self.priority = owner, fn, args, priority
         self.future: cf.Future | None = None  # set when a worker process has it
         self.here: _Done | None = None  # set when this process ran it
 
     def done(self) -> bool:
         return self.here is not None or (self.future is not None and self.future.done())
+
+    def taken(self) -> bool:
+        """Whether a worker or this process has started the task."""
+        return self.here is not None or self.future is not None
 
     def result(self):
         return self._owner._result_of(self)
@@ -171,8 +185,7 @@ def prestart(workers: int, modules: tuple[str, ...] = ()) -> None:
     if n < 1 or _AHEAD:
         return
     pool = LocalProcesses(n)
-    for _ in range(n):
-        pool.submit(_warm, tuple(modules))
+    pool.warming = [pool.submit(_warm, tuple(modules)) for _ in range(n)]
     _AHEAD.append(pool)
 
 
@@ -209,13 +222,22 @@ class HereAndProcesses(Executor):
         self.workers = int(workers)
         self._pool = started_processes(self.workers - 1)
         self._waiting: list[_Shared] = []
-        self._busy = 0  # tasks on the workers
         self._lock = threading.Lock()
+        # tasks on the workers: at first the warm-up of workers started ahead (a task handed to a
+        # worker still starting would wait there while this process could run it)
+        warming = [f for f in getattr(self._pool, "warming", ()) if not f.done()]
+        self._busy = len(warming)
+        for f in warming:
+            f.add_done_callback(self._hand_over)
 
-    def submit(self, fn, *args):
-        t = _Shared(self, fn, args)
+    def submit(self, fn, *args, priority: int = 0):
+        t = _Shared(self, fn, args, priority)
         with self._lock:
-            self._waiting.append(t)
+            # after every waiting task of its priority or a more urgent one
+            at = len(self._waiting)
+            while at and self._waiting[at - 1].priority > priority:
+                at -= 1
+            self._waiting.insert(at, t)
         self._hand_over()
         return t
 
@@ -278,6 +300,16 @@ class HereAndProcesses(Executor):
         self._pool.close()
 
 
+def wait_for_any(futures: Iterable) -> None:
+    """Wait until one of the futures of :func:`here_and_processes` (or :func:`in_process`) is
+    done, working meanwhile: this process runs the first that nobody has started, or else waits
+    for (and helps with) the first that is running."""
+    pending = [f for f in futures if not f.done()]
+    if pending:
+        idle = [f for f in pending if not f.taken()]
+        (idle or pending)[0].result()
+
+
 def processes(workers: int) -> str:
     """How :func:`here_and_processes` runs on ``workers``, in words."""
     n = int(workers)
@@ -312,7 +344,7 @@ class Dask(Executor):
         info = self._client.scheduler_info()
         self.workers = max(1, len(info.get("workers", {})))
 
-    def submit(self, fn, *args):
+    def submit(self, fn, *args, priority: int = 0):
         # pure=False: every submission is computed (no deduplication by argument hash).
         return self._client.submit(fn, *args, pure=False)
 

@@ -294,7 +294,9 @@ def _fit_all(scene, fitted, held, chosen, workers: int, progress) -> list:
     any number of workers. Returned in the order of ``chosen``."""
     from tcpa.parallel.executors import here_and_processes, processes
 
-    chains = _chains(chosen)
+    # The glass law's chains first: they fit more parameters, take the longest, and this process
+    # starts on the first while workers started ahead still warm up.
+    chains = sorted(_chains(chosen), key=lambda c: c[0].law != "glass_transition")
     n = max(1, min(int(workers), len(chains)))
     if progress is not None and len(chosen) > 1:
         progress(f"fitting {len(chosen)} mechanisms in {len(chains)} chains on {processes(n)}")

@@ -20,7 +20,7 @@ from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
 from tcpa.io.outputs import StageResult, Summary
 from tcpa.io.results import Dataset
-from tcpa.parallel.executors import here_and_processes, processes
+from tcpa.parallel.executors import here_and_processes, processes, wait_for_any
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets
 from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
 from tcpa.validation.ply import as_ply
@@ -192,6 +192,42 @@ def _chain(src, dst, dst_data, mech, reading, limit, src_fit, starts, seed):
     return predicted_rungs(src, dst, dst_data, mech, reading, limit, src_fit, starts, seed)
 
 
+def _source_then_targets(ex, src, dst, src_data, dst_data, readings, limits, starts, seed) -> tuple[dict, dict]:
+    """Submit every fit of the source, and each reading's target fits as soon as its mechanism is
+    known, whichever reading that is (every fit a task of its own: one long fit does not hold
+    others). Returns, per reading in their order, (mechanism, source fit, direct fit, ladders,
+    ply fits) as futures where they are, and (mechanism, source fit) of its winner."""
+    # the mechanism that frees the most (the longest) first
+    src_fits = {
+        r: {m: ex.submit(_fit, src, src.scene, src_data, m, r, starts, seed) for m in reversed(MECHANISMS)}
+        for r in readings
+    }
+    ply = dst.scene.specimen.fibers != 1  # the target fitted directly as a ply too
+    later: dict[str, tuple] = {}
+    while len(later) < len(readings):
+        ready = [r for r in readings if r not in later and all(f.done() for f in src_fits[r].values())]
+        if not ready:
+            wait_for_any(f for r in readings if r not in later for f in src_fits[r].values())
+            continue
+        for reading in ready:
+            fits = {m: src_fits[reading][m].result() for m in MECHANISMS}
+            mech = _best(fits)
+            # The longest first, of any reading (the ply fits, which run into the fallback most,
+            # then the ladders): workers take from the front.
+            plies = [
+                ex.submit(_ply_fit, dst, dst_data, mech, reading, lim, starts, seed, priority=1)
+                for lim in limits
+                if ply
+            ]
+            chains = [
+                ex.submit(_chain, src, dst, dst_data, mech, reading, lim, fits[mech], starts, seed, priority=2)
+                for lim in limits
+            ]
+            direct = ex.submit(_fit, dst, dst.scene, dst_data, mech, reading, starts, seed, priority=3)
+            later[reading] = (mech, fits[mech], direct, chains, plies)
+    return {r: later[r] for r in readings}, {r: (later[r][0], later[r][1]) for r in readings}
+
+
 def validate_transfer(
     *,
     fit_on,
@@ -209,32 +245,16 @@ def validate_transfer(
     t0 = time.perf_counter()
     src, dst = chosen_pair(fit_on, predict, limits)
     src_data, dst_data = read_tensile_csv(src.data_path, src.scene), read_tensile_csv(dst.data_path, dst.scene)
-    winners, won, results, content = {}, {}, [], {}
+    results, content = [], {}
     n = max(1, min(int(workers), len(readings) * len(MECHANISMS)))
     if progress is not None:
         progress(f"{src.name} -> {dst.name}: {len(readings)} readings x {len(limits)} limits on {processes(n)}")
-    ply = dst.scene.specimen.fibers != 1  # the target fitted directly as a ply too
     with here_and_processes(n) as ex:
-        # Every fit of the source first; each reading's target fits go out as soon as its
-        # mechanism is known (every fit is a task of its own: one long fit does not hold others).
-        src_fits = {
-            r: {m: ex.submit(_fit, src, src.scene, src_data, m, r, starts, seed) for m in MECHANISMS} for r in readings
-        }
-        later = []
-        for reading in readings:
-            fits = {m: f.result() for m, f in src_fits[reading].items()}
-            mech = _best(fits)
-            won[reading], winners[reading] = (mech, fits[mech]), mech
-            # The longest first (the ply fits, which run into the fallback most): workers take
-            # from the front.
-            plies = [ex.submit(_ply_fit, dst, dst_data, mech, reading, lim, starts, seed) for lim in limits if ply]
-            chains = [
-                ex.submit(_chain, src, dst, dst_data, mech, reading, lim, fits[mech], starts, seed) for lim in limits
-            ]
-            direct = ex.submit(_fit, dst, dst.scene, dst_data, mech, reading, starts, seed)  # one per reading
-            later.append((reading, mech, fits[mech], direct, chains, plies))
+        later, won = _source_then_targets(ex, src, dst, src_data, dst_data, readings, limits, starts, seed)
+        winners = {r: mech for r, (mech, _) in won.items()}
         ply_futures = []
-        for reading, mech, src_fit, direct, chains, plies in later:
+        for reading in readings:
+            mech, src_fit, direct, chains, plies = later[reading]
             for limit, chain in zip(limits, chains, strict=True):
                 fibre, notes, rungs = chain.result()
                 d = direct.result()
