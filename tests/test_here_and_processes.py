@@ -138,3 +138,34 @@ def test_a_worker_still_warming_up_is_handed_no_task(tmp_path, monkeypatch):
         later = [ex.submit(_square, x, 0.3) for x in range(4)]
         pids = {f.result()[1] for f in later}
     assert len(pids) == 2
+
+
+_FORKED = """
+import os, sys
+print("written before the workers start", end=" ")  # buffered: a pipe
+from tcpa.parallel import executors as E
+E.prestart(2, ())
+pool = E._AHEAD[-1]
+print(pool._pool._mp_context.get_start_method())
+from tests.test_here_and_processes import _square
+with E.here_and_processes(2) as ex:
+    pool.warming[0].result()
+    out = [f.result() for f in [ex.submit(_square, x, 0.3) for x in range(4)]]
+print([v for v, _ in out], len({pid for _, pid in out}))
+"""
+
+
+@pytest.mark.skipif(not os.uname().sysname == "Linux", reason="workers are forked on Linux only")
+def test_workers_started_ahead_are_forked_before_numba_and_write_nothing_twice():
+    # At a command's start (numba not imported, one thread) the workers are copies of this
+    # process: no fresh interpreter imports everything again. Their results are the tasks' own,
+    # and what this process had buffered is written once.
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([sys.executable, "-c", _FORKED], capture_output=True, text=True, cwd=root, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count("written before the workers start") == 1
+    assert "fork" in r.stdout and "[0, 1, 4, 9] 2" in r.stdout

@@ -10,7 +10,8 @@ sweep (chunks of the geometry grid) and the bootstrap (one fit per resample) use
   kernel thread so that ``n`` workers use ``n`` cores.
 - ``here_and_processes(n)``: this process and ``n - 1`` workers (the independent fits of
   ``validate``, transfers, ``fit-thermal``); ``prestart(n, modules)`` starts those workers before
-  the stage is imported (the command line does, when the command starts), and the stage's
+  the stage is imported (the command line does, when the command starts; forked on Linux while
+  numba is not yet imported and this process has one thread, else spawned), and the stage's
   executor takes them (``started_processes``).
 - ``dask(scheduler=..., workers=...)``: a Dask distributed cluster (the optional extra
   ``tcpa[dask]``): an existing scheduler at ``tcp://host:port``, or a ``LocalCluster`` of
@@ -110,11 +111,11 @@ class LocalProcesses(Executor):
     kind = "local processes"
     task_threads = 1
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, start: str = "spawn"):
         self.workers = int(workers)
         self.warming: list[cf.Future] = []  # the warm-up tasks of a pool started ahead (prestart)
         self._pool = cf.ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=mp.get_context("spawn"), initializer=_init_worker, initargs=(1,)
+            max_workers=self.workers, mp_context=mp.get_context(start), initializer=_init_worker, initargs=(1,)
         )
 
     def submit(self, fn, *args, priority: int = 0):
@@ -184,9 +185,20 @@ def prestart(workers: int, modules: tuple[str, ...] = ()) -> None:
     n = int(workers) - 1
     if n < 1 or _AHEAD:
         return
-    pool = LocalProcesses(n)
+    # (multiprocessing flushes this process's buffered output before it forks: not written twice)
+    pool = LocalProcesses(n, "fork" if _fork_safe() else "spawn")
     pool.warming = [pool.submit(_warm, tuple(modules)) for _ in range(n)]
     _AHEAD.append(pool)
+
+
+def _fork_safe() -> bool:
+    """Whether workers may be forked from this process (a copy of it, without a fresh interpreter
+    that imports everything again): on Linux, before numba is imported and while this process has
+    one thread (a forked copy of a running thread pool would wait on threads it does not have)."""
+    import sys
+    import threading
+
+    return sys.platform.startswith("linux") and "numba" not in sys.modules and threading.active_count() == 1
 
 
 def started_processes(workers: int) -> LocalProcesses:
