@@ -42,21 +42,40 @@ def _saved(res: StageResult, path: Path) -> StageResult:
     return res
 
 
-def _figures(run: Path, cfg: Path, stage_results) -> list[Path]:
+def _paper_figures(run: Path, cfg: Path) -> list[Path]:
+    """The paper's figures that the model computes (not a stage's result)."""
     from tcpa.paper.figures import figure_existence, figure_isotropic
 
     figs = figure_isotropic(load_scene(cfg / "dma.toml"), run)
     figs.append(figure_existence(load_scene(cfg / "dma.toml"), run))
-    return figs + _plots(stage_results)
+    return figs
 
 
 def _plots(stage_results) -> list[Path]:
+    return [f for figs in _plot_paths([r.path for r in stage_results]) for f in figs]
+
+
+def _plot_paths(paths: list[Path]) -> list[list[Path]]:
+    """The figures of each result file (a worker's task: files in, files out)."""
     from tcpa.plot import plot_result
 
-    figs: list[Path] = []
-    for r in stage_results:
-        figs += plot_result(r.path)
-    return figs
+    return [plot_result(p) for p in paths]
+
+
+def _figures(ex, run: Path, cfg: Path, staged: list, pending) -> tuple[list[Path], StageResult]:
+    """The paper's figures, then every stage's, then the validation's (saved here when the worker
+    is done with it); the worker renders a share of the stages' plots once it is (about half of
+    their time: the fit-coupling and design-study results and the real monocoil's normal
+    reading, measured 0.5-0.7 s each)."""
+    there = [r.path for r in staged if r.stage in ("fit-coupling", "sweep")][:3]
+    theirs = ex.submit(_plot_paths, there)
+    figs = _paper_figures(run, cfg)
+    val = _saved(pending.result(), run / "validate.h5")
+    here = [r.path for r in staged if r.path not in there]
+    by_path = dict(zip(here, _plot_paths(here), strict=True))
+    val_figs = _plots([val])
+    by_path.update(zip(there, theirs.result(), strict=True))
+    return figs + [f for r in staged for f in by_path[r.path]] + val_figs, val
 
 
 def _provenance_line(path: Path) -> str:
@@ -277,14 +296,10 @@ def reproduce(
         claims_path = _write_claims(run, claims)
         say("figures and report ...")
         real = st["real"]
-        figures = _figures(
-            run,
-            cfg,
-            [st[k] for k in ("fit_fiber", "fit_coupling", "dma", "isobaric", "sweep")]
-            + ([real["normal"], real["material"]] if real else []),
+        staged = [st[k] for k in ("fit_fiber", "fit_coupling", "dma", "isobaric", "sweep")] + (
+            [real["normal"], real["material"]] if real else []
         )
-        st["validate"] = _saved(pending.result(), run / "validate.h5")
-    figures += _plots([st["validate"]])
+        figures, st["validate"] = _figures(ex, run, cfg, staged, pending)
     report = _report(
         run, claims, st["fit_fiber"], st["fit_coupling"], real, figures, full, time.perf_counter() - t0, st["validate"]
     )

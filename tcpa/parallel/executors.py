@@ -219,11 +219,13 @@ def end_ahead() -> None:
 
 
 class HereAndProcesses(Executor):
-    """``workers - 1`` worker processes (one kernel thread each) and this process. The workers
-    take the tasks from the front, one at a time each (the next is handed over when one
-    finishes); while this process waits for a result it runs the last task no worker has taken
-    (with one kernel thread), so that it works instead of waiting and one worker fewer has to
-    start. A task's result does not depend on where it ran."""
+    """``workers - 1`` worker processes (one kernel thread each) and this process. Waiting tasks
+    are kept by priority (lower first; in the order given within one). The workers take them
+    from the front, one at a time each (the next is handed over when one finishes; a worker
+    started ahead that is still warming up gets none); while this process waits for a result it
+    runs that task if no worker has taken it, else the last task no worker has taken (with one
+    kernel thread), so that it works instead of waiting and one worker fewer has to start. A
+    task's result does not depend on where it ran."""
 
     kind = "this process and local processes"
     task_threads = 1
