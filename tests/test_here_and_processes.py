@@ -169,3 +169,22 @@ def test_workers_started_ahead_are_forked_before_numba_and_write_nothing_twice()
     assert r.returncode == 0, r.stderr
     assert r.stdout.count("written before the workers start") == 1
     assert "fork" in r.stdout and "[0, 1, 4, 9] 2" in r.stdout
+
+
+def test_waiting_for_any_runs_a_task_nobody_has_started():
+    # wait_for_any works while it waits: the first task no worker has taken runs here; with
+    # every task taken it waits for the first that runs.
+    from tcpa.parallel.executors import wait_for_any
+
+    ex = in_process()
+    a, b = ex.submit(_square, 2), ex.submit(_square, 3)
+    wait_for_any([a, b])
+    assert a.done() and not b.done()
+    with here_and_processes(2) as ex2:  # a new pool (not started ahead): no warm-up to wait for
+        busy = ex2.submit(_square, 4, 1.0)
+        idle = ex2.submit(_square, 5)
+        assert busy.taken() and not idle.taken()  # the worker has the first, the second waits
+        wait_for_any([busy, idle])
+        assert idle.done() and not busy.done()
+        assert idle.result() == (25, os.getpid())
+        assert busy.result()[0] == 16 and busy.result()[1] != os.getpid()
