@@ -44,9 +44,7 @@ def test_the_other_side_imports_the_other_checkout_from_any_folder(tmp_path, mon
     # `python -m` puts the working folder first on the path: run from a checkout, its own `tcpa`
     # would shadow the other side's. A stand-in checkout whose command line says which `tcpa` it
     # imported (on stderr, exiting 3) shows what the other side runs.
-    import os
-
-    from tcpa.benchmark.commands import Command, _run_once, _source_path
+    from tcpa.benchmark import commands
 
     fake = tmp_path / "other"
     (fake / "tcpa").mkdir(parents=True)
@@ -54,10 +52,14 @@ def test_the_other_side_imports_the_other_checkout_from_any_folder(tmp_path, mon
     (fake / "cli").mkdir()
     (fake / "cli" / "__init__.py").write_text("")
     (fake / "cli" / "main.py").write_text("import sys, tcpa\nsys.stderr.write(tcpa.__file__)\nsys.exit(3)\n")
-    work = tmp_path / "work"
-    work.mkdir()
     monkeypatch.chdir(ROOT)  # a folder with a `tcpa` of its own when this is a checkout
-    env = {**{k: v for k, v in os.environ.items() if k != "PYTHONPATH"}, "PYTHONPATH": str(_source_path(fake, work))}
-    _, why = _run_once(Command("which tcpa", ("--help",)), env, work, "other")
+    monkeypatch.setattr(commands, "COMMANDS", (commands.Command("which tcpa", ("--help",), quick=True),))
+    (row,) = commands.command_rows(quick=True, against=fake, rounds=1)
+    assert row["other_s"] == "failed" and math.isnan(row["this/other"])
+    why = row["note"].removeprefix("other failed: ")
     assert why.startswith("exit 3: ")
-    assert Path(why.removeprefix("exit 3: ")).resolve() == (fake / "tcpa" / "__init__.py").resolve()
+    # the other checkout's `tcpa`, through the folder of links the benchmark made for it (gone
+    # with the run), not this checkout's
+    imported = Path(why.removeprefix("exit 3: "))
+    assert imported.parts[-3:] == ("against-path", "tcpa", "__init__.py")
+    assert imported.resolve() != (ROOT / "tcpa" / "__init__.py").resolve()
