@@ -82,6 +82,18 @@ def _ply_slip_objective():
     return LossObjective(base, data, bounds(base, "microstructure", "normal"))
 
 
+def _flat_points(obj, u, over=None):
+    """The model of the unit parameters ``u`` of ``obj`` (with scene values ``over``), and every
+    point of its fit flat: (model, temperatures [C], load keyword), the recorded loads read as the
+    muscle's (the test's slack)."""
+    scene = obj.base.with_fitted(obj.scene_values(obj.params(np.asarray(u, float))))
+    m = build_model(scene.with_values(over) if over else scene)
+    T = np.broadcast_to(np.array(obj.states)[:, None], obj.loads.shape).ravel()
+    if obj.data.measured == "strain":
+        return m, T, "force", obj.loads.ravel()
+    return m, T, "strain", m.muscle_strain(obj.loads).ravel()
+
+
 #: Unit parameter vectors of :func:`_ply_slip_objective` whose points fall back (found by a search
 #: over the bounds' corners; the tests check that they do).
 _FALLING_BACK = (
@@ -100,11 +112,7 @@ def test_failed_points_of_several_calls_continue_together_as_alone(monkeypatch):
     obj = _ply_slip_objective()
     calls = []
     for u, k, T_ref in zip(_FALLING_BACK, (42, 30, 36, 25), (25.0, 30.0, 25.0, 20.0), strict=True):
-        m = obj._model(obj.params(np.array(u, float)))
-        m = build_model(m.scene.with_values({"material.T_ref": T_ref}))
-        T, ld = obj._load(m, [0, 1])
-        ((kind, v),) = ld.items()
-        Tf, vf = np.broadcast_to(T, v.shape).ravel(), v.ravel()
+        m, Tf, kind, vf = _flat_points(obj, u, {"material.T_ref": T_ref})
         fails = equilibrium(m, Tf, fallback=False, **{kind: vf}).status != 0
         pick = np.sort(np.concatenate([np.flatnonzero(fails), np.flatnonzero(~fails)[: k - fails.sum()]]))
         calls.append((m, Tf[pick], {kind: vf[pick]}))
@@ -131,8 +139,6 @@ def test_jacobian_columns_of_a_ply_in_the_slip_limit_equal_one_by_one():
     together = obj.residuals_many(us)
     for u, r in zip(us, together, strict=True):
         np.testing.assert_array_equal(r, obj.residuals(u))
-    m = obj._model(obj.params(u0))
-    T, ld = obj._load(m, [0, 1])
-    ((kind, v),) = ld.items()
-    flat = equilibrium(m, np.broadcast_to(T, v.shape).ravel(), fallback=False, **{kind: v.ravel()})
+    m, T, kind, v = _flat_points(obj, u0)
+    flat = equilibrium(m, T, fallback=False, **{kind: v})
     assert (flat.status != 0).sum() >= 5  # the points fall back from rest

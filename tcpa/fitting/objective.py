@@ -61,7 +61,7 @@ STACK_BELOW = 65536
 FALLBACK_CHUNK = 4096
 
 
-def path_stages(scene, temperature, tol: float | None = None, first=None, **load):
+def path_stages(scene, temperature, tol: float | None = None, **load):
     """:func:`path_equilibrium` in stages: yields (result, pending), ``pending`` the flat indices
     of the points whose outcome is not yet known (their entries in the result are not final).
 
@@ -73,12 +73,11 @@ def path_stages(scene, temperature, tol: float | None = None, first=None, **load
        others in its call), in chunks of doubling size.
 
     A caller that needs only a bound (a fit ranking its starts) stops early: far from the data
-    most points fail from rest too, each after many iterations.
-
-    ``first``: the result of stage 1 when the caller has it (:func:`first_stages`)."""
+    most points fail from rest too, each after many iterations. (A fit's Jacobian runs both
+    stages of its columns together: :func:`first_stages`, :func:`resolved_stages`.)"""
     ((kind, v),) = load.items()
     kw = {} if tol is None else {"tol": tol}
-    r = first if first is not None else equilibrium(scene, temperature, **_FIRST_STAGE, **kw, **{kind: v})
+    r = equilibrium(scene, temperature, **_FIRST_STAGE, **kw, **{kind: v})
     again, Tb, vb = _pending(r, temperature, v)
     size = FALLBACK_CHUNK
     while again.size:
@@ -382,15 +381,15 @@ class Objective:
         which = list(range(len(self.states)))
         loads = {i: self._load(m, which) for i, m in enumerate(models) if m is not None}
         calls = [(models[i], T, ld) for i, (T, ld) in loads.items()]
-        stage_1 = first_stages(calls)
-        resolved_stages(calls, stage_1)
-        firsts = dict(zip(loads, stage_1, strict=True))
+        stages = first_stages(calls)
+        resolved_stages(calls, stages)  # in place: each result now that of its path_equilibrium
+        results = dict(zip(loads, stages, strict=True))
         out = []
         for i, m in enumerate(models):
             if m is None:
                 out.append(self._residuals(self._no_scene()[0]))
                 continue
-            r = firsts[i]
+            r = results[i]
             out.append(self._residuals(self._rows(m, which, r, r.converged, False)[0]))
         return out
 

@@ -239,7 +239,7 @@ class HereAndProcesses(Executor):
         self._lock = threading.Lock()
         # tasks on the workers: at first the warm-up of workers started ahead (a task handed to a
         # worker still starting would wait there while this process could run it)
-        warming = [f for f in getattr(self._pool, "warming", ()) if not f.done()]
+        warming = [f for f in self._pool.warming if not f.done()]
         self._busy = len(warming)
         for f in warming:
             f.add_done_callback(self._hand_over)

@@ -219,8 +219,7 @@ class JointProblem(Problem):
 
     def __init__(self, problems: list[Problem]):
         p0 = problems[0]
-        self.problems = problems
-        self.model = p0.model  # the first problem's; the rows come from each point's own (matrix)
+        self.problems = problems  # (no model of its own: each point's rows come from its problem)
         self.kernel, self.flags, self.free, self.mask = p0.kernel, p0.flags, p0.free, p0.mask
         self.material_frame, self.force_control, self.clamped = p0.material_frame, p0.force_control, p0.clamped
         self._T_ref = np.array([p.model.scene.material.T_ref for p in problems])
