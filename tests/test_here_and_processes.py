@@ -12,6 +12,14 @@ import pytest
 from tcpa.parallel.executors import HereAndProcesses, here_and_processes, in_process
 
 
+def _exited(p) -> bool:
+    """Whether worker process ``p`` has exited: its sentinel is ready (``is_alive`` is not used, as
+    the pool's own thread may reap the process between its two reads and it then reads as alive)."""
+    from multiprocessing.connection import wait
+
+    return bool(wait([p.sentinel], timeout=0))
+
+
 def _square(x: int, pause_s: float = 0.0) -> tuple[int, int]:
     time.sleep(pause_s)
     return x * x, os.getpid()
@@ -74,11 +82,11 @@ def test_workers_started_ahead_and_not_taken_are_ended():
     with here_and_processes(2) as ex:  # asks for one worker: the pool of two is ended, not taken
         assert ex._pool is not ahead and not E._AHEAD
         assert ex.submit(_square, 5).result()[0] == 25
-    assert procs and not any(p.is_alive() for p in procs)
+    assert procs and all(_exited(p) for p in procs)
     E.prestart(2, ())
     procs = list(E._AHEAD[-1]._pool._processes.values())
     E.end_ahead()  # what runs at exit when no stage took them
-    assert not E._AHEAD and not any(p.is_alive() for p in procs)
+    assert not E._AHEAD and all(_exited(p) for p in procs)
 
 
 def test_a_command_that_fails_before_its_stage_ends_the_workers_it_started(monkeypatch):
@@ -102,7 +110,7 @@ def test_a_command_that_fails_before_its_stage_ends_the_workers_it_started(monke
     r = CliRunner().invoke(app, ["validate", "--dataset", "no-such-dataset", "--workers", "2"])
     assert r.exit_code != 0 and "no-such-dataset" in r.output
     assert len(started) == 1 and not E._AHEAD
-    assert procs and not any(p.is_alive() for p in procs)
+    assert procs and all(_exited(p) for p in procs)
 
 
 def test_tasks_wait_in_the_order_of_their_priority():

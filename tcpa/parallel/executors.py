@@ -130,12 +130,17 @@ class LocalProcesses(Executor):
     def end(self) -> None:
         """Close without waiting: the workers are stopped where they are (a pool started ahead
         that no stage took)."""
+        from multiprocessing.connection import wait
+
         procs = list(getattr(self._pool, "_processes", {}).values())
         self._pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:
             p.terminate()
+        # A process's sentinel is ready once it has exited, whichever thread reaps it (the pool's
+        # own thread joins them too: ``is_alive`` may briefly read a process it reaped as alive).
+        wait([p.sentinel for p in procs], timeout=5)
         for p in procs:
-            p.join(timeout=5)
+            p.join(timeout=0)
 
 
 def local_processes(workers: int) -> Executor:
