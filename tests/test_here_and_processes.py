@@ -4,7 +4,9 @@ process runs the tasks no worker has taken while it waits; a failure is raised a
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import os
+import threading
 import time
 
 import pytest
@@ -196,3 +198,38 @@ def test_waiting_for_any_runs_a_task_nobody_has_started():
         assert idle.done() and not busy.done()
         assert idle.result() == (25, os.getpid())
         assert busy.result()[0] == 16 and busy.result()[1] != os.getpid()
+
+
+class _FinishedAtOnce:
+    """A pool whose tasks have finished when ``submit`` returns (a worker quicker than the thread
+    that hands the task over: under load, a result can arrive before its callback is added)."""
+
+    warming = ()
+
+    def submit(self, fn, *args):
+        f: cf.Future = cf.Future()
+        f.set_result(fn(*args))
+        return f
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_task_that_finished_before_its_callback_was_added_does_not_stop_the_others(monkeypatch):
+    # The callback of a finished future runs at once, in the thread that adds it: the hand-over
+    # adds it outside its lock (inside, that thread would wait for itself).
+    from tcpa.parallel import executors as E
+
+    monkeypatch.setattr(E, "started_processes", lambda n: _FinishedAtOnce())
+    out: list[int] = []
+
+    def run() -> None:
+        with E.here_and_processes(2) as ex:
+            futures = [ex.submit(_square, x) for x in range(4)]
+            out.extend(f.result()[0] for f in futures)
+
+    th = threading.Thread(target=run, daemon=True)
+    th.start()
+    th.join(timeout=30)
+    assert not th.is_alive(), "handing over the next task waited for itself"
+    assert out == [0, 1, 4, 9]

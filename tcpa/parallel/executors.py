@@ -262,6 +262,7 @@ class HereAndProcesses(Executor):
 
     def _hand_over(self, _finished=None) -> None:
         """Give waiting tasks to free workers (also called as each worker's task finishes)."""
+        handed = []
         with self._lock:
             if _finished is not None:
                 self._busy -= 1
@@ -271,9 +272,12 @@ class HereAndProcesses(Executor):
                     t.future = self._pool.submit(t._fn, *t._args)
                 except RuntimeError:  # the pool is shutting down: this process runs what is left
                     self._waiting.insert(0, t)
-                    return
+                    break
                 self._busy += 1
-                t.future.add_done_callback(self._hand_over)
+                handed.append(t.future)
+        # Outside the lock: a task that has already finished calls back here at once.
+        for f in handed:
+            f.add_done_callback(self._hand_over)
 
     def _take_last(self) -> _Shared | None:
         with self._lock:
