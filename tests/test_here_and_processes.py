@@ -115,6 +115,46 @@ def test_a_command_that_fails_before_its_stage_ends_the_workers_it_started(monke
     assert procs and all(_exited(p) for p in procs)
 
 
+_SLOW_EXIT = """
+import os, signal, time
+
+# The first worker to import this exits 0.1 s after it is told to stop, the second 1 s after.
+_first = True
+try:
+    os.close(os.open(os.path.join(os.environ["TCPA_TEST_EXIT_DIR"], "first"), os.O_CREAT | os.O_EXCL))
+except FileExistsError:
+    _first = False
+
+
+def _stop(*_):
+    time.sleep(0.1 if _first else 1.0)
+    os._exit(0)
+
+
+signal.signal(signal.SIGTERM, _stop)
+"""
+
+
+def test_ending_the_workers_waits_until_the_last_has_exited(tmp_path, monkeypatch):
+    # The workers take different times to exit: ending them returns when both have (not when
+    # the first has, which is what one wait on their sentinels gives).
+    import sys
+
+    from tcpa.parallel import executors as E
+
+    (tmp_path / "tcpa_slow_exit.py").write_text(_SLOW_EXIT)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setenv("TCPA_TEST_EXIT_DIR", str(tmp_path))
+    sys.modules.pop("tcpa_slow_exit", None)
+    E.prestart(3, ("tcpa_slow_exit",))  # two workers
+    pool = E._AHEAD[-1]
+    for f in pool.warming:
+        f.result()
+    procs = list(pool._pool._processes.values())
+    E.end_ahead()
+    assert len(procs) == 2 and all(_exited(p) for p in procs)
+
+
 def test_tasks_wait_in_the_order_of_their_priority():
     # While the worker is busy, waiting tasks are kept by priority (lower first), in the order
     # given within one priority: the worker takes them from the front.

@@ -130,6 +130,7 @@ class LocalProcesses(Executor):
     def end(self) -> None:
         """Close without waiting: the workers are stopped where they are (a pool started ahead
         that no stage took)."""
+        import time
         from multiprocessing.connection import wait
 
         procs = list(getattr(self._pool, "_processes", {}).values())
@@ -138,7 +139,12 @@ class LocalProcesses(Executor):
             p.terminate()
         # A process's sentinel is ready once it has exited, whichever thread reaps it (the pool's
         # own thread joins them too: ``is_alive`` may briefly read a process it reaped as alive).
-        wait([p.sentinel for p in procs], timeout=5)
+        # ``wait`` returns when one is ready: until every one is, for 5 s at most.
+        pending = [p.sentinel for p in procs]
+        deadline = time.monotonic() + 5.0
+        while pending and (left := deadline - time.monotonic()) > 0:
+            ready = wait(pending, timeout=left)
+            pending = [s for s in pending if s not in ready]
         for p in procs:
             p.join(timeout=0)
 
