@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing as mp
+import time
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
@@ -130,7 +131,6 @@ class LocalProcesses(Executor):
     def end(self) -> None:
         """Close without waiting: the workers are stopped where they are (a pool started ahead
         that no stage took)."""
-        import time
         from multiprocessing.connection import wait
 
         procs = list(getattr(self._pool, "_processes", {}).values())

@@ -38,7 +38,7 @@ def continuation(p: Problem, b: Batch, tol: float, max_iter: int, max_steps: int
             break
         tt = np.minimum(t[act] + dt[act], 1.0)
         every = act.size == n
-        bt = (b if every else b.take(act)).toward(tt, T_ref if every or isinstance(T_ref, float) else T_ref[act])
+        bt = (b if every else b.take(act)).toward(tt, T_ref if every or np.ndim(T_ref) == 0 else T_ref[act])
         o = solve_flat(p, bt, y if act.size == n else y[:, act], tol, min(max_iter, 15))
         its[act] += o.iterations
         c = o.residual < tol  # Newton met the tolerance (the helix is judged at the end)
