@@ -38,7 +38,8 @@ def continuation(p: Problem, b: Batch, tol: float, max_iter: int, max_steps: int
             break
         tt = np.minimum(t[act] + dt[act], 1.0)
         every = act.size == n
-        bt = (b if every else b.take(act)).toward(tt, T_ref if every or np.ndim(T_ref) == 0 else T_ref[act])
+        T_act = T_ref[act] if isinstance(T_ref, np.ndarray) and T_ref.ndim and not every else T_ref
+        bt = (b if every else b.take(act)).toward(tt, T_act)
         o = solve_flat(p, bt, y if act.size == n else y[:, act], tol, min(max_iter, 15))
         its[act] += o.iterations
         c = o.residual < tol  # Newton met the tolerance (the helix is judged at the end)
