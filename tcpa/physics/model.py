@@ -239,8 +239,7 @@ def rest_constants(
     effects = assembly.enabled_effects(scene) if effects is None else effects
     if ref is None:
         ref = assembly.section_rigidities(scene, effects, assembly.reference_rigidities(scene, effects))
-    hooks = sorted((e for e in effects if isinstance(e, (StrainEffect, RestEffect))), key=lambda e: e.rest_order)
-    for e in hooks:
+    for e in assembly.rest_hooks(effects):
         e.rest(scene, rest, ref, effects)
     return rest
 

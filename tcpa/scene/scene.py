@@ -47,6 +47,10 @@ from tcpa.scene.tables import (
     _Table,
 )
 
+#: Per scene class, the dotted names :meth:`Scene.with_fitted` has found to be fields, split
+#: into (table, field) (a fit sets the same few names at every evaluation).
+_FITTED_KEYS: dict[type, dict[str, tuple[str, str]]] = {}
+
 
 class Scene(_Table):
     """A whole scene. ``geometry`` may be absent only for a straight-fibre torsion scene."""
@@ -155,11 +159,15 @@ class Scene(_Table):
         off) but not revalidated field by field: the fast path of a fit, whose values stay
         within their bounds. Raises ValueError naming the rule that fails."""
         tables: dict[str, dict] = {}
+        known = _FITTED_KEYS.setdefault(type(self), {})
         for key, v in values.items():
-            table, name = key.split(".", 1)
-            if table not in _TABLES or name not in type(getattr(self, table)).model_fields:
-                raise SceneError(f"{key!r}: no such scene field")
-            tables.setdefault(table, {})[name] = v
+            split = known.get(key)
+            if split is None:
+                table, name = key.split(".", 1)
+                if table not in _TABLES or name not in type(getattr(self, table)).model_fields:
+                    raise SceneError(f"{key!r}: no such scene field")
+                split = known[key] = (table, name)
+            tables.setdefault(split[0], {})[split[1]] = v
         new = self.model_copy(update={t: getattr(self, t).model_copy(update=u) for t, u in tables.items()})
         if check:
             assembly.check_scene(new)

@@ -194,24 +194,23 @@ def pre_status(model: Model, p: Problem, g: Grid, gauge_alpha) -> np.ndarray | N
     """Statuses decided before the solve (int8 per point, -1 where the point is to be solved),
     or None when every point is to be solved (checked on the grid's own, smaller arrays)."""
     fin = [np.isfinite(a) for a in (g.T, g.load, g.torque, g.link)]
+    every = [bool(f.all()) for f in fin]
     # Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin alpha),
     # so K and R of one sign (both zero: the degenerate rest state). Say so instead of iterating.
-    sign_check = not model.twist_coupled() and p.force_control and not p.clamped and not p.material_frame
-    if sign_check:
-        with np.errstate(invalid="ignore"):
-            impossible = ~((g.torque * g.force > 0) | ((g.torque == 0) & (g.force == 0)))
-    else:
-        impossible = np.zeros((1, 1), dtype=bool)
-    if not p.force_control:
-        ga = g.rest.alpha_0 if gauge_alpha is None else float(gauge_alpha)
-        with np.errstate(invalid="ignore"):
-            s = np.sin(ga) * (1.0 + np.where(np.isfinite(g.load), g.load, 0.0))
-        bad_strain = (s <= 0) | (s >= 1)
-    else:
-        bad_strain = np.zeros((1, 1), dtype=bool)
+    sign_check = p.force_control and not p.clamped and not p.material_frame and not model.twist_coupled()
     with np.errstate(invalid="ignore"):
-        outside = model.outside_range(np.where(fin[0], g.T, model.scene.material.T_ref))
-    if all(f.all() for f in fin) and not impossible.any() and not bad_strain.any() and not outside.any():
+        if sign_check:
+            impossible = ~((g.torque * g.force > 0) | ((g.torque == 0) & (g.force == 0)))
+        else:
+            impossible = np.zeros((1, 1), dtype=bool)
+        if not p.force_control:
+            ga = g.rest.alpha_0 if gauge_alpha is None else float(gauge_alpha)
+            s = np.sin(ga) * (1.0 + (g.load if every[1] else np.where(fin[1], g.load, 0.0)))
+            bad_strain = (s <= 0) | (s >= 1)
+        else:
+            bad_strain = np.zeros((1, 1), dtype=bool)
+        outside = model.outside_range(g.T if every[0] else np.where(fin[0], g.T, model.scene.material.T_ref))
+    if all(every) and not impossible.any() and not bad_strain.any() and not outside.any():
         return None
     ok = np.broadcast_to(fin[0] & fin[1] & fin[2] & fin[3], (g.G, g.S))
     pre = np.full((g.G, g.S), Status.NONFINITE_INPUT, dtype=np.int8)

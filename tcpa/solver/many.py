@@ -121,7 +121,9 @@ def _stacked_rows(ps: list[Problem], gs: list[Grid]) -> GridParams:
     G, S = gs[0].G, gs[0].S
     merged = {}
     for k in names:
-        vs = [v[k] for v in vals]
+        # A value of one entry (a 0-d or (1, 1) array) packs as its float (one value: a constant
+        # row): read as one, it takes the branch of floats.
+        vs = [x.item() if type(x) is np.ndarray and x.size == 1 else x for x in (v[k] for v in vals)]
         if all(isinstance(x, float) for x in vs):  # one value per model (most rows)
             same = all(x == vs[0] for x in vs) or all(math.isnan(x) for x in vs)
             merged[k] = vs[0] if same else np.repeat(np.array(vs), G)[:, None]

@@ -138,7 +138,6 @@ class Problem:
         # The free coordinates as the kernel chooses them (one rule, compiled; numba is imported
         # with the first problem, not with the package).
         self.free = _free_coordinates(self.flags)
-        self._readers = {r: e for e in model.strain_effects for r in e.rows}
 
     def reference_temperature(self, b: Batch) -> float | np.ndarray:
         """T_ref [C] of the points of ``b``: where a fallback's homotopy starts."""
@@ -187,16 +186,13 @@ class Problem:
             n: core[c] if c >= 0 else (np.nan if e is None else row_value(n, ctx, e)) for n, c, e in self._row_plan()
         }
 
-    def _row_plan(self) -> list[tuple[str, int, Any]]:
+    def _row_plan(self) -> tuple[tuple[str, int, Any], ...]:
         """Per row of the kernel's layout: its name, its place in ``PACKED_CORE`` (-1: none), and the
-        effect that reads it (None: a core row, or one only effects that are off read); made on
-        the first call (a fallback's continuation asks at every step)."""
+        effect that reads it (None: a core row, or one only effects that are off read); one plan
+        per kernel and set of effects (every fit evaluation is a new problem of the same ones)."""
         plan = self.__dict__.get("_plan")
         if plan is None:
-            plan = self._plan = [
-                (n, PACKED_CORE.index(n) if n in PACKED_CORE else -1, self._readers.get(n))
-                for n in self.kernel.layout.names
-            ]
+            plan = self._plan = _row_plan(self.kernel, self.model)
         return plan
 
     def derivatives(self, y: np.ndarray, b: Batch) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -318,6 +314,20 @@ class Outputs:
 
 _NO_PRE = np.empty(0, dtype=np.int8)
 _FREE: dict[tuple, tuple[int, ...]] = {}
+#: The row plans made (:meth:`Problem._row_plan`), by kernel and effects (kept with them, so that
+#: their ids stay theirs).
+_PLANS: dict[tuple, tuple] = {}
+
+
+def _row_plan(kernel, model: Model) -> tuple[tuple[str, int, Any], ...]:
+    """:meth:`Problem._row_plan` of ``model`` under ``kernel``."""
+    key = (id(kernel), tuple(map(id, model.effects)))
+    hit = _PLANS.get(key)
+    if hit is None:
+        readers = {r: e for e in model.strain_effects for r in e.rows}
+        plan = tuple((n, PACKED_CORE.index(n) if n in PACKED_CORE else -1, readers.get(n)) for n in kernel.layout.names)
+        hit = _PLANS[key] = (kernel, tuple(model.effects), plan)
+    return hit[2]
 
 
 def _free_coordinates(flags: tuple) -> tuple[int, ...]:

@@ -4,12 +4,17 @@ these, so each rule is written once)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import NamedTuple
+
 import numpy as np
 
 from tcpa.errors import SceneError
 from tcpa.physics.effects.base import (
     Option,
     Quantities,
+    RestEffect,
     Rigidity,
     SceneField,
     SectionEffect,
@@ -75,8 +80,54 @@ def scene_fields() -> list[SceneField | Option]:
     return out
 
 
-def rigidity_specs(effects) -> dict[str, Rigidity]:
-    return {r.name: r for e in effects if isinstance(e, StrainEffect) for r in e.rigidities}
+class _Parts(NamedTuple):
+    """What a set of effects holds by kind, derived once per set (:func:`_parts`)."""
+
+    effects: tuple  # kept, so that the ids of the key stay theirs
+    specs: Mapping[str, Rigidity]
+    laws: tuple
+    sections: tuple
+    rest_hooks: tuple
+
+
+#: :func:`_parts` by the ids of the effects (an effect's kind and declarations are its class's).
+_PARTS: dict[tuple, _Parts] = {}
+#: The sequence of effects :func:`_parts` was last asked for, and its parts (a set of effects is
+#: never changed in place: a model's are fixed).
+_LAST_PARTS: tuple = (None, None)
+
+
+def _parts(effects) -> _Parts:
+    """The rigidity specs, temperature laws, section effects and rest hooks (in rest order) of
+    ``effects``, kept per set: every model, check and solve asks for them several times."""
+    global _LAST_PARTS
+    last = _LAST_PARTS
+    if last[0] is effects:  # the same list as the last call (a model's own, asked again)
+        return last[1]
+    key = tuple(map(id, effects))
+    hit = _PARTS.get(key)
+    if hit is None:
+        held = tuple(effects)
+        specs = {r.name: r for e in held if isinstance(e, StrainEffect) for r in e.rigidities}
+        hit = _PARTS[key] = _Parts(
+            held,
+            MappingProxyType(specs),
+            tuple(e for e in held if isinstance(e, TemperatureLaw)),
+            tuple(e for e in held if isinstance(e, SectionEffect)),
+            tuple(sorted((e for e in held if isinstance(e, (StrainEffect, RestEffect))), key=lambda e: e.rest_order)),
+        )
+    _LAST_PARTS = (effects, hit)
+    return hit
+
+
+def rigidity_specs(effects) -> Mapping[str, Rigidity]:
+    """The rigidities the strain effects of ``effects`` declare, by name (read-only)."""
+    return _parts(effects).specs
+
+
+def rest_hooks(effects) -> tuple:
+    """The strain and rest effects of ``effects`` in the order they set rest constants."""
+    return _parts(effects).rest_hooks
 
 
 def reference_rigidities(scene, effects) -> Quantities:
@@ -89,7 +140,7 @@ def reference_rigidities(scene, effects) -> Quantities:
 
 
 def temperature_law(effects) -> TemperatureLaw | None:
-    laws = [e for e in effects if isinstance(e, TemperatureLaw)]
+    laws = _parts(effects).laws
     if len(laws) > 1:
         raise SceneError(f"more than one temperature law is enabled: {', '.join(e.name for e in laws)}")
     return laws[0] if laws else None
@@ -98,10 +149,10 @@ def temperature_law(effects) -> TemperatureLaw | None:
 def section_rigidities(scene, effects, rig: Quantities, specs=None) -> Quantities:
     """The rod's rigidities from its parts' ``rig`` (the section effects; ``rig`` itself without
     one): a ply's from its fibres'."""
-    specs = rigidity_specs(effects) if specs is None else specs
-    for e in effects:
-        if isinstance(e, SectionEffect):
-            rig = e.section(scene, Quantities(rig), specs)
+    parts = _parts(effects)
+    specs = parts.specs if specs is None else specs
+    for e in parts.sections:
+        rig = e.section(scene, Quantities(rig), specs)
     return rig
 
 
