@@ -1,6 +1,6 @@
 """What a set of effects holds by kind (its rigidity specs, temperature laws, section effects
 and rest hooks) is derived once per set and shared by every model, check and solve of it
-(tcpa.physics.effects.assembly._parts): read-only, the same for another list of the same
+(tcpa.physics.effects.assembly.parts_of): read-only, the same for another list of the same
 effects, and equal to what is derived afresh."""
 
 import pytest
@@ -22,7 +22,7 @@ def test_the_parts_of_a_set_of_effects_are_those_derived_afresh(path):
     assert assembly.temperature_law(effects) is (laws[0] if laws else None)
     hooks = [e for e in effects if isinstance(e, (StrainEffect, RestEffect))]
     assert list(assembly.rest_hooks(effects)) == sorted(hooks, key=lambda e: e.rest_order)
-    assert list(assembly._parts(effects).sections) == [e for e in effects if isinstance(e, SectionEffect)]
+    assert list(assembly.parts_of(effects).sections) == [e for e in effects if isinstance(e, SectionEffect)]
 
 
 def test_the_parts_are_kept_per_set_and_read_only():
@@ -35,5 +35,5 @@ def test_the_parts_are_kept_per_set_and_read_only():
         assembly.rigidity_specs(effects)["B"] = None  # type: ignore[index]
     other = assembly.enabled_effects(tcpa.load_scene(CONFIGS / "dma.toml"))
     assert [e.name for e in other] != [e.name for e in effects]
-    assert assembly._parts(other).effects == tuple(other)  # each set its own
-    assert assembly._parts(effects).effects == tuple(effects)
+    assert assembly.parts_of(other).effects == tuple(other)  # each set its own
+    assert assembly.parts_of(effects).effects == tuple(effects)

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from tcpa.physics.effects import assembly
 from tcpa.physics.effects.base import Quantities, TermContext, row_value
 from tcpa.physics.model import Model
 from tcpa.solver.kernel.build import KernelOutputs, SolveOptions
@@ -314,20 +315,20 @@ class Outputs:
 
 _NO_PRE = np.empty(0, dtype=np.int8)
 _FREE: dict[tuple, tuple[int, ...]] = {}
-#: The row plans made (:meth:`Problem._row_plan`), by kernel and effects (kept with them, so that
-#: their ids stay theirs).
-_PLANS: dict[tuple, tuple] = {}
+#: The row plans made (:meth:`Problem._row_plan`), by the ids of the kernel and of the effects'
+#: parts (:func:`~tcpa.physics.effects.assembly.parts_of`, kept there; the kernel is kept here).
+_PLANS: dict[tuple[int, int], tuple] = {}
 
 
 def _row_plan(kernel, model: Model) -> tuple[tuple[str, int, Any], ...]:
     """:meth:`Problem._row_plan` of ``model`` under ``kernel``."""
-    key = (id(kernel), tuple(map(id, model.effects)))
+    key = (id(kernel), id(assembly.parts_of(model.effects)))
     hit = _PLANS.get(key)
     if hit is None:
         readers = {r: e for e in model.strain_effects for r in e.rows}
         plan = tuple((n, PACKED_CORE.index(n) if n in PACKED_CORE else -1, readers.get(n)) for n in kernel.layout.names)
-        hit = _PLANS[key] = (kernel, tuple(model.effects), plan)
-    return hit[2]
+        hit = _PLANS[key] = (kernel, plan)
+    return hit[1]
 
 
 def _free_coordinates(flags: tuple) -> tuple[int, ...]:

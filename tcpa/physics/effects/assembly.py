@@ -80,8 +80,8 @@ def scene_fields() -> list[SceneField | Option]:
     return out
 
 
-class _Parts(NamedTuple):
-    """What a set of effects holds by kind, derived once per set (:func:`_parts`)."""
+class EffectParts(NamedTuple):
+    """What a set of effects holds by kind, derived once per set (:func:`parts_of`)."""
 
     effects: tuple  # kept, so that the ids of the key stay theirs
     specs: Mapping[str, Rigidity]
@@ -90,14 +90,14 @@ class _Parts(NamedTuple):
     rest_hooks: tuple
 
 
-#: :func:`_parts` by the ids of the effects (an effect's kind and declarations are its class's).
-_PARTS: dict[tuple, _Parts] = {}
-#: The sequence of effects :func:`_parts` was last asked for, and its parts (a set of effects is
+#: :func:`parts_of` by the ids of the effects (an effect's kind and declarations are its class's).
+_PARTS: dict[tuple, EffectParts] = {}
+#: The sequence of effects :func:`parts_of` was last asked for, and its parts (a set of effects is
 #: never changed in place: a model's are fixed).
 _LAST_PARTS: tuple = (None, None)
 
 
-def _parts(effects) -> _Parts:
+def parts_of(effects) -> EffectParts:
     """The rigidity specs, temperature laws, section effects and rest hooks (in rest order) of
     ``effects``, kept per set: every model, check and solve asks for them several times."""
     global _LAST_PARTS
@@ -109,7 +109,7 @@ def _parts(effects) -> _Parts:
     if hit is None:
         held = tuple(effects)
         specs = {r.name: r for e in held if isinstance(e, StrainEffect) for r in e.rigidities}
-        hit = _PARTS[key] = _Parts(
+        hit = _PARTS[key] = EffectParts(
             held,
             MappingProxyType(specs),
             tuple(e for e in held if isinstance(e, TemperatureLaw)),
@@ -122,12 +122,12 @@ def _parts(effects) -> _Parts:
 
 def rigidity_specs(effects) -> Mapping[str, Rigidity]:
     """The rigidities the strain effects of ``effects`` declare, by name (read-only)."""
-    return _parts(effects).specs
+    return parts_of(effects).specs
 
 
 def rest_hooks(effects) -> tuple:
     """The strain and rest effects of ``effects`` in the order they set rest constants."""
-    return _parts(effects).rest_hooks
+    return parts_of(effects).rest_hooks
 
 
 def reference_rigidities(scene, effects) -> Quantities:
@@ -140,7 +140,7 @@ def reference_rigidities(scene, effects) -> Quantities:
 
 
 def temperature_law(effects) -> TemperatureLaw | None:
-    laws = _parts(effects).laws
+    laws = parts_of(effects).laws
     if len(laws) > 1:
         raise SceneError(f"more than one temperature law is enabled: {', '.join(e.name for e in laws)}")
     return laws[0] if laws else None
@@ -149,7 +149,7 @@ def temperature_law(effects) -> TemperatureLaw | None:
 def section_rigidities(scene, effects, rig: Quantities, specs=None) -> Quantities:
     """The rod's rigidities from its parts' ``rig`` (the section effects; ``rig`` itself without
     one): a ply's from its fibres'."""
-    parts = _parts(effects)
+    parts = parts_of(effects)
     specs = parts.specs if specs is None else specs
     for e in parts.sections:
         rig = e.section(scene, Quantities(rig), specs)
