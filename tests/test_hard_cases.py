@@ -135,6 +135,31 @@ def test_a_path_through_a_fold_is_reported(dma):
     assert np.all(np.isin(r.status[first_bad:], [Status.LIMIT_POINT, Status.FOLD]))
 
 
+@pytest.mark.parametrize("reading", [1e-10, 0.1])
+def test_a_path_that_toggles_between_two_readings_is_no_fold(dma, reading):
+    """A recorded temperature that toggles between two readings (a sensor's last digit, or the
+    rounding of a held state) makes the path's last three inputs hold two equal values: there is
+    no quadratic predictor through them, and the path must take the secant, not a NaN start that
+    it would report as a limit point and folds (status 6, then 5)."""
+    T = 60.0 + reading * np.array([1, 1, 1, -1, -1, 1, 1, -1, 1, -1, 1, 1, -1, -1, -1, 1, -1, 1, 1, 1], float)
+    F = np.full(T.size, 0.5)
+    r = tcpa.equilibrium(dma, T, force=F, path_axis=0, fallback=False)
+    assert_sane(r)
+    assert np.all(r.status == Status.CONVERGED)
+    alone = tcpa.equilibrium(dma, T, force=F)  # every point from the as-made rest
+    np.testing.assert_allclose(r.strain, alone.strain, rtol=1e-8)  # both to the solver's tolerance
+
+
+def test_a_path_that_turns_back_with_even_steps_is_no_fold(dma):
+    """Heated then cooled by equal steps: the point after the turn has the last three inputs
+    T_k, T_k + d, T_k, and takes the secant (it had a NaN start: a limit point, then folds)."""
+    T = np.concatenate([np.linspace(25, 55, 16), np.linspace(55, 25, 16)[1:]])
+    r = tcpa.equilibrium(dma, T, force=np.full(T.size, 0.5), path_axis=0, fallback=False)
+    assert_sane(r)
+    assert np.all(r.status == Status.CONVERGED)
+    np.testing.assert_allclose(r.strain[16:], r.strain[14::-1], rtol=1e-8)  # the same states back
+
+
 def test_nonfinite_and_wrongly_signed_inputs(dma):
     r = tcpa.equilibrium(dma, np.array([25.0, np.nan, 25.0, np.inf]), force=np.array([0.1, 0.1, np.nan, 0.1]))
     assert_sane(r)

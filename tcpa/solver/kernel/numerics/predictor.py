@@ -67,8 +67,11 @@ def weights(lam, back):
     """The predictor for a step ``lam`` times the last one, the last one ``back`` times the one
     before (0: two solutions, the secant): (lam, q, 1 / mu) of Newton's form
     y + lam (y - y1) + q ((y - y1) - (y1 - y2) / mu), mu the step before the last in units of the
-    last (q = 0: the secant). A held path (every difference 0) gives y exactly."""
-    if abs(back) < 1.0 / MAX_STEP_RATIO:
+    last (q = 0: the secant). A held path (every difference 0) gives y exactly. A last step that
+    went back over the one before (``back`` near -1: the path's last three inputs hold two equal
+    values, as a temperature that toggles between two readings) has no quadratic through them:
+    the secant."""
+    if abs(back) < 1.0 / MAX_STEP_RATIO or abs(1.0 + back) < 1.0 / MAX_STEP_RATIO:
         return lam, 0.0, 0.0
     mu = 1.0 / back
     if abs(lam * (lam + 1.0 + mu) * back) > MAX_WEIGHT:  # very uneven steps: the quadratic would
