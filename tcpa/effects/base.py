@@ -407,6 +407,18 @@ class StateEffect(Effect):
         ``value`` (arrays broadcast)."""
         return value
 
+    def advance_path(self, first: float, target, temperature, dt, scene) -> np.ndarray:
+        """The state along a path of steps from ``first``: at each step ``k`` the value the
+        step's equilibrium uses, then advanced by :meth:`advance` over ``dt[k]`` [s] at
+        ``temperature[k]`` [C] toward ``target[k]`` (a non-finite target, a step without an
+        equilibrium, keeps the state). One value more than the steps: the state after the last."""
+        out = np.empty(len(target) + 1)
+        out[0] = first
+        for k in range(len(target)):
+            ok = np.isfinite(target[k])
+            out[k + 1] = self.advance(out[k], target[k], temperature[k], dt[k], scene) if ok else out[k]
+        return out
+
 
 __all__ = [
     "ALL_GROUPS",

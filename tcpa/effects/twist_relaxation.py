@@ -187,3 +187,16 @@ class TwistRelaxation(StateEffect):
 
     def advance(self, value, target, temperature, dt, scene):
         return relaxed_step(value, target, dt, self.time_at(scene, temperature))
+
+    def advance_path(self, first, target, temperature, dt, scene):
+        # The exact step of a constant t_r, s <- e s + (1 - e) tau, e = exp(-dt/t_r), along the path.
+        t_r = np.broadcast_to(self.time_at(scene, temperature), np.shape(target))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            dt = np.asarray(dt, dtype=float)
+            keep = np.where(np.isinf(t_r) | (dt == 0), 1.0, np.exp(-dt / t_r))
+        keep = np.where(np.isfinite(target), keep, 1.0).tolist()
+        tau = np.where(np.isfinite(target), target, 0.0).tolist()
+        out = [float(first)]
+        for e, x in zip(keep, tau, strict=True):
+            out.append(e * out[-1] + (1.0 - e) * x)
+        return np.asarray(out)

@@ -21,6 +21,7 @@ from tcpa.effects.base import (
     ProtocolEffect,
     Quantities,
     RestEffect,
+    StateEffect,
     StrainEffect,
     TemperatureLaw,
     TimeEffect,
@@ -73,6 +74,16 @@ class Model:
         return any(e.locks_internal_twist for e in self._of(Frame))
 
     material_frame = locks_internal_twist
+
+    @property
+    def state_effects(self) -> list[StateEffect]:
+        """The effects whose rest constant a time stage carries (section 16)."""
+        return self._of(StateEffect)
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """The rest constants the scene's state effects carry in time."""
+        return tuple(e.state for e in self.state_effects)
 
     def end_load(self, role: str) -> EndLoad | None:
         """The enabled end load of ``role`` ("axial", "torque"), if any."""

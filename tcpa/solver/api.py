@@ -49,6 +49,7 @@ def equilibrium(
     fallback: bool = True,
     rest_helix: dict | None = None,
     path_stop: str | None = None,
+    rest_state: dict | None = None,
 ) -> EquilibriumResult:
     """Equilibria of the scene's helix at every point of the broadcast inputs.
 
@@ -81,6 +82,10 @@ def equilibrium(
     rest_helix : dict, optional
         ``{"alpha_0": [rad], "l_0": [m], "tau_00": [rad/m]}`` arrays that replace the scene's
         as-made helix per point (a design sweep); they broadcast with the other inputs.
+    rest_state : dict, optional
+        Rest constants carried in time by the scene's state effects
+        (:class:`~tcpa.effects.base.StateEffect`, e.g. ``{"tau_0": [rad/m]}`` of the relaxing
+        stored twist), per point: they replace the scene's and broadcast with the other inputs.
     path_stop : str, optional
         On paths, leave points unsolved past each path's first limit point (``"limit"``: they
         are marked ``LIMIT_POINT``, for a caller that solves them again on their own) or past
@@ -102,7 +107,9 @@ def equilibrium(
         A scene without the geometry of a coiled muscle.
     """
     stop = _path_stop(path_stop, path_axis)
-    setup = _setup(scene, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, path_axis, tol)
+    setup = _setup(
+        scene, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, path_axis, tol, rest_state
+    )
     if isinstance(setup, EquilibriumResult):
         return setup
     p, g, pre, dims, coords, warm = setup
@@ -125,13 +132,22 @@ def _path_stop(path_stop: str | None, path_axis) -> int:
     return stop
 
 
-def _setup(scene, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, path_axis, tol):
+def _setup(
+    scene, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, path_axis, tol, rest_state=None
+):
     """(problem, grid, statuses decided before the solve, dims, coords, warm) of one call of
     :func:`equilibrium`, or its (empty) result when the inputs have no points."""
     model = controlled(scene if isinstance(scene, Model) else build_model(scene), force, strain)
     p = Problem(model)
     sc = model.scene
-    shape = input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix)
+    carried = model.state_names
+    for k in rest_state or {}:
+        if k not in carried:
+            raise InputError(
+                f"rest_state[{k!r}]: not a state the scene's effects carry in time "
+                f"(carried: {', '.join(carried) or 'none'})"
+            )
+    shape = input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix, rest_state)
     named = {
         "temperature": temperature,
         "force": force,
@@ -139,6 +155,7 @@ def _setup(scene, temperature, force, strain, torque, end_rotation, gauge_alpha,
         "torque": torque,
         "end_rotation": end_rotation,
         **(rest_helix or {}),
+        **(rest_state or {}),
     }
     dims, coords = labelled.name_dimensions(named, shape)
     path_axis = path_axis_index(
@@ -146,7 +163,9 @@ def _setup(scene, temperature, force, strain, torque, end_rotation, gauge_alpha,
     )
     if 0 in shape:
         return empty_result(shape, sc.fiber_area, tol, p.free)
-    g = prepare_grid(model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, shape, path_axis)
+    g = prepare_grid(
+        model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix, shape, path_axis, rest_state
+    )
     return p, g, pre_status(model, p, g, gauge_alpha), dims, coords, path_axis is not None
 
 

@@ -106,7 +106,7 @@ class Grid:
         return np.ascontiguousarray(np.moveaxis(a, -1, self.axis))
 
 
-def input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix) -> tuple:
+def input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix, rest_state=None) -> tuple:
     """The broadcast shape of the inputs, with the argument named when they do not broadcast."""
     named = {
         "temperature": temperature,
@@ -115,6 +115,7 @@ def input_shape(sc, temperature, force, strain, torque, end_rotation, rest_helix
         "torque": torque,
         "end_rotation": end_rotation,
         **{f"rest_helix[{k!r}]": v for k, v in (rest_helix or {}).items()},
+        **{f"rest_state[{k!r}]": v for k, v in (rest_state or {}).items()},
     }
     shapes = {k: np.shape(v) for k, v in named.items() if v is not None}
     try:
@@ -136,9 +137,11 @@ def prepare_grid(
     rest_helix,
     shape: tuple,
     axis: int | None,
+    rest_state: dict | None = None,
 ) -> Grid:
     """The batch of the broadcast inputs as a :class:`Grid` with step axis ``axis`` (default:
-    the last)."""
+    the last); ``rest_state`` replaces the named rest constants per point (the states a time
+    stage carries, :class:`~tcpa.effects.base.StateEffect`)."""
     sc = model.scene
     force_control = sc.boundary.axial == "force"
     nd = len(shape)
@@ -167,6 +170,8 @@ def prepare_grid(
     given = a0 is not None or l0 is not None or t00 is not None
     r = rest_constants(sc, a0, l0, t00, effects=model.effects) if given else model.rest
     r = Quantities({k: np.asarray(v, dtype=float) for k, v in r.items()})
+    for k, v in (rest_state or {}).items():
+        r[k] = grid(v)
     ga = r.alpha_0 if gauge_alpha is None else float(gauge_alpha)
     link = r.link_0 + rot / sc.coil.fiber_length
     if force_control:

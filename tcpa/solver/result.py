@@ -83,6 +83,13 @@ class EquilibriumResult:
     coords: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def twist(self) -> np.ndarray:
+        """The fibre's total twist ``tau = tau_i + sin(alpha)/l`` [rad/m] (the specification,
+        section 1)."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.tau_i + np.sin(self.alpha) / self.l
+
+    @property
     def statuses(self) -> np.ndarray:
         """The status of every point as :class:`~tcpa.solver.status.Status` members (an
         object array)."""

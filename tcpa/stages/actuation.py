@@ -77,6 +77,12 @@ def _open_loop(scene, load: Load, summary: ActuationSummary) -> tuple[dict, dict
         k: Dataset(res[k], a.input if k == "input" else _UNITS[k])
         for k in ("time", "input", "temperature", "temperature_eff", "power", "strain", "force", "status", "stable")
     }
+    if "twist" in res:
+        content["twist"] = Dataset(res["twist"], "rad/m")
+    for name, values in res.get("rest_state", {}).items():  # the states carried in time (section 16)
+        content[f"state_{name}"] = Dataset(values, "rad/m")
+        summary.metrics[f"state_{name}_change_rad_per_m"] = float(values[-1] - values[0])
+        summary.metrics["state_sweeps"] = int(res["state_sweeps"])
     key = load.recorded
     if a.profile == "step":
         undefined = []

@@ -16,7 +16,7 @@ import warnings
 
 import numpy as np
 
-from tcpa.errors import TcpaWarning
+from tcpa.errors import InputError, TcpaWarning
 from tcpa.physics.model import build_model
 from tcpa.solver.status import Status
 from tcpa.thermal.loads import Load, resolve
@@ -160,6 +160,11 @@ def control(
     a = scene.actuation
     load = resolve(scene, load)
     model = build_model(scene)
+    if model.state_effects:
+        raise InputError(
+            f"effect {', '.join(e.name for e in model.state_effects)}: the closed loop does not carry "
+            f"the state {', '.join(model.state_names)} in time; run it open loop, or switch the effect off"
+        )
     on = on or load.recorded
     t = np.linspace(0.0, a.duration, a.steps) if t is None else t
     n = t.size

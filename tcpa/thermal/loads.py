@@ -46,9 +46,11 @@ class Load:
         if self.recorded not in ("strain", "force"):
             raise RegistryError(f"load {self.name!r}: recorded must be 'strain' or 'force' (got {self.recorded!r})")
 
-    def solve(self, scene, T_eff: np.ndarray, path: bool = True) -> dict:
-        """Strain, force, status and stability at each temperature [C] of ``T_eff`` (a time
-        path: each step warm-started from the previous one when ``path``)."""
+    def solve(self, scene, T_eff: np.ndarray, path: bool = True, rest_state: dict | None = None) -> dict:
+        """Strain, force, status, stability and the fibre's total twist [rad/m] at each
+        temperature [C] of ``T_eff`` (a time path: each step warm-started from the previous one
+        when ``path``); ``rest_state``: the rest constants the scene's state effects carry, per
+        step (pass it on to :func:`~tcpa.solver.equilibrium`)."""
         raise NotImplementedError
 
     def work(self, strain: np.ndarray, force: np.ndarray, muscle_length: float) -> float:
@@ -82,10 +84,22 @@ class Isobaric(Load):
     def level(self, scene) -> float:
         return scene.actuation.force if self.force is None else float(self.force)
 
-    def solve(self, scene, T_eff, path=True):
+    def solve(self, scene, T_eff, path=True, rest_state=None):
         F = self.level(scene)
-        r = equilibrium(force_controlled(scene), T_eff, force=np.full(T_eff.size, F), path_axis=_path_axis(T_eff, path))
-        return {"strain": r.strain, "force": np.where(r.converged, F, np.nan), "status": r.status, "stable": r.stable}
+        r = equilibrium(
+            force_controlled(scene),
+            T_eff,
+            force=np.full(T_eff.size, F),
+            path_axis=_path_axis(T_eff, path),
+            rest_state=rest_state,
+        )
+        return {
+            "strain": r.strain,
+            "force": np.where(r.converged, F, np.nan),
+            "status": r.status,
+            "stable": r.stable,
+            "twist": r.twist,
+        }
 
 
 class Isometric(Load):
@@ -125,11 +139,19 @@ class Isometric(Load):
             )
         return float(r.strain)
 
-    def solve(self, scene, T_eff, path=True):
+    def solve(self, scene, T_eff, path=True, rest_state=None):
         e = self.held_strain(scene)
         sc = scene.with_values({"boundary.axial": "displacement"})
-        r = equilibrium(sc, T_eff, strain=np.full(T_eff.size, e), path_axis=_path_axis(T_eff, path))
-        return {"strain": np.where(r.converged, e, np.nan), "force": r.force, "status": r.status, "stable": r.stable}
+        r = equilibrium(
+            sc, T_eff, strain=np.full(T_eff.size, e), path_axis=_path_axis(T_eff, path), rest_state=rest_state
+        )
+        return {
+            "strain": np.where(r.converged, e, np.nan),
+            "force": r.force,
+            "status": r.status,
+            "stable": r.stable,
+            "twist": r.twist,
+        }
 
 
 class Spring(Load):
@@ -139,14 +161,14 @@ class Spring(Load):
     name = "spring"
     recorded = "strain"
 
-    def solve(self, scene, T_eff, path=True):
+    def solve(self, scene, T_eff, path=True, rest_state=None):
         a = scene.actuation
         sc = force_controlled(scene)
         e_ref = float(equilibrium(sc, a.ambient, force=a.force).strain)
         kL = a.spring_rate * scene.muscle_length
 
         def balance(F):
-            r = equilibrium(sc, T_eff, force=F)
+            r = equilibrium(sc, T_eff, force=F, rest_state=rest_state)
             return F - a.force - kL * (e_ref - r.strain), r
 
         # Secant iteration on the force balance of every step at once.
@@ -169,6 +191,7 @@ class Spring(Load):
             "force": np.where(ok, F1, np.nan),
             "status": st,
             "stable": r.stable & ok,
+            "twist": np.where(ok, r.twist, np.nan),
         }
 
 

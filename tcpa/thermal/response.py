@@ -29,6 +29,7 @@ from tcpa.solver import equilibrium
 from tcpa.solver.status import Status
 from tcpa.thermal.loads import Load, resolve
 from tcpa.thermal.lumped import Lumped, lumped_for, surface_area
+from tcpa.thermal.state import carry
 
 
 def input_profile(a, t: np.ndarray) -> np.ndarray:
@@ -206,7 +207,7 @@ def run(scene, t: np.ndarray | None = None, u: np.ndarray | None = None, load: L
     T, P = thermal_path(scene, t, u)
     model = build_model(scene)
     T_eff = model.effective_temperature(T, t)
-    m = resolve(scene, load).solve(scene, T_eff)
+    m = carry(scene, resolve(scene, load), t, T, T_eff, model)
     temps = {"fibre": T, "softening (lagged)": T_eff}
     if a.input in ("bath", "temperature"):
         temps[a.input] = np.asarray(u, dtype=float)

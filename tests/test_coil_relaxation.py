@@ -1,0 +1,149 @@
+"""The relaxing stored twist carried in time in a coiled muscle (the specification, section 16,
+"In a coil"): the elastic limit, the sweeps against an independent step-by-step loop, the fully
+relaxed limit against the one-phase case A, and the first-order change of a short hold."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tcpa.effects.twist_relaxation import relaxation_time, relaxed_step
+from tcpa.errors import InputError
+from tcpa.physics.model import build_model
+from tcpa.scene import load_scene
+from tcpa.solver import equilibrium
+from tcpa.thermal.response import run
+from tcpa.thermal.state import STATE_TOL, twist_scale
+
+
+def _coil(**values):
+    """The DMA coil without its coupling (so case A is its fully relaxed limit), held at a
+    prescribed fibre temperature, relaxing with t_r given at the reference temperature."""
+    sc = load_scene("configs/dma.toml")
+    base = {
+        "model.coupling": 0,
+        "actuation.input": "temperature",
+        "actuation.profile": "step",
+        "actuation.offset": sc.material.T_ref,
+        "actuation.amplitude": 0.0,
+        "actuation.t_on": 0.0,
+        "actuation.duration": 10.0,
+        "actuation.steps": 201,
+        "material.relaxation_temperature": sc.material.T_ref,
+        "material.relaxation_energy": 1.0e5,
+    }
+    return sc.with_values({**base, **values})
+
+
+def test_an_endless_relaxation_time_is_the_elastic_run():
+    elastic = _coil(**{"actuation.amplitude": 40.0})
+    relaxing = elastic.with_values({"model.twist_relaxation": True, "material.relaxation_time": 1e300})
+    a, b = run(elastic), run(relaxing)
+    assert "rest_state" not in a and b["state_sweeps"] == 1
+    for k in ("strain", "force"):
+        np.testing.assert_allclose(b[k], a[k], rtol=1e-12, atol=0)
+    assert np.array_equal(a["status"], b["status"])
+    assert np.all(b["rest_state"]["tau_0"] == build_model(relaxing).rest.tau_0)
+
+
+@pytest.mark.parametrize("load", ["isobaric", "isometric"])
+def test_the_sweeps_are_the_step_by_step_path(load):
+    """An independent loop: one equilibrium per step at its state, then the exact step."""
+    sc = _coil(
+        **{
+            "model.twist_relaxation": True,
+            "material.relaxation_time": 3.0,
+            "actuation.amplitude": 30.0,
+            "actuation.t_on": 2.0,
+            "actuation.load": load,
+            "actuation.strain": 0.05,
+        }
+    )
+    res = run(sc)
+    assert np.all(res["status"] == 0)
+    model = build_model(sc)
+    m = sc.material
+    s = float(model.rest.tau_0)
+    t, T = res["time"], res["temperature"]
+    held = sc.with_values({"boundary.axial": "force" if load == "isobaric" else "displacement"})
+    states, out = [], []
+    for k in range(t.size):
+        kw = {"force": sc.actuation.force} if load == "isobaric" else {"strain": sc.actuation.strain}
+        r = equilibrium(held, T[k], rest_state={"tau_0": s}, **kw)
+        assert r.converged
+        states.append(s)
+        out.append(float(r.strain if load == "isobaric" else r.force))
+        if k + 1 < t.size:
+            t_r = relaxation_time(T[k], m.relaxation_time, m.relaxation_energy, m.relaxation_temperature)
+            s = float(relaxed_step(s, r.twist, t[k + 1] - t[k], t_r))
+    states = np.array(states)
+    assert states[-1] < states[0] - 1.0  # it relaxed by more than 1 rad/m
+    tol = 1e3 * STATE_TOL * twist_scale(model)  # the accepted defects add over the steps
+    np.testing.assert_allclose(res["rest_state"]["tau_0"], states, rtol=0, atol=tol)
+    key = "strain" if load == "isobaric" else "force"
+    np.testing.assert_allclose(res[key], out, rtol=1e-7)
+
+
+def test_fully_relaxed_is_the_one_phase_case_without_stored_twist():
+    sc = _coil(**{"model.twist_relaxation": True, "material.relaxation_time": 0.05, "actuation.load": "isobaric"})
+    res = run(sc)
+    assert np.all(res["status"] == 0)
+    model = build_model(sc)
+    C = float(model.rigidities(sc.material.T_ref)["C"])
+    tau_00 = sc.geometry.initial_internal_twist
+    one_phase = sc.with_values(
+        {
+            "model.twist_relaxation": False,
+            "model.torsion": "A",
+            "material.torsional_rigidity": C,
+            "material.amorphous_rigidity_slope": 0.0,  # compared at T_ref: no softening needed
+            "geometry.initial_internal_twist": 0.0,
+            "boundary.end_rotation": tau_00 * sc.coil.fiber_length,
+            "boundary.axial": "force",
+        }
+    )
+    r = equilibrium(one_phase, sc.material.T_ref, force=sc.actuation.force)
+    assert r.converged
+    # 10 s against t_r = 0.05 s: the mismatch is gone to far below the solver's tolerance.
+    np.testing.assert_allclose(res["strain"][-1], r.strain, rtol=0, atol=1e-8)  # the solver's tolerance
+    np.testing.assert_allclose(res["twist"][-1], r.twist, rtol=1e-8)
+    np.testing.assert_allclose(res["rest_state"]["tau_0"][-1], res["twist"][-1], rtol=1e-9)
+    # ... and not at the start, where the stored twist still holds the coil elsewhere.
+    assert abs(res["strain"][0] - r.strain) > 1e-3
+
+
+def test_a_short_hold_moves_the_state_to_first_order():
+    t_r = 1e4  # 10 s of it: dt/t_r = 1e-3 in all
+    sc = _coil(**{"model.twist_relaxation": True, "material.relaxation_time": t_r})
+    res = run(sc)
+    s = res["rest_state"]["tau_0"]
+    predicted = np.concatenate([[0.0], np.cumsum((res["twist"][:-1] - s[:-1]) * np.diff(res["time"]) / t_r)])
+    change = s - s[0]
+    assert abs(change[-1]) > 1e-3
+    np.testing.assert_allclose(change, predicted, rtol=2e-3, atol=1e-12)
+
+
+def test_a_rest_state_the_scene_does_not_carry_is_refused():
+    sc = _coil()
+    with pytest.raises(InputError, match=r"rest_state\['tau_0'\].*carried: none"):
+        equilibrium(sc.with_values({"boundary.axial": "force"}), 25.0, force=0.5, rest_state={"tau_0": 1.0})
+
+
+def test_the_closed_loop_refuses_a_state_it_does_not_carry():
+    from tcpa.thermal.control import control
+
+    sc = _coil(**{"model.twist_relaxation": True, "actuation.input": "power"})
+    with pytest.raises(InputError, match="twist_relaxation: the closed loop does not carry the state tau_0"):
+        control(sc, 0.05, kp=1.0)
+
+
+def test_simulate_actuation_reports_the_state(tmp_path):
+    from tcpa.stages.actuation import simulate_actuation
+
+    sc = _coil(**{"model.twist_relaxation": True, "material.relaxation_time": 3.0, "actuation.amplitude": 30.0})
+    res = simulate_actuation(sc)
+    assert res.status == "ok"
+    s = res.arrays["rest_state"]["tau_0"]
+    assert res.content["state_tau_0"].units == "rad/m"
+    assert res.summary.metrics["state_tau_0_change_rad_per_m"] == pytest.approx(s[-1] - s[0])
+    assert s[-1] < s[0]  # heated, the amorphous rest twist relaxes toward the present twist
