@@ -22,6 +22,7 @@ effect                          kind         the specification
 ``natural_convection``          heat_loss    section 14 (:mod:`tcpa.effects`)
 ``radiation``                   heat_loss    section 14 (:mod:`tcpa.effects`)
 ``twist_relaxation``            state        section 16 (the stored twist relaxes in time)
+``amorphous_lag``               state        section 16 (the amorphous modulus lags, on the same shift)
 ==============================  ===========  ==========================================================
 
 Effects of other packages register through the entry-point group ``tcpa.effects`` or with

@@ -401,6 +401,13 @@ class StateEffect(Effect):
     kind = "state"
     #: The rest constant this effect carries (a name of the model's rest constants).
     state: ClassVar[str] = ""
+    #: What the state relaxes toward: ``"twist"``, the fibre's present twist at each step's
+    #: equilibrium, or ``"temperature"``, the fibre's temperature (a structural temperature,
+    #: known before any solve).
+    follows: ClassVar[str] = "twist"
+    #: For a structural temperature: the softening group whose rigidities are evaluated at it
+    #: (the other groups' at the fibre's temperature).
+    softens: ClassVar[str] = ""
 
     def advance(self, value, target, temperature, dt, scene):
         """The state after ``dt`` [s] at ``temperature`` [C] held toward ``target`` from

@@ -85,6 +85,12 @@ class Model:
         """The rest constants the scene's state effects carry in time."""
         return tuple(e.state for e in self.state_effects)
 
+    @property
+    def twist_states(self) -> tuple[str, ...]:
+        """The carried states that relax toward the present twist (the others follow the
+        temperature)."""
+        return tuple(e.state for e in self.state_effects if e.follows == "twist")
+
     def end_load(self, role: str) -> EndLoad | None:
         """The enabled end load of ``role`` ("axial", "torque"), if any."""
         return next((e for e in self._of(EndLoad) if e.role == role), None)
@@ -106,10 +112,23 @@ class Model:
         l_0 = self.rest.l_0 if l_0 is None else l_0
         return self.rigidity_scale / np.asarray(l_0, dtype=float) ** 2
 
-    def rigidities(self, temperature) -> Quantities:
-        """Rigidities at ``temperature`` [C] (any shape), by the scene's temperature law. The
-        last temperatures asked are remembered (a solve asks for its statuses and its
-        rows at the same ones); each call gets its own mapping."""
+    def rigidities(self, temperature, rest: Quantities | None = None) -> Quantities:
+        """Rigidities at ``temperature`` [C] (any shape), by the scene's temperature law; a
+        softening group whose structural temperature ``rest`` holds (a state carried in time,
+        :class:`~tcpa.effects.base.StateEffect` with ``softens``) at that temperature instead.
+        The last temperatures asked are remembered (a solve asks for its statuses and its rows
+        at the same ones); each call gets its own mapping."""
+        rig = self._rigidities(temperature)
+        for e in self.state_effects if rest is not None else ():
+            if e.softens and e.state in rest:
+                T_s = np.asarray(rest[e.state], dtype=float)
+                at = assembly.rigidities_at(self.scene, self.effects, T_s, self.part_rigidities)
+                for name, spec in assembly.rigidity_specs(self.effects).items():
+                    if spec.group == e.softens:
+                        rig[name] = np.asarray(at[name]) + 0.0 * np.asarray(rig[name])
+        return rig
+
+    def _rigidities(self, temperature) -> Quantities:
         T = np.asarray(temperature, dtype=float)
         key = (T.shape, T.tobytes()) if T.size <= _REMEMBER_BELOW else None
         last = self._rigidities_of

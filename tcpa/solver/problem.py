@@ -175,7 +175,7 @@ class Problem:
         model = self.model
         with np.errstate(invalid="ignore", over="ignore"):  # non-finite inputs: their points are flagged
             ctx = TermContext(
-                rig=model.rigidities(T),
+                rig=model.rigidities(T, rest),
                 rest=model.rest_at(rest, T),
                 scene=model.scene,
                 force=force,

@@ -8,8 +8,10 @@ found by sweeps, each solving every step of a window in one call of the load's (
 warm-started) solve at the previous sweep's states, then advancing the states from the window's
 first one. The steps whose states did not move (by :data:`STATE_TOL` of the twist scale) are
 their own solution and are kept, at least the window's first, whose state is exact; the next
-window starts after them, from the advanced states. Without a state effect a run is one solve of
-the load, as before.
+window starts after them, from the advanced states. A structural temperature (a state that
+follows the fibre's temperature, e.g. the amorphous modulus's lag) needs no equilibrium: its path
+is computed first and passed to every solve. Without a state effect a run is one solve of the
+load, as before.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ def twist_scale(model: Model) -> float:
     """The twist scale [rad/m] the states are converged against: the largest of the carried
     states' magnitudes, ``|tau_p|`` and ``1/l_0``."""
     rest = model.rest
-    values = [abs(float(rest[k])) for k in model.state_names]
+    values = [abs(float(rest[k])) for k in model.twist_states]
     values += [abs(float(rest.get("tau_p", 0.0))), abs(float(1.0 / rest.l_0))]
     return max(v for v in values if np.isfinite(v)) or 1.0
 
@@ -43,7 +45,8 @@ def _shifts(model: Model, T_eff: np.ndarray) -> dict[str, np.ndarray]:
     rest = model.rest
     shifted = model.rest_at(type(rest)(rest), T_eff)
     return {
-        k: np.broadcast_to(np.asarray(shifted[k], dtype=float) - float(rest[k]), T_eff.shape) for k in model.state_names
+        k: np.broadcast_to(np.asarray(shifted[k], dtype=float) - float(rest[k]), T_eff.shape)
+        for k in model.twist_states
     }
 
 
@@ -54,6 +57,8 @@ def _advance(model, first: dict, twist, T, t, shift) -> dict[str, np.ndarray]:
     out = {}
     dt = np.diff(t)
     for e in model.state_effects:
+        if e.follows != "twist":
+            continue
         target = twist - shift[e.state]
         out[e.state] = e.advance_path(first[e.state], target, T, dt, model.scene)
     return out
@@ -67,6 +72,8 @@ def _predict(model, guess, new, twist, ahead: slice, T, t_next, shift) -> None:
         return
     last = float(twist[finite[-1]])
     for e in model.state_effects:
+        if e.follows != "twist":
+            continue
         k = e.state
         target = last - shift[k][ahead]
         path = e.advance_path(new[k][-1], target, T[ahead], np.diff(t_next[ahead.start : ahead.stop + 1]), model.scene)
@@ -103,10 +110,21 @@ def carry(scene, load: Load, t: np.ndarray, T: np.ndarray, T_eff: np.ndarray, mo
         return load.solve(scene, T_eff)
     t, T, T_eff = (np.asarray(v, dtype=float) for v in (t, T, T_eff))
     n = T_eff.size
+    t_next = np.append(t, t[-1]) if n else t  # the state after the last step: no time passes
+    # A structural temperature follows the fibre's: its whole path first, from equilibrium at the start.
+    known = {
+        e.state: e.advance_path(float(T[0]), T, T, np.diff(t_next), model.scene)[:-1]
+        for e in model.state_effects
+        if e.follows == "temperature" and n
+    }
+    if not model.twist_states:
+        out = load.solve(scene, T_eff, rest_state=known)
+        out["rest_state"] = known
+        out["state_sweeps"] = 1
+        return out
     tol = STATE_TOL * twist_scale(model)
     shift = _shifts(model, T_eff)
-    t_next = np.append(t, t[-1]) if n else t  # the state after the last step: no time passes
-    guess = {k: np.full(n, float(model.rest[k])) for k in model.state_names}
+    guess = {k: np.full(n, float(model.rest[k])) for k in model.twist_states}
     states = {k: v.copy() for k, v in guess.items()}
     pieces: list[dict] = []
     i0, width, sweeps = 0, n, 0
@@ -114,7 +132,7 @@ def carry(scene, load: Load, t: np.ndarray, T: np.ndarray, T_eff: np.ndarray, mo
         i1 = min(n, i0 + width)
         win = slice(i0, i1)
         s = {k: v[win].copy() for k, v in guess.items()}
-        m = load.solve(scene, T_eff[win], rest_state=s)
+        m = load.solve(scene, T_eff[win], rest_state={**s, **{k: v[win] for k, v in known.items()}})
         sweeps += 1
         new = _advance(model, {k: v[0] for k, v in s.items()}, m["twist"], T[win], t_next[i0 : i1 + 1],
                        {k: v[win] for k, v in shift.items()})  # fmt: skip
@@ -133,6 +151,6 @@ def carry(scene, load: Load, t: np.ndarray, T: np.ndarray, T_eff: np.ndarray, mo
             _predict(model, guess, new, m["twist"], ahead, T, t_next, shift)
         i0 += p
     out = {k: np.concatenate([piece[k] for piece in pieces]) for k in pieces[0]} if pieces else load.solve(scene, T_eff)
-    out["rest_state"] = states
+    out["rest_state"] = {**states, **known}
     out["state_sweeps"] = sweeps
     return out
