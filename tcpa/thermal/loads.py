@@ -50,7 +50,7 @@ class Load:
         """Strain, force, status, stability and the fibre's total twist [rad/m] at each
         temperature [C] of ``T_eff`` (a time path: each step warm-started from the previous one
         when ``path``); ``rest_state``: the rest constants the scene's state effects carry, per
-        step (pass it on to :func:`~tcpa.solver.equilibrium`)."""
+        step (pass it on to :func:`~tcpa.solver.api.equilibrium`)."""
         raise NotImplementedError
 
     def work(self, strain: np.ndarray, force: np.ndarray, muscle_length: float) -> float:

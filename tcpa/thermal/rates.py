@@ -60,8 +60,9 @@ def table_test(scene, name: str, rate: float) -> TableTest:
 def ramp_fraction_on_shift(rate: float, T_0: float, T_1: float, t_m: float, shift: dict, steps: int = 4000) -> float:
     """The fraction of its equilibrium softening the amorphous phase reaches at the end of a ramp
     at ``rate`` [C/s] from ``T_0`` to ``T_1`` [C], its lag ``t_m`` [s] at ``shift["T_ref"]`` on
-    the shift ``shift`` (``t_ref``, ``E_a``, ``T_ref``, ``T_g``: :func:`lag_time`), ``steps``
-    exact lag steps (section 13's closed form when the shift is one)."""
+    the shift ``shift`` (``t_ref``, ``E_a``, ``T_ref``, ``T_g`` of
+    :func:`~tcpa.effects.amorphous_lag.lag_time`), in ``steps`` exact lag steps (section 13's
+    closed form when the shift is one)."""
     t = np.linspace(0.0, (T_1 - T_0) / rate, steps + 1)
     T = T_0 + rate * t
     path = structural_path(T_0, T, np.append(np.diff(t), 0.0), lag_time(T, t_m, **shift))
