@@ -94,3 +94,45 @@ def test_aic_chooses_between_one_arrhenius_law_and_wlf_above_a_transition(whole,
     arr, wlf = rows["linear + lag + relaxation"], rows["linear + lag + relaxation (WLF)"]
     assert wlf["rmse_rad"] <= arr["rmse_rad"] * 1.001 and abs(wlf["delta_aic"] - arr["delta_aic"]) <= 2.5
     assert min(arr["pct_of_range"], wlf["pct_of_range"]) < 1.0
+
+
+#: The SYNTHETIC two-term law (section 16, "a spectrum of two terms"): 40 % of the amorphous
+#: share relaxing 33 times faster than the rest.
+TWO_TERMS = {"material.relaxation_weight_2": 0.4, "material.relaxation_ratio_2": 0.03}
+
+
+@pytest.fixture(scope="module")
+def two_terms(tmp_path_factory):
+    d = tmp_path_factory.mktemp("two_terms")
+    a = relaxing_record_csv(configs_dir(), d / "two-terms-260.csv", 0, relaxation=TWO_TERMS)
+    b = relaxing_record_csv(configs_dir(), d / "two-terms-96.csv", 1, relaxation=TWO_TERMS)
+    assert a.read_text().startswith("# SYNTHETIC")
+    scene = tcpa.load_scene(CONFIGS / "fiber-free-end.toml")
+    other = tcpa.load_scene(CONFIGS / "fiber-free-end-96.toml")
+    return fit_fiber(scene, a, predict=[(other, b)], **WHOLE)
+
+
+@pytest.mark.heavy
+def test_a_spectrum_of_two_terms_is_chosen_and_recovered(two_terms):
+    s = two_terms.summary
+    rows = {m["mechanism"]: m for m in s.mechanisms}
+    chosen = [m["mechanism"] for m in s.mechanisms if m["chosen"] == "yes"]
+    assert chosen == ["linear + lag + relaxation (2 terms)"]
+    one = rows["linear + lag + relaxation"]
+    assert one["pct_of_range"] > 3.0 and one["delta_aic"] > 1000  # one term misses the training's shape
+    assert rows[chosen[0]]["pct_of_range"] < 1.0
+    p, u = two_terms.params, s.uncertainty
+    truth = {**TWO_TERMS, "material.relaxation_time": 800.0, "material.relaxation_energy": 2.0e5}
+    for name, v in truth.items():
+        assert abs(p[name] - v) <= max(0.1 * abs(v), 2 * u[name]), name
+    (pred,) = s.predictions
+    assert pred["pct_of_range"] < 5.0
+
+
+@pytest.mark.heavy
+def test_one_term_data_keep_one_term(whole):
+    rows = {m["mechanism"]: m for m in whole.summary.mechanisms}
+    two = rows["linear + lag + relaxation (2 terms)"]
+    one = rows["linear + lag + relaxation"]
+    assert one["chosen"] == "yes" and two["chosen"] != "yes"
+    assert two["delta_aic"] > -2.0  # nothing to gain from the second term's two parameters

@@ -6,8 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from conftest import CONFIGS
 from scipy.integrate import solve_ivp
 
+import tcpa
 from tcpa.effects import twist_relaxation as R
 
 C, C_AM = 1.65e-5, 3.85e-5  # crystalline and amorphous rigidities [N m^2] (Lambda = 0.3 of 5.5e-5)
@@ -165,3 +167,72 @@ def test_a_relaxing_free_end_with_the_cubic_term_is_refused():
     sc = _fibre(**{"model.torsion": "C", "material.cubic_torsional_rigidity": 1e-8})
     with pytest.raises(SceneError, match="two-phase torsion alone; the scene adds torsion_cubic"):
         StraightFiber(sc).relaxing_rotation(sc.torsion_test.length, np.arange(3.0), np.full(3, 50.0))
+
+
+# -- a spectrum of two terms (section 16) ---------------------------------------------------------
+
+
+def test_the_spectrum_step_is_the_matrix_exponential():
+    from scipy.linalg import expm
+
+    rng = np.random.default_rng(3)
+    a, t_r, dt = rng.uniform(0, 0.99, 500), 10 ** rng.uniform(-1, 5, 500), rng.uniform(0, 5, 500)
+    for lam in (0.001, 0.03, 0.5, 1.0):
+        E = R.spectrum_matrices(a, t_r, dt, (0.6, 0.4), (1.0, lam))
+        A = (a[:, None, None] * np.array([[0.6, 0.4], [0.6, 0.4]])[None] - np.eye(2)[None]) / np.array([1.0, lam])[
+            None, :, None
+        ]
+        np.testing.assert_allclose(E, expm(A * (dt / t_r)[:, None, None]), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("w_2,lam", [(0.0, 0.03), (0.4, 1.0)])
+def test_a_spectrum_that_is_one_term_is_the_one_term_path(w_2, lam):
+    t = np.linspace(0, 3000, 1501)
+    T = 25 + 70 * np.minimum(t / 200, 1)
+    C, C_am = 1.0e-5, 2.0e-5 * (1 - (T - 25) / 200)
+    t_r = R.relaxation_time(T, 800.0, 2e5, 100.0)
+    one = R.free_end_path(7.0, t, C, C_am, t_r)
+    two = R.free_end_spectrum(7.0, t, C, C_am, t_r, (1 - w_2, w_2), (1.0, lam))
+    np.testing.assert_allclose(two, one, rtol=1e-12, atol=1e-12)
+
+
+def test_two_terms_at_constant_temperature_solve_their_odes():
+    """Independent: the two populations' ODEs at a free end, integrated by solve_ivp."""
+    C, C_am, t_r, w, lam, m_0 = 1.0e-5, 2.5e-5, 50.0, (0.55, 0.45), (1.0, 0.05), 9.0
+    a = C_am / (C + C_am)
+    t = np.linspace(0, 400, 81)
+    M = R.free_end_spectrum(m_0, t, C, C_am, t_r, w, lam)
+
+    def rhs(_, m):
+        total = w[0] * m[0] + w[1] * m[1]
+        return [(a * total - m[0]) / (lam[0] * t_r), (a * total - m[1]) / (lam[1] * t_r)]
+
+    ode = solve_ivp(rhs, (0, 400), [m_0, m_0], t_eval=t, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(M, w[0] * ode.y[0] + w[1] * ode.y[1], rtol=1e-8, atol=1e-10)
+    assert M[-1] < 0.2 * m_0  # both terms relaxed far
+
+
+def test_a_held_twist_relaxes_each_term_on_its_own():
+    I = 0.7  # integral of dt/t_r over the anneal
+    assert R.relaxed_fraction(I, (0.6, 0.4), (1.0, 0.1)) == pytest.approx(
+        0.6 * (1 - math.exp(-I)) + 0.4 * (1 - math.exp(-I / 0.1)), rel=1e-14
+    )
+    assert R.relaxed_fraction(I) == pytest.approx(1 - math.exp(-I), rel=1e-14)
+
+
+def test_a_coil_refuses_a_spectrum():
+    from tcpa.errors import InputError
+    from tcpa.thermal.response import run
+
+    sc = tcpa.load_scene(CONFIGS / "dma.toml").with_values(
+        {
+            "model.twist_relaxation": True,
+            "material.relaxation_weight_2": 0.3,
+            "actuation.input": "temperature",
+            "actuation.offset": 25.0,
+            "actuation.amplitude": 10.0,
+            "actuation.steps": 11,
+        }  # fmt: skip
+    )
+    with pytest.raises(InputError, match=r"material.relaxation_weight_2 = 0.3: a spectrum .* free end only"):
+        run(sc)

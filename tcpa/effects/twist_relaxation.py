@@ -11,9 +11,12 @@ function takes numbers or arrays that broadcast.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from tcpa.effects.base import StateEffect, scene_field
+from tcpa.errors import InputError
 
 #: The gas constant [J/(mol K)].
 R_GAS = 8.314462618
@@ -28,6 +31,10 @@ __all__ = [
     "free_end_path",
     "arrhenius",
     "free_end_decay",
+    "free_end_spectrum",
+    "law_spectrum",
+    "relaxed_fraction",
+    "spectrum_matrices",
     "held_relaxation",
     "ramp_decay",
     "relaxation_time",
@@ -125,6 +132,84 @@ def free_end_path(m_0, time, C, C_am, t_r):
     return m_0 * np.exp(-np.concatenate([[0.0], np.cumsum(rate * dt)]))
 
 
+def spectrum_matrices(a, t_r, dt, weights, ratios) -> np.ndarray:
+    """The exact steps ``exp(A dt/t_r)`` of the spectrum's mismatches at a free end (section 16,
+    "a spectrum of two terms"), ``A = Lambda^-1 (a 1 w^T - I)``, one per interval: ``a`` =
+    ``C_am/(C + C_am)``, ``t_r`` [s] and ``dt`` [s] arrays over the intervals (``t_r = inf``: the
+    identity); ``weights`` and ``ratios`` the terms' ``w_k`` and ``lambda_k``. Returns
+    ``(n, K, K)``."""
+    from scipy.linalg import expm
+
+    w = np.asarray(weights, dtype=float)
+    lam = np.asarray(ratios, dtype=float)
+    a, t_r, dt = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a, t_r, dt)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rate = np.where(np.isinf(t_r), 0.0, dt / t_r)
+    A = (a[:, None, None] * np.ones((1, w.size, 1)) * w[None, None, :] - np.eye(w.size)[None]) / lam[None, :, None]
+    M = A * rate[:, None, None]
+    if w.size != 2:
+        return expm(M)
+    # Two terms: the exponential from the real eigenvalues mu_1,2 = s +- q (A is similar to a
+    # symmetric matrix), [e^mu1 (M - mu2 I) - e^mu2 (M - mu1 I)] / (mu1 - mu2), and its limit
+    # e^s (I + M - s I) where the two meet.
+    s_ = 0.5 * (M[:, 0, 0] + M[:, 1, 1])
+    q = np.sqrt(np.maximum(0.25 * (M[:, 0, 0] - M[:, 1, 1]) ** 2 + M[:, 0, 1] * M[:, 1, 0], 0.0))
+    mu1, mu2 = s_ + q, s_ - q
+    eye = np.eye(2)[None]
+    close = q <= 1e-9 * np.maximum(np.abs(s_), 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        split = (np.exp(mu1)[:, None, None] * (M - mu2[:, None, None] * eye)
+                 - np.exp(mu2)[:, None, None] * (M - mu1[:, None, None] * eye)) / (2.0 * q)[:, None, None]  # fmt: skip
+    met = np.exp(s_)[:, None, None] * (eye + M - s_[:, None, None] * eye)
+    return np.where(close[:, None, None], met, split)
+
+
+def free_end_spectrum(m_0, time, C, C_am, t_r, weights, ratios) -> np.ndarray:
+    """The mismatch ``M = sum_k w_k m_k`` of a free end carried along a record with a spectrum
+    of relaxation times (``lambda_k t_r``; section 16): every term from ``m_0``, each interval
+    stepped exactly at its start values of ``C_am`` and ``t_r`` (:func:`spectrum_matrices`)."""
+    time = np.asarray(time, dtype=float)
+    C_am = np.broadcast_to(np.asarray(C_am, dtype=float), time.shape)
+    t_r = np.broadcast_to(np.asarray(t_r, dtype=float), time.shape)
+    w = np.asarray(weights, dtype=float)
+    E = spectrum_matrices(C_am[:-1] / (C + C_am[:-1]), t_r[:-1], np.diff(time), w, ratios)
+    m = np.full(w.size, float(m_0))
+    out = np.empty(time.size)
+    out[0] = w @ m
+    if w.size == 2:  # two terms: the products in floats (a record is thousands of samples)
+        m1, m2 = float(m[0]), float(m[1])
+        e = E.reshape(-1, 4).tolist()
+        w1, w2 = float(w[0]), float(w[1])
+        for k, (e11, e12, e21, e22) in enumerate(e, start=1):
+            m1, m2 = e11 * m1 + e12 * m2, e21 * m1 + e22 * m2
+            out[k] = w1 * m1 + w2 * m2
+        return out
+    for k in range(E.shape[0]):
+        m = E[k] @ m
+        out[k + 1] = w @ m
+    return out
+
+
+#: The fields of the spectrum's second term (section 16): its weight and its time ratio.
+SPECTRUM = ("material.relaxation_weight_2", "material.relaxation_ratio_2")
+
+
+def law_spectrum(law: dict) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The terms' weights and time ratios of a relaxation law given as scene values (one term
+    when ``material.relaxation_weight_2`` is absent or 0)."""
+    w_2 = float(law.get(SPECTRUM[0]) or 0.0)
+    if w_2 == 0:
+        return (1.0,), (1.0,)
+    return (1.0 - w_2, w_2), (1.0, float(law.get(SPECTRUM[1], 0.1)))
+
+
+def relaxed_fraction(integral, weights=(1.0,), ratios=(1.0,)) -> float:
+    """The fraction of a held twist's mismatch a spectrum relaxes over a history whose
+    ``integral dt/t_r`` is ``integral``: ``sum_k w_k (1 - exp(-integral/lambda_k))``
+    (section 16, each term on its own at a held twist)."""
+    return float(sum(-w * math.expm1(-float(integral) / lam) for w, lam in zip(weights, ratios, strict=True)))
+
+
 class TwistRelaxation(StateEffect):
     """The amorphous rest twist relaxes toward the present twist (section 16)."""
 
@@ -173,10 +258,32 @@ class TwistRelaxation(StateEffect):
             "above it the relaxation time follows WLF (the universal constants 17.44 and 51.6 K) from "
             "the Arrhenius value there; none: one Arrhenius law",
         ),
+        scene_field(
+            "material.relaxation_weight_2",
+            float,
+            0.0,
+            "-",
+            "weight w_2 of the second term of the relaxation's spectrum (the amorphous share it holds); 0: one term",
+            ge=0,
+            lt=1,
+        ),
+        scene_field(
+            "material.relaxation_ratio_2",
+            float,
+            0.1,
+            "-",
+            "the second term's relaxation time over the first's, lambda_2 (material.relaxation_weight_2 > 0)",
+            gt=0,
+        ),
     )
 
     def enabled(self, scene) -> bool:
         return bool(scene.model.twist_relaxation) and scene.model.torsion in ("B", "C")
+
+    def spectrum(self, scene) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The terms' weights ``w_k`` and time ratios ``lambda_k`` (one term: ``(1,), (1,)``)."""
+        m = scene.material
+        return law_spectrum({SPECTRUM[0]: m.relaxation_weight_2, SPECTRUM[1]: m.relaxation_ratio_2})
 
     def time_at(self, scene, temperature):
         """``t_r`` [s] at ``temperature`` [C]: Arrhenius, and WLF above
@@ -189,6 +296,12 @@ class TwistRelaxation(StateEffect):
         return relaxed_step(value, target, dt, self.time_at(scene, temperature))
 
     def advance_path(self, first, target, temperature, dt, scene):
+        if len(self.spectrum(scene)[0]) > 1:
+            raise InputError(
+                f"material.relaxation_weight_2 = {scene.material.relaxation_weight_2:g}: a spectrum of "
+                "relaxation times is carried at a free end only (fit-fiber, the anneal); a coil carries one "
+                "term (set it to 0)"
+            )
         # The exact step of a constant t_r, s <- e s + (1 - e) tau, e = exp(-dt/t_r), along the path.
         t_r = np.broadcast_to(self.time_at(scene, temperature), np.shape(target))
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):

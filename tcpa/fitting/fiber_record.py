@@ -138,7 +138,7 @@ def analyse(
     mechs = fe.mechanisms(mechanisms, data.time is not None, scene)
     done: dict[fe.FibreMechanism, fe.FreeEndFit] = {}
     for m in sorted(
-        mechs, key=lambda m: (m.cubic + m.lag + m.relax + m.wlf, m.law)
+        mechs, key=lambda m: (m.cubic + m.lag + m.relax + m.wlf + m.spectrum, m.law)
     ):  # simpler first: they start the rest
         done[m] = fe.fit_mechanism(scene, rec, m, C_tot, fe.nested_starts(m, done))
     fits = [done[m] for m in mechs]

@@ -53,6 +53,8 @@ class FibreMechanism:
     relax: bool = False
     #: The relaxation time WLF above a fitted glass transition (else one Arrhenius law).
     wlf: bool = False
+    #: A spectrum of two relaxation times (the second term's weight and time ratio fitted).
+    spectrum: bool = False
 
     @property
     def name(self) -> str:
@@ -60,8 +62,13 @@ class FibreMechanism:
             [{"linear": "linear", "glass_transition": "glass"}[self.law]]
             + (["cubic"] if self.cubic else [])
             + (["lag"] if self.lag else [])
-            + ([f"relaxation{' (WLF)' if self.wlf else ''}"] if self.relax else [])
+            + ([f"relaxation{self._relaxation_kind}"] if self.relax else [])
         )
+
+    @property
+    def _relaxation_kind(self) -> str:
+        kinds = (["WLF"] if self.wlf else []) + (["2 terms"] if self.spectrum else [])
+        return f" ({', '.join(kinds)})" if kinds else ""
 
     def options(self) -> dict:
         """The scene's model options of this mechanism (the lag is applied here, not by the scene)."""
@@ -72,11 +79,16 @@ class FibreMechanism:
             "model.softening_lag": 0.0,
             "model.twist_relaxation": self.relax,
             **({"material.relaxation_glass_temperature": None} if self.relax and not self.wlf else {}),
+            **({"material.relaxation_weight_2": 0.0} if self.relax and not self.spectrum else {}),
         }
 
 
-#: Parameters fitted as their base-10 logarithm (they span decades): the relaxation time [s].
-LOG10 = ("material.relaxation_time",)
+#: Parameters fitted as their base-10 logarithm (they span decades): the relaxation time [s] and
+#: the spectrum's time ratio.
+LOG10 = ("material.relaxation_time", "material.relaxation_ratio_2")
+#: Bounds of the spectrum's second term: its weight, and log10 of its time over the first's (a
+#: second term up to a thousand times faster; slower is the first term's role).
+SPECTRUM_BOUNDS = {"material.relaxation_weight_2": (0.0, 0.95), "material.relaxation_ratio_2": (-3.0, 0.0)}
 #: Bounds of the relaxation's parameters: log10 of t_r [s] at the record's top temperature, and
 #: the activation energy [J/mol].
 RELAXATION_BOUNDS = {"material.relaxation_time": (0.0, 7.0), "material.relaxation_energy": (2.0e4, 8.0e5)}
@@ -108,6 +120,7 @@ def mechanisms(spec: str, has_time: bool, scene=None) -> list[FibreMechanism]:
     ]
     relaxing = [FibreMechanism(law, False, lag, True) for law in ("linear", "glass_transition") for lag in lags]
     relaxing += [FibreMechanism(law, False, lags[-1], True, True) for law in ("linear", "glass_transition")]
+    relaxing += [FibreMechanism(law, False, lags[-1], True, False, True) for law in ("linear", "glass_transition")]
     return elastic + (relaxing if has_time else [])
 
 
@@ -250,6 +263,8 @@ def _bounds(scene, mech: FibreMechanism, rec: RotationRecord, C_tot: float) -> d
         b.update(RELAXATION_BOUNDS)
     if mech.wlf:  # the transition inside the record
         b["material.relaxation_glass_temperature"] = (float(rec.temperature.min()), float(rec.temperature.max()))
+    if mech.spectrum:
+        b.update(SPECTRUM_BOUNDS)
     return b
 
 
@@ -290,6 +305,12 @@ def _starts(mech: FibreMechanism, bounds: dict, rec: RotationRecord, C_tot: floa
                for s in out for d in (-1.0, 0.5)]  # fmt: skip
     if mech.wlf:
         out = [{**s, "material.relaxation_glass_temperature": lo + 0.6 * (hi - lo)} for s in out]
+    if mech.spectrum:
+        out = [
+            {**s, "material.relaxation_weight_2": 0.3, "material.relaxation_ratio_2": r}
+            for s in out
+            for r in (-1.0, -2.0)
+        ]
     return out
 
 
@@ -317,7 +338,9 @@ def nested_starts(mech: FibreMechanism, done: dict[FibreMechanism, FreeEndFit]) 
         parents.append(FibreMechanism(mech.law, False, mech.lag, mech.relax))
     if mech.lag:
         parents.append(FibreMechanism(mech.law, mech.cubic, False, mech.relax))
-    if mech.wlf:  # from the Arrhenius fit, its WLF branch above the record (the same law there)
+    if mech.spectrum:  # from the one-term fit, a second term at a few weights and times
+        parents.append(FibreMechanism(mech.law, mech.cubic, mech.lag, True, mech.wlf))
+    elif mech.wlf:  # from the Arrhenius fit, its WLF branch above the record (the same law there)
         parents.append(FibreMechanism(mech.law, mech.cubic, mech.lag, True, False))
     elif mech.relax:
         parents.append(FibreMechanism(mech.law, mech.cubic, mech.lag, False))
@@ -331,6 +354,10 @@ def nested_starts(mech: FibreMechanism, done: dict[FibreMechanism, FreeEndFit]) 
             elif p.lag:
                 start["model.softening_lag"] = done[p].lag_s
             start = {k: (math.log10(v) if k in LOG10 else v) for k, v in start.items()}
+            if mech.spectrum and not p.spectrum:
+                out += [{**start, "material.relaxation_weight_2": w, "material.relaxation_ratio_2": r}
+                        for w, r in ((0.3, -1.0), (0.5, -2.0))]  # fmt: skip
+                continue
             out.append(start)
     return out or None
 
@@ -354,6 +381,12 @@ def _completed(start: dict, mech: FibreMechanism, rec: RotationRecord) -> dict:
         s.setdefault("material.relaxation_glass_temperature", float(rec.temperature.max()) - 1e-6)
     else:
         s.pop("material.relaxation_glass_temperature", None)
+    if mech.spectrum:
+        s.setdefault("material.relaxation_weight_2", 0.3)
+        s.setdefault("material.relaxation_ratio_2", -1.0)
+    else:
+        s.pop("material.relaxation_weight_2", None)
+        s.pop("material.relaxation_ratio_2", None)
     return s
 
 

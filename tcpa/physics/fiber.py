@@ -89,7 +89,7 @@ class StraightFiber:
             A fibre whose torsional couple is not the two phases' alone (the cubic term, a
             coupling or a rest effect): the free end's path is written for that couple.
         """
-        from tcpa.effects.twist_relaxation import TwistRelaxation, free_end_path
+        from tcpa.effects.twist_relaxation import TwistRelaxation, free_end_path, free_end_spectrum
         from tcpa.errors import SceneError
 
         names = {e.name for e in self.effects if isinstance(e, (StrainEffect, RestEffect))}
@@ -102,7 +102,12 @@ class StraightFiber:
         T = np.asarray(temperature, dtype=float)
         rig = rigidities_at(self.scene, self.effects, T, self.ref)
         C, C_am = float(np.broadcast_to(rig["C"], T.shape).flat[0]), np.broadcast_to(rig["C_am"], T.shape)
-        m = free_end_path(float(self.rest["tau_0"]), time, C, C_am, relax.time_at(self.scene, T))
+        t_r = relax.time_at(self.scene, T)
+        weights, ratios = relax.spectrum(self.scene)
+        if len(weights) > 1:
+            m = free_end_spectrum(float(self.rest["tau_0"]), time, C, C_am, t_r, weights, ratios)
+        else:
+            m = free_end_path(float(self.rest["tau_0"]), time, C, C_am, t_r)
         tau = C_am * m / (C + C_am)  # the straight fibre's tau_p is 0
         return (tau - self.tau_00) * length, np.isfinite(tau)
 

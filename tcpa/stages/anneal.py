@@ -15,14 +15,13 @@ result whose chosen mechanism relaxes).
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from tcpa.effects.assembly import enabled_effects, reference_rigidities, rigidities_at
-from tcpa.effects.twist_relaxation import relaxation_time
+from tcpa.effects.twist_relaxation import SPECTRUM, law_spectrum, relaxation_time, relaxed_fraction
 from tcpa.errors import InputError, SceneError
 from tcpa.results.stage import StageResult, Summary
 
@@ -76,6 +75,7 @@ def fiber_law(fiber: dict) -> dict[str, float]:
         raise InputError(f"fiber: its fit holds no relaxation law (missing {', '.join(missing) or 'the switch'})")
     out: dict = {n: float(fiber[n]) for n in LAW}
     out[GLASS] = float(fiber[GLASS]) if fiber.get(GLASS) is not None else None
+    out.update({n: float(fiber[n]) for n in SPECTRUM if fiber.get(n) is not None})
     return out
 
 
@@ -122,14 +122,14 @@ def anneal(scene, *, temperature=None, time_s=None, program=None, fiber=None) ->
 
     t0 = time.perf_counter()
     t, T = _program(temperature, time_s, program)
-    law = {n: float(getattr(scene.material, n.split(".", 1)[1])) for n in LAW}
+    law = {n: float(getattr(scene.material, n.split(".", 1)[1])) for n in (*LAW, *SPECTRUM)}
     law[GLASS] = scene.material.relaxation_glass_temperature
     law_from = "the scene's material.relaxation_*"
     if fiber is not None:
         law, law_from = fiber_law(fiber), "the fibre fit"
     t_r = relaxation_time(T, law["material.relaxation_time"], law["material.relaxation_energy"],
                           law["material.relaxation_temperature"], law.get(GLASS))  # fmt: skip
-    relaxed = -math.expm1(-float(np.sum(np.diff(t) / t_r[:-1])))
+    relaxed = relaxed_fraction(float(np.sum(np.diff(t) / t_r[:-1])), *law_spectrum(law))
     try:
         held, held_from = held_twist(scene)
     except SceneError:  # no recipe link: the scene's own stored twist is what was held

@@ -246,9 +246,13 @@ def _relaxes(best) -> str:
         return ""
     p = {k: float(best.params[k]) for k in ("material.relaxation_time", "material.relaxation_temperature",
                                              "material.relaxation_energy")}  # fmt: skip
+    second = ""
+    if best.mechanism.spectrum:
+        w, r = (float(best.params[k]) for k in ("material.relaxation_weight_2", "material.relaxation_ratio_2"))
+        second = f"; a second term of weight {w:.3g} at {r:.3g} of t_r"
     return (
         f"; the stored twist relaxes (t_r {p['material.relaxation_time']:.4g} s at "
-        f"{p['material.relaxation_temperature']:g} C, E_a {p['material.relaxation_energy'] / 1e3:.4g} kJ/mol)"
+        f"{p['material.relaxation_temperature']:g} C, E_a {p['material.relaxation_energy'] / 1e3:.4g} kJ/mol{second})"
     )
 
 

@@ -197,7 +197,7 @@ def _annealed(scene, tau00: float, tau_from: str, lam: float, law: dict | None) 
     came from; unchanged without a law."""
     if law is None:
         return tau00, tau_from
-    from tcpa.effects.twist_relaxation import relaxation_time
+    from tcpa.effects.twist_relaxation import law_spectrum, relaxation_time, relaxed_fraction
 
     sp = scene.specimen
     if sp.anneal_temperature is None or sp.anneal_time is None:
@@ -208,7 +208,7 @@ def _annealed(scene, tau00: float, tau_from: str, lam: float, law: dict | None) 
     t_r = float(relaxation_time(sp.anneal_temperature, law["material.relaxation_time"],
                                 law["material.relaxation_energy"], law["material.relaxation_temperature"],
                                 law.get("material.relaxation_glass_temperature")))  # fmt: skip
-    relaxed = -math.expm1(-sp.anneal_time / t_r)
+    relaxed = relaxed_fraction(sp.anneal_time / t_r, *law_spectrum(law))
     how = (
         f"{tau_from}, annealed {sp.anneal_time:g} s at {sp.anneal_temperature:g} C: {relaxed:.3g} relaxed "
         f"(t_r {t_r:.3g} s), its amorphous share {1 - lam:g} kept"
