@@ -147,3 +147,50 @@ def test_simulate_actuation_reports_the_state(tmp_path):
     assert res.content["state_tau_0"].units == "rad/m"
     assert res.summary.metrics["state_tau_0_change_rad_per_m"] == pytest.approx(s[-1] - s[0])
     assert s[-1] < s[0]  # heated, the amorphous rest twist relaxes toward the present twist
+
+
+def test_a_spectrum_in_a_coil_is_its_terms_step_by_step():
+    """Two populations, each relaxing toward the present twist in its own time, their couple one
+    phase's at the weighted rest twist: the sweeps against an independent loop of the terms."""
+    w_2, lam = 0.4, 0.1
+    sc = _coil(
+        **{
+            "model.twist_relaxation": True,
+            "material.relaxation_time": 3.0,
+            "material.relaxation_weight_2": w_2,
+            "material.relaxation_ratio_2": lam,
+            "actuation.amplitude": 30.0,
+            "actuation.t_on": 2.0,
+            "actuation.load": "isobaric",
+        }
+    )
+    res = run(sc)
+    assert np.all(res["status"] == 0)
+    model = build_model(sc)
+    m = sc.material
+    modes = np.full(2, float(model.rest.tau_0))
+    t, T = res["time"], res["temperature"]
+    held = sc.with_values({"boundary.axial": "force"})
+    used, strain = [], []
+    for k in range(t.size):
+        s = (1 - w_2) * modes[0] + w_2 * modes[1]
+        r = equilibrium(held, T[k], force=sc.actuation.force, rest_state={"tau_0": s})
+        used.append(s)
+        strain.append(float(r.strain))
+        if k + 1 < t.size:
+            t_r = relaxation_time(T[k], m.relaxation_time, m.relaxation_energy, m.relaxation_temperature)
+            dt = t[k + 1] - t[k]
+            modes = np.array([relaxed_step(modes[0], r.twist, dt, t_r), relaxed_step(modes[1], r.twist, dt, lam * t_r)])
+    tol = 1e3 * STATE_TOL * twist_scale(model)
+    np.testing.assert_allclose(res["rest_state"]["tau_0"], used, rtol=0, atol=tol)
+    np.testing.assert_allclose(res["strain"], strain, rtol=1e-7)
+    one = run(sc.with_values({"material.relaxation_weight_2": 0.0}))
+    assert np.max(np.abs(res["strain"] - one["strain"])) > 1e-4  # the fast term relaxes sooner
+
+
+def test_a_spectrum_of_equal_times_in_a_coil_is_one_term():
+    sc = _coil(**{"model.twist_relaxation": True, "material.relaxation_time": 3.0, "actuation.amplitude": 30.0})
+    one = run(sc)
+    two = run(sc.with_values({"material.relaxation_weight_2": 0.4, "material.relaxation_ratio_2": 1.0}))
+    np.testing.assert_allclose(two["rest_state"]["tau_0"], one["rest_state"]["tau_0"], rtol=1e-12)
+    np.testing.assert_allclose(two["strain"], one["strain"], rtol=1e-12)

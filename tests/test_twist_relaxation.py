@@ -105,9 +105,6 @@ def test_the_anneal_keeps_what_the_held_relaxation_and_the_release_give():
 
 
 def _fibre(**over):
-    from conftest import CONFIGS
-
-    import tcpa
 
     return tcpa.load_scene(CONFIGS / "fiber-free-end.toml", {"model.twist_relaxation": True, **over})
 
@@ -218,21 +215,3 @@ def test_a_held_twist_relaxes_each_term_on_its_own():
         0.6 * (1 - math.exp(-I)) + 0.4 * (1 - math.exp(-I / 0.1)), rel=1e-14
     )
     assert R.relaxed_fraction(I) == pytest.approx(1 - math.exp(-I), rel=1e-14)
-
-
-def test_a_coil_refuses_a_spectrum():
-    from tcpa.errors import InputError
-    from tcpa.thermal.response import run
-
-    sc = tcpa.load_scene(CONFIGS / "dma.toml").with_values(
-        {
-            "model.twist_relaxation": True,
-            "material.relaxation_weight_2": 0.3,
-            "actuation.input": "temperature",
-            "actuation.offset": 25.0,
-            "actuation.amplitude": 10.0,
-            "actuation.steps": 11,
-        }  # fmt: skip
-    )
-    with pytest.raises(InputError, match=r"material.relaxation_weight_2 = 0.3: a spectrum .* free end only"):
-        run(sc)

@@ -414,6 +414,15 @@ class StateEffect(Effect):
         ``value`` (arrays broadcast)."""
         return value
 
+    def terms(self, scene) -> int:
+        """How many values the state is carried as (the terms of a spectrum; the solve sees
+        :meth:`effective`)."""
+        return 1
+
+    def effective(self, values, scene):
+        """The rest constant the equilibrium uses from the state's terms (``values[..., k]``)."""
+        return np.asarray(values)[..., 0]
+
     def advance_path(self, first: float, target, temperature, dt, scene) -> np.ndarray:
         """The state along a path of steps from ``first``: at each step ``k`` the value the
         step's equilibrium uses, then advanced by :meth:`advance` over ``dt[k]`` [s] at

@@ -16,7 +16,6 @@ import math
 import numpy as np
 
 from tcpa.effects.base import StateEffect, scene_field
-from tcpa.errors import InputError
 
 #: The gas constant [J/(mol K)].
 R_GAS = 8.314462618
@@ -295,21 +294,28 @@ class TwistRelaxation(StateEffect):
     def advance(self, value, target, temperature, dt, scene):
         return relaxed_step(value, target, dt, self.time_at(scene, temperature))
 
+    def terms(self, scene) -> int:
+        return len(self.spectrum(scene)[0])
+
+    def effective(self, values, scene):
+        # The populations' couple is one phase's at the weighted rest twist (section 16).
+        return np.asarray(values) @ np.asarray(self.spectrum(scene)[0])
+
     def advance_path(self, first, target, temperature, dt, scene):
-        if len(self.spectrum(scene)[0]) > 1:
-            raise InputError(
-                f"material.relaxation_weight_2 = {scene.material.relaxation_weight_2:g}: a spectrum of "
-                "relaxation times is carried at a free end only (fit-fiber, the anneal); a coil carries one "
-                "term (set it to 0)"
-            )
-        # The exact step of a constant t_r, s <- e s + (1 - e) tau, e = exp(-dt/t_r), along the path.
+        # Each term's exact step at a constant t_r, s <- e s + (1 - e) tau, e = exp(-dt/(lambda t_r)).
+        weights, ratios = self.spectrum(scene)
         t_r = np.broadcast_to(self.time_at(scene, temperature), np.shape(target))
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            dt = np.asarray(dt, dtype=float)
-            keep = np.where(np.isinf(t_r) | (dt == 0), 1.0, np.exp(-dt / t_r))
-        keep = np.where(np.isfinite(target), keep, 1.0).tolist()
-        tau = np.where(np.isfinite(target), target, 0.0).tolist()
-        out = [float(first)]
-        for e, x in zip(keep, tau, strict=True):
-            out.append(e * out[-1] + (1.0 - e) * x)
-        return np.asarray(out)
+        first = np.broadcast_to(np.asarray(first, dtype=float), (len(ratios),))
+        finite = np.isfinite(target)
+        tau = np.where(finite, target, 0.0).tolist()
+        dt = np.asarray(dt, dtype=float)
+        cols = []
+        for lam, s0 in zip(ratios, first.tolist(), strict=True):
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                keep = np.where(np.isinf(t_r) | (dt == 0), 1.0, np.exp(-dt / (lam * t_r)))
+            keep = np.where(finite, keep, 1.0).tolist()
+            out = [s0]
+            for e, x in zip(keep, tau, strict=True):
+                out.append(e * out[-1] + (1.0 - e) * x)
+            cols.append(out)
+        return np.asarray(cols[0]) if len(cols) == 1 else np.asarray(cols).T

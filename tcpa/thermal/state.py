@@ -50,34 +50,32 @@ def _shifts(model: Model, T_eff: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
-def _advance(model, first: dict, twist, T, t, shift) -> dict[str, np.ndarray]:
+def _path(e, first, target, T, dt, scene) -> np.ndarray:
+    """An effect's states along steps from ``first`` (one value per term), as (steps + 1, terms)."""
+    out = e.advance_path(first if first.size > 1 else float(first[0]), target, T, dt, scene)
+    return np.asarray(out, dtype=float).reshape(len(target) + 1, -1)
+
+
+def _advance(effects, first: dict, twist, T, t, shift, scene) -> dict[str, np.ndarray]:
     """The states along a window from its ``first`` ones, each advanced over the step after it
     toward the step's present twist (a step without an equilibrium keeps its state), and the
-    state after the window's last step (``t`` has one more time than ``twist``)."""
-    out = {}
+    state after the window's last step (``t`` has one more time than ``twist``); (steps + 1,
+    terms) per state."""
     dt = np.diff(t)
-    for e in model.state_effects:
-        if e.follows != "twist":
-            continue
-        target = twist - shift[e.state]
-        out[e.state] = e.advance_path(first[e.state], target, T, dt, model.scene)
-    return out
+    return {e.state: _path(e, first[e.state], twist - shift[e.state], T, dt, scene) for e in effects}
 
 
-def _predict(model, guess, new, twist, ahead: slice, T, t_next, shift) -> None:
+def _predict(effects, guess, new, twist, ahead: slice, T, t_next, shift, scene) -> None:
     """Guesses of the states at the steps ``ahead`` of a sweep's window: each relaxed from the
     window's last state toward its last present twist, held (the closed form of a held twist)."""
     finite = np.flatnonzero(np.isfinite(twist))
     if not finite.size:
         return
     last = float(twist[finite[-1]])
-    for e in model.state_effects:
-        if e.follows != "twist":
-            continue
+    dt = np.diff(t_next[ahead.start : ahead.stop + 1])
+    for e in effects:
         k = e.state
-        target = last - shift[k][ahead]
-        path = e.advance_path(new[k][-1], target, T[ahead], np.diff(t_next[ahead.start : ahead.stop + 1]), model.scene)
-        guess[k][ahead] = path[:-1]
+        guess[k][ahead] = _path(e, new[k][-1], last - shift[k][ahead], T[ahead], dt, scene)[:-1]
 
 
 def carry(scene, load: Load, t: np.ndarray, T: np.ndarray, T_eff: np.ndarray, model: Model | None = None) -> dict:
@@ -124,7 +122,10 @@ def carry(scene, load: Load, t: np.ndarray, T: np.ndarray, T_eff: np.ndarray, mo
         return out
     tol = STATE_TOL * twist_scale(model)
     shift = _shifts(model, T_eff)
-    guess = {k: np.full(n, float(model.rest[k])) for k in model.twist_states}
+    effects = [e for e in model.state_effects if e.follows == "twist"]
+    sc = model.scene
+    # Each state per term of its spectrum (one term: one column), every term from the scene's value.
+    guess = {e.state: np.full((n, e.terms(sc)), float(model.rest[e.state])) for e in effects}
     states = {k: v.copy() for k, v in guess.items()}
     pieces: list[dict] = []
     i0, width, sweeps = 0, n, 0
@@ -132,11 +133,12 @@ def carry(scene, load: Load, t: np.ndarray, T: np.ndarray, T_eff: np.ndarray, mo
         i1 = min(n, i0 + width)
         win = slice(i0, i1)
         s = {k: v[win].copy() for k, v in guess.items()}
-        m = load.solve(scene, T_eff[win], rest_state={**s, **{k: v[win] for k, v in known.items()}})
+        used = {e.state: e.effective(s[e.state], sc) for e in effects}
+        m = load.solve(scene, T_eff[win], rest_state={**used, **{k: v[win] for k, v in known.items()}})
         sweeps += 1
-        new = _advance(model, {k: v[0] for k, v in s.items()}, m["twist"], T[win], t_next[i0 : i1 + 1],
-                       {k: v[win] for k, v in shift.items()})  # fmt: skip
-        moved = np.max([np.abs(new[k][:-1] - s[k]) for k in s], axis=0)
+        new = _advance(effects, {k: v[0] for k, v in s.items()}, m["twist"], T[win], t_next[i0 : i1 + 1],
+                       {k: v[win] for k, v in shift.items()}, sc)  # fmt: skip
+        moved = np.max([np.max(np.abs(new[k][:-1] - s[k]), axis=1) for k in s], axis=0)
         off = np.flatnonzero(~(moved <= tol))
         p = int(off[0]) if off.size else i1 - i0  # steps whose states are their own: at least the first
         pieces.append({k: v[:p] for k, v in m.items()})
@@ -148,9 +150,10 @@ def carry(scene, load: Load, t: np.ndarray, T: np.ndarray, T_eff: np.ndarray, mo
         width = min(n, 2 * width) if p == i1 - i0 else max(MIN_WINDOW, 2 * p)
         ahead = slice(i1, min(n, i0 + p + width))
         if ahead.start < ahead.stop:  # steps not yet solved: held at the last twist (section 16)
-            _predict(model, guess, new, m["twist"], ahead, T, t_next, shift)
+            _predict(effects, guess, new, m["twist"], ahead, T, t_next, shift, sc)
         i0 += p
+    carried = {e.state: e.effective(states[e.state], sc) for e in effects}
     out = {k: np.concatenate([piece[k] for piece in pieces]) for k in pieces[0]} if pieces else load.solve(scene, T_eff)
-    out["rest_state"] = {**states, **known}
+    out["rest_state"] = {**carried, **known}
     out["state_sweeps"] = sweeps
     return out
