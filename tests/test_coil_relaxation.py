@@ -194,3 +194,29 @@ def test_a_spectrum_of_equal_times_in_a_coil_is_one_term():
     two = run(sc.with_values({"material.relaxation_weight_2": 0.4, "material.relaxation_ratio_2": 1.0}))
     np.testing.assert_allclose(two["rest_state"]["tau_0"], one["rest_state"]["tau_0"], rtol=1e-12)
     np.testing.assert_allclose(two["strain"], one["strain"], rtol=1e-12)
+
+
+def test_repeated_pulses_ratchet_only_when_the_stored_twist_relaxes():
+    from tcpa.stages.actuation import simulate_actuation
+
+    pulses = {
+        "actuation.input": "power",
+        "actuation.profile": "square",
+        "actuation.amplitude": 1.2,
+        "actuation.offset": 0.0,
+        "actuation.period": 40.0,
+        "actuation.duty": 0.5,
+        "actuation.duration": 200.0,
+        "actuation.steps": 801,
+        "actuation.load": "isobaric",
+        "material.relaxation_time": 50.0,
+    }
+    elastic = simulate_actuation(_coil(**pulses))
+    relaxing = simulate_actuation(_coil(**pulses, **{"model.twist_relaxation": True}))
+    e, r = elastic.summary.metrics, relaxing.summary.metrics
+    # From the second cycle on the thermal cycle nearly repeats: the elastic muscle nearly returns
+    # to one state (what is left is the thermal cycle settling), the relaxing one ratchets.
+    assert r["strain_drift_per_cycle"] < -1e-4
+    assert abs(e["strain_drift_per_cycle"]) < 0.1 * abs(r["strain_drift_per_cycle"])
+    starts = relaxing.content["cycle_start_strain"].data
+    assert starts.size == 6 and np.all(np.diff(starts[1:]) < 0)

@@ -70,9 +70,24 @@ _UNITS = {
 }
 
 
+def _cycle_starts(a, res: dict, key: str, content: dict, summary: ActuationSummary) -> None:
+    """A periodic input's cycles: what the load records at the start of each (``cycle_start_*``)
+    and its mean change per cycle from the second cycle on, when the thermal cycle repeats
+    (``*_drift_per_cycle``: a muscle that ratchets, with the stored twist relaxing; the first
+    cycle starts from the cold rest, so its change is not drift)."""
+    t = res["time"]
+    starts = a.t_on + a.period * np.arange(int(max(0.0, (t[-1] - a.t_on)) // a.period) + 1)
+    values = np.interp(starts, t, res[key])
+    content[f"cycle_start_{key}"] = Dataset(values, _UNITS[key])
+    content["cycle_start_time"] = Dataset(starts, "s")
+    if values.size >= 3:
+        summary.metrics[f"{key}_drift_per_cycle"] = float(np.mean(np.diff(values[1:])))
+
+
 def _open_loop(scene, load: Load, summary: ActuationSummary) -> tuple[dict, dict]:
     a = scene.actuation
     res = run(scene, load=load)
+    key = load.recorded
     content: dict[str, Any] = {
         k: Dataset(res[k], a.input if k == "input" else _UNITS[k])
         for k in ("time", "input", "temperature", "temperature_eff", "power", "strain", "force", "status", "stable")
@@ -83,7 +98,6 @@ def _open_loop(scene, load: Load, summary: ActuationSummary) -> tuple[dict, dict
         content[f"state_{name}"] = Dataset(values, "rad/m")
         summary.metrics[f"state_{name}_change_rad_per_m"] = float(values[-1] - values[0])
         summary.metrics["state_sweeps"] = int(res["state_sweeps"])
-    key = load.recorded
     if a.profile == "step":
         undefined = []
         for name in ("temperature", key):
@@ -95,6 +109,8 @@ def _open_loop(scene, load: Load, summary: ActuationSummary) -> tuple[dict, dict
         if undefined:  # said, not left as NaN: a recovery needs an off phase, a time a crossing
             why = "the input never turns off" if a.t_off is None else "not reached within the run"
             summary.metrics["metrics_not_defined"] = f"{', '.join(undefined)} ({why})"
+    if a.profile in ("square", "sine"):
+        _cycle_starts(a, res, key, content, summary)
     summary.metrics.update(cycle_energetics(scene, res, load))
     summary.metrics["electrical_energy_J"] = float(np.sum(res["power"][:-1] * np.diff(res["time"])))
     summary.failed_steps = int(np.sum(~np.isin(res["status"], [Status.CONVERGED, Status.FOLD])))
