@@ -220,3 +220,21 @@ def test_repeated_pulses_ratchet_only_when_the_stored_twist_relaxes():
     assert abs(e["strain_drift_per_cycle"]) < 0.1 * abs(r["strain_drift_per_cycle"])
     starts = relaxing.content["cycle_start_strain"].data
     assert starts.size == 6 and np.all(np.diff(starts[1:]) < 0)
+
+
+def test_fit_thermal_simulates_a_record_with_the_state_carried():
+    """fit-thermal's simulation of a record is the time stage's run: with the relaxation on, the
+    state is carried there too (an isotonic record's strain, the held input a temperature)."""
+    from pathlib import Path
+
+    from tcpa.thermal.identify import simulate
+    from tcpa.thermal.records import Record
+
+    sc = _coil(**{"model.twist_relaxation": True, "material.relaxation_time": 3.0, "actuation.load": "isobaric"})
+    t = np.linspace(0.0, 10.0, 201)
+    u = np.where(t >= 2.0, 55.0, 25.0)
+    rec = Record(Path("synthetic.csv"), t, u, "temperature", "temperature_C", {"strain": np.zeros_like(t)})
+    got = simulate(sc, rec)["strain"]
+    np.testing.assert_allclose(got, run(sc, t=t, u=u)["strain"], rtol=1e-12)
+    elastic = simulate(sc.with_values({"model.twist_relaxation": False}), rec)["strain"]
+    assert np.max(np.abs(got - elastic)) > 1e-3
