@@ -92,3 +92,32 @@ def test_only_the_amorphous_group_sees_the_structural_temperature():
         sc.with_values({"model.amorphous_lag": 0.0, "boundary.axial": "displacement"}), T_am, strain=0.05
     )
     assert abs(lag_all.force - r.force) > 1e-3 * abs(r.force)  # lagging every group is another muscle
+
+
+def test_the_amorphous_phase_stiffens_at_once_as_the_fibre_cools():
+    """Heated, then cooled back to 25 C: the structural temperature lags on heating and follows
+    the fibre down, so the muscle returns to its cold state; a lag both ways at the cold fibre's
+    temperature would leave it frozen soft."""
+    sc = _ramp(
+        **{
+            "model.amorphous_lag": 0.05,
+            "actuation.profile": "step",
+            "actuation.offset": 25.0,
+            "actuation.amplitude": 35.0,
+            "actuation.t_on": 1.0,
+            "actuation.t_off": 6.0,
+            "actuation.duration": 12.0,
+            "actuation.steps": 601,
+        }
+    )
+    res = run(sc)
+    assert np.all(res["status"] == 0)
+    T, T_am, t = res["temperature"], res["rest_state"]["T_amorphous"], res["time"]
+    hot = (t > 1.0) & (t < 6.0)
+    assert np.all(T_am[hot] < T[hot]) and T_am.max() > 45.0  # it lags while heated, and softens
+    assert np.all(T_am <= T + 1e-12)
+    assert T_am[-1] == pytest.approx(25.0, abs=1e-9)
+    cold = run(sc.with_values({"model.amorphous_lag": 0.0}))
+    np.testing.assert_allclose(res["force"][-1], cold["force"][-1], rtol=1e-9)
+    both_ways = structural_path(25.0, T, np.append(np.diff(t), 0.0), lag_time(T, 0.05, 800.0, 1.0e5, 100.0))
+    assert both_ways[-1] > 35.0  # frozen soft

@@ -7,7 +7,9 @@ relaxation law (:func:`tcpa.effects.twist_relaxation.relaxation_time`: Arrhenius
 transition) and ``t_m,ref`` = ``model.amorphous_lag`` [s] at ``material.relaxation_temperature``.
 Under the linear law that is a structural temperature ``T_am``, ``dT_am/dt = (T - T_am)/t_m(T)``,
 at which the amorphous group is evaluated, the other groups at ``T``: a state carried in time
-that follows the temperature. ``model.amorphous_lag = 0`` is section 5.
+that follows the temperature. Only the softening lags: as the fibre cools below ``T_am`` the
+phase stiffens at once (``T_am = T``), where a lag at the cold ``T`` would freeze it soft.
+``model.amorphous_lag = 0`` is section 5.
 """
 
 from __future__ import annotations
@@ -28,15 +30,19 @@ def lag_time(T, t_m, t_ref, E_a, T_ref, T_g=None):
     return t_m * relaxation_time(T, t_ref, E_a, T_ref, T_g) / t_ref
 
 
-def structural_path(T_start: float, T, dt, t_m) -> np.ndarray:
+def structural_path(T_start: float, T, dt, t_m, one_sided: bool = False) -> np.ndarray:
     """The structural temperature along a path from ``T_start``: over each step ``k`` the fibre's
     temperature linear from ``T[k]`` to ``T[k + 1]`` (held after the last), the exact step of the
-    lag at ``t_m[k]`` [s] (the step's start value); one value more than the steps."""
+    lag at ``t_m[k]`` [s] (the step's start value); one value more than the steps. ``one_sided``:
+    never above the fibre's temperature at the step's end (the phase stiffens at once as it
+    cools; only its softening lags)."""
     T = np.asarray(T, dtype=float)
+    t_m = np.asarray(t_m, dtype=float)
     out = [float(T_start)]
     for k in range(T.size):
         T1 = T[k + 1] if k + 1 < T.size else T[k]
-        out.append(lag_step(out[-1], float(T[k]), float(T1), float(dt[k]), float(t_m[k])))
+        x = lag_step(out[-1], float(T[k]), float(T1), float(dt[k]), float(t_m[k]))
+        out.append(min(x, float(T1)) if one_sided else x)
     return np.asarray(out)
 
 
@@ -79,4 +85,4 @@ class AmorphousLag(StateEffect):
     def advance_path(self, first, target, temperature, dt, scene):
         # target and temperature are the fibre's temperatures at the steps.
         T = np.asarray(temperature, dtype=float)
-        return structural_path(first, T, dt, np.broadcast_to(self.time_at(scene, T), T.shape))
+        return structural_path(first, T, dt, np.broadcast_to(self.time_at(scene, T), T.shape), one_sided=True)
