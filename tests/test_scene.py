@@ -50,6 +50,13 @@ def test_parse_override_reads_toml_values():
     assert parse_override("model.softening=['bending']") == ("model.softening", ["bending"])
 
 
+def test_parse_override_unsets_an_optional_value():
+    assert parse_override("actuation.t_off=none") == ("actuation.t_off", None)
+    assert parse_override("actuation.t_off = NULL") == ("actuation.t_off", None)
+    sc = tcpa.load_scene(CONFIGS / "coated-thread.toml", dict([parse_override("actuation.t_off=none")]))
+    assert sc.actuation.t_off is None
+
+
 def test_geometry_forms_agree():
     # The same helix given three ways gives the same (alpha_0, l_0).
     sc = tcpa.load_scene(CONFIGS / "dma.toml")

@@ -275,11 +275,14 @@ def field_unit(path: str) -> str:
 
 
 def parse_override(text: str) -> tuple[str, Any]:
-    """Parse one ``--set dotted.name=value`` (value read as TOML, else as a bare string)."""
+    """Parse one ``--set dotted.name=value`` (value read as TOML, else as a bare string;
+    ``none`` or ``null`` unsets an optional value, which TOML cannot write)."""
     if "=" not in text:
         raise SceneError(f"--set {text!r}: expected dotted.name=value")
     key, raw = text.split("=", 1)
     key, raw = key.strip(), raw.strip()
+    if raw.lower() in ("none", "null"):
+        return key, None
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
