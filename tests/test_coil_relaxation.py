@@ -238,3 +238,42 @@ def test_fit_thermal_simulates_a_record_with_the_state_carried():
     np.testing.assert_allclose(got, run(sc, t=t, u=u)["strain"], rtol=1e-12)
     elastic = simulate(sc.with_values({"model.twist_relaxation": False}), rec)["strain"]
     assert np.max(np.abs(got - elastic)) > 1e-3
+
+
+@pytest.mark.heavy
+def test_fit_thermal_fits_the_relaxation_of_a_muscle_that_trains(tmp_path):
+    """SYNTHETIC isometric runs of the coated thread whose stored twist relaxes: at 3-4 W the
+    held force does not come back after switch-off. Fitted on 1 and 3 W with the relaxation
+    time free (section 16), fit-thermal recovers it and predicts 2 and 4 W far better than the
+    elastic model and the baselines fitted on the same runs."""
+    from tcpa.io.paths import configs_dir
+    from tcpa.stages.fit_thermal import fit_thermal
+    from tcpa.testing.synthetic import SYNTHETIC_COATED_RELAXING, coated_relaxing_csv
+
+    runs = {P: coated_relaxing_csv(configs_dir(), P, tmp_path / f"run-{P:g}W.csv", 70 + i)
+            for i, P in enumerate((1.0, 2.0, 3.0, 4.0))}  # fmt: skip
+    assert runs[1.0].read_text().startswith("# SYNTHETIC")
+    free = {
+        "geometry.initial_internal_twist": [0.0, 3000.0],
+        "material.bending_rigidity_slope": [-3.7e-8, 0.0],
+        "material.amorphous_rigidity_slope": [-7e-9, 0.0],
+    }
+    base = load_scene("configs/coated-thread.toml")
+
+    def fit(scene):
+        return fit_thermal(scene, [runs[1.0], runs[3.0]], predict=[runs[2.0], runs[4.0]], mechanisms_spec="all")
+
+    relaxing = fit(base.with_values({"model.twist_relaxation": True,
+                                     "fit.free": {**free, "material.relaxation_time": [10.0, 1e5]}}))  # fmt: skip
+    elastic = fit(base.with_values({"fit.free": free}))
+    p, u = relaxing.params, relaxing.summary.uncertainty
+    t_r = SYNTHETIC_COATED_RELAXING["material.relaxation_time"]
+    assert abs(p["material.relaxation_time"] - t_r) <= max(0.1 * t_r, 2 * u["material.relaxation_time"])
+    rows = {r["run"]: r for r in relaxing.summary.runs}
+    rows_e = {r["run"]: r for r in elastic.summary.runs}
+    hot = "run-4W (4 W)"
+    assert rows[hot]["model_pct_of_peak"] < 10.0
+    assert rows[hot]["model_pct_of_peak"] < 0.5 * min(
+        rows[hot]["first_order_pct_of_peak"], rows[hot]["two_tau_pct_of_peak"]
+    )
+    assert rows_e[hot]["model_pct_of_peak"] > 3 * rows[hot]["model_pct_of_peak"]

@@ -268,6 +268,30 @@ def coated_csv(cfg: Path, power: float, path: str | Path, seed: int, test: str =
     )  # fmt: skip
 
 
+#: The SYNTHETIC coated thread whose stored twist relaxes (the specification, section 16): the
+#: relaxation law of the SYNTHETIC fibres (tcpa.testing.fiber_records.SYNTHETIC_RELAXATION).
+SYNTHETIC_COATED_RELAXING = {
+    **SYNTHETIC_COATED,
+    "model.twist_relaxation": True,
+    "material.relaxation_time": 800.0,
+    "material.relaxation_temperature": 100.0,
+    "material.relaxation_energy": 2.0e5,
+}
+
+
+def coated_relaxing_csv(cfg: Path, power: float, path: str | Path, seed: int) -> Path:
+    """A SYNTHETIC isometric run of the coated thread whose stored twist relaxes
+    (:data:`SYNTHETIC_COATED_RELAXING`), made as :func:`coated_csv` makes its runs: hot enough,
+    the held force does not come back after switch-off (the muscle trains)."""
+    from tcpa.scene import load_scene
+
+    scene = load_scene(cfg / "coated-thread.toml", SYNTHETIC_COATED_RELAXING)
+    return joule_csv(
+        scene, power, path, seed=seed, t_on=10.0, t_off=40.0, after_off_s=12.0, dt_s=0.2, floor=2e-3,
+        origin="configs/coated-thread.toml", truth=SYNTHETIC_COATED_RELAXING,
+    )  # fmt: skip
+
+
 #: The SYNTHETIC free-end records: (inserted twist [turns/m], scene, seed, drift per cycle as a
 #: fraction of the reversible range); the rest as :func:`tcpa.testing.fiber_records.free_end_record`.
 FREE_END_RECORDS = ((260, "fiber-free-end.toml", 20, 0.05), (96, "fiber-free-end-96.toml", 21, 0.2))
