@@ -69,7 +69,10 @@ def test_two_powers_predict_the_two_others_below_both_baselines(coated):
 def test_the_outer_diameter_cannot_reach_the_threads_loss(coated):
     open_fit = _rows(_fit(coated))
     outer = _fit(coated.with_values({"actuation.convection_length": "outer"}))
-    assert outer.params["actuation.h_scale"] == pytest.approx(2.0) and "actuation.h_scale" in outer.summary.at_bound
+    from tcpa.thermal.identify import correlation_scale
+
+    top = correlation_scale(coated.with_values({"actuation.convection_length": "outer"}))[1]
+    assert outer.params["actuation.h_scale"] == pytest.approx(top) and "actuation.h_scale" in outer.summary.at_bound
     rows = _rows(outer)
     assert all(rows[P]["rmse_model"] > 2 * open_fit[P]["rmse_model"] for P in COATED_POWERS)
 

@@ -162,3 +162,31 @@ def test_a_scene_takes_its_length_from_its_rest_pitch():
 def test_an_unknown_length_is_refused_naming_the_field():
     with pytest.raises(Exception, match="convection_length"):
         _scene({"actuation.convection_length": "inner"})
+
+
+def test_the_published_correlations_and_their_spread():
+    """The three correlations at the published example (Pr 0.69, Gr 2.63e9: Incropera's Example
+    9.2 for Churchill-Chu, 139.13; the ht library's documented values for the others, 151.39 and
+    122.99), and the spread that bounds the scale: Kuehn-Goldstein over Churchill-Chu at a thin
+    thread's Rayleigh numbers."""
+    from tcpa.effects.convection_natural import correlation_spread, nusselt, rayleigh
+    from tcpa.thermal.identify import correlation_scale
+
+    Ra = 0.69 * 2.63e9
+    assert nusselt(Ra, "churchill-chu", Pr=0.69) == pytest.approx(139.13493970073597, rel=1e-12)
+    assert nusselt(Ra, "morgan", Pr=0.69) == pytest.approx(151.3881997228419, rel=1e-12)
+    assert nusselt(Ra, "kuehn-goldstein", Pr=0.69) == pytest.approx(122.99323525628186, rel=1e-12)
+    Ra_thread = rayleigh(1e-3, 50.0)
+    r = correlation_spread(1e-3, 50.0, 50.0)
+    assert r == pytest.approx(nusselt(Ra_thread, "kuehn-goldstein") / nusselt(Ra_thread, "churchill-chu"), rel=1e-12)
+    assert 1.25 < correlation_spread(0.4e-3, 1.0, 155.0) < 1.45
+    sc = tcpa.load_scene(CONFIGS / "coated-thread.toml")
+    lo, hi, logged = correlation_scale(sc)
+    assert (
+        lo == pytest.approx(1 / hi)
+        and logged
+        and hi
+        == pytest.approx(
+            correlation_spread(0.4e-3, 1.0, sc.material.anneal_temperature - sc.actuation.ambient), rel=1e-12
+        )
+    )

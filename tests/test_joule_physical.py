@@ -133,14 +133,16 @@ def test_like_real_records_fit_one_power_predict_the_others(joule, tmp_path, gro
 
 @pytest.mark.heavy
 def test_the_fit_stays_below_the_annealing_temperature(joule, tmp_path):
-    # An annealing temperature 10 C below the generating muscle's hottest at 0.4 W: the fit must
-    # keep every run, the held-out 0.4 W included, below it: a constraint of the fit.
+    # An annealing temperature 5 C below the hottest at 0.4 W of a muscle that loses the
+    # correlation's own heat (h_scale 1, so the bound of the scale, the correlations' spread,
+    # leaves room): the fit must keep every run, the held-out 0.4 W included, below it.
+    joule = joule.with_values({"actuation.h_scale": 1.0})
     truth = joule.with_values(SYNTHETIC_JOULE)
     paths = {P: joule_csv(truth, P, tmp_path / f"{P:g}.csv", seed=40 + i, t_on=10, t_off=40, after_off_s=12, dt_s=0.2)
              for i, P in enumerate((0.2, 0.4))}  # fmt: skip
     rec = I_read(paths[0.4], truth)
     T_true, _ = I.thermal_path(truth.with_values({"actuation.input": rec.kind}), rec.time, rec.input)
-    limit = round(float(np.max(T_true))) - 10.0
+    limit = round(float(np.max(T_true))) - 5.0
     low = joule.with_values({"material.anneal_temperature": limit})
     mech = I.Mechanism("glass_transition", "natural", False)
     fit = I.fit_mechanism(low, [I_read(paths[0.2], low)], mech, held=[I_read(paths[0.4], low)])
@@ -246,7 +248,11 @@ def test_no_admissible_fit_is_said_on_the_first_line(joule, tmp_path):
     cold = joule.with_values({"material.anneal_temperature": 30.0})
     res = fit_thermal(cold, path, mechanisms_spec=[I.Mechanism("linear", "natural", False)])
     first = res.first_line()
-    assert first.startswith("fit-thermal: FAILED (") and "no admissible fit: even at actuation.h_scale = 2" in first
+    top = I.correlation_scale(cold)[1]  # the scale's bound: the published correlations' spread
+    assert (
+        first.startswith("fit-thermal: FAILED (")
+        and f"no admissible fit: even at actuation.h_scale = {top:.4g}" in first
+    )
     assert "past its annealing temperature 30 C" in first
     with pytest.raises(tcpa.SceneError, match="material.anneal_temperature = 30 C: a glass transition"):
         fit_thermal(cold, path, mechanisms_spec=[I.Mechanism("glass_transition", "natural", False)])

@@ -20,6 +20,10 @@ fixed ``dT``.
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 from tcpa.effects.base import HeatLoss, Option, scene_field
 
 # Air near room temperature (for the natural-convection correlation).
@@ -35,6 +39,49 @@ def natural_convection_h(length: float, dT: float, T_amb: float = 25.0) -> float
     Ra = AIR["g"] * beta * dT * length**3 / (AIR["nu"] * AIR["alpha"])
     Nu = (0.60 + 0.387 * Ra ** (1 / 6) / (1 + (0.559 / AIR["Pr"]) ** (9 / 16)) ** (8 / 27)) ** 2
     return Nu * AIR["k"] / length
+
+
+def rayleigh(length: float, dT: float, T_amb: float = 25.0) -> float:
+    """The Rayleigh number of a horizontal cylinder of diameter ``length`` [m] in air at ``dT``
+    [K] above ``T_amb`` [C] (film properties near 300 K, ``beta = 1/T_film``)."""
+    dT = max(abs(dT), 1e-3)
+    return AIR["g"] / (T_amb + 273.15 + 0.5 * dT) * dT * length**3 / (AIR["nu"] * AIR["alpha"])
+
+
+def nusselt(Ra: float, correlation: str = "churchill-chu", Pr: float = AIR["Pr"]) -> float:
+    """Nusselt number of an isothermal horizontal cylinder by one of the published correlations:
+    ``"churchill-chu"`` (Churchill and Chu 1975, Int. J. Heat Mass Transfer 18, 1049),
+    ``"morgan"`` (Morgan 1975, Adv. Heat Transfer 11, 199: ``C Ra^n`` by ranges of Ra) or
+    ``"kuehn-goldstein"`` (Kuehn and Goldstein 1976, Int. J. Heat Mass Transfer 19, 1127)."""
+    if correlation == "churchill-chu":
+        return (0.60 + 0.387 * Ra ** (1 / 6) / (1 + (0.559 / Pr) ** (9 / 16)) ** (8 / 27)) ** 2
+    if correlation == "morgan":
+        for top, C, n in ((1e-2, 0.675, 0.058), (1e2, 1.02, 0.148), (1e4, 0.850, 0.188), (1e7, 0.480, 0.250)):
+            if Ra < top:
+                return C * Ra**n
+        return 0.125 * Ra**0.333
+    if correlation == "kuehn-goldstein":
+        laminar = 0.518 * Ra**0.25 * (1 + (0.559 / Pr) ** 0.6) ** (-5 / 12)
+        return 2.0 / math.log(1 + 2.0 / (laminar**15 + (0.1 * Ra ** (1 / 3)) ** 15) ** (1 / 15))
+    raise ValueError(f"correlation {correlation!r}: not one of churchill-chu, morgan, kuehn-goldstein")
+
+
+#: The published correlations whose spread bounds the scale on Churchill-Chu's h.
+CORRELATIONS = ("churchill-chu", "morgan", "kuehn-goldstein")
+
+
+def correlation_spread(length: float, dT_lo: float, dT_hi: float, T_amb: float = 25.0, n: int = 25) -> float:
+    """The largest ratio between the published correlations' h (:data:`CORRELATIONS`) over the
+    temperature differences ``dT_lo`` .. ``dT_hi`` [K] of a cylinder of diameter ``length`` [m]:
+    the scale on Churchill-Chu's h is bounded by it either way (the specification, section 14).
+    At the Rayleigh numbers of thin threads (1e-3 to 1e2) it is about 1.3, Kuehn-Goldstein's
+    over Churchill-Chu's."""
+    worst = 1.0
+    for dT in np.geomspace(max(dT_lo, 1e-3), max(dT_hi, dT_lo, 1e-3), n):
+        Ra = rayleigh(length, float(dT), T_amb)
+        nu = [nusselt(Ra, c) for c in CORRELATIONS]
+        worst = max(worst, max(nu) / min(nu))
+    return float(worst)
 
 
 #: The ways a coil's convection length is chosen (``actuation.convection_length``).

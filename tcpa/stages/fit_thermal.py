@@ -31,7 +31,7 @@ from tcpa.results.files import Dataset
 from tcpa.results.stage import StageResult, Summary
 from tcpa.solver.status import CONVERGED_STATUSES, failures
 from tcpa.thermal.baselines import fit_baselines
-from tcpa.thermal.identify import fit_mechanism, mechanisms, simulate
+from tcpa.thermal.identify import correlation_scale, fit_mechanism, mechanisms, simulate
 from tcpa.thermal.lumped import lumped_for, surface_area
 from tcpa.thermal.records import RECORDED, Record, read_records
 from tcpa.thermal.timeconstants import heating_cooling
@@ -268,7 +268,11 @@ def _identification(scene, best, fitted, static_law=None) -> str:
         heat += f" with a coating of {100 * f:g} % of the mass at {scene.actuation.coating_specific_heat:g} J/(kg K)"
     loss = "the convection correlation"
     if "actuation.h_scale" in p:
-        loss += f" (scaled by {p['actuation.h_scale']:.3g}, bounded 0.5-2)"
+        lo, hi, _ = correlation_scale(scene)
+        loss += (
+            f" (scaled by {p['actuation.h_scale']:.3g}, bounded {lo:.3g}-{hi:.3g} by the published "
+            "correlations' spread)"
+        )
     line = f"force alone does not fix the temperature scale; it comes from {heat} and {loss}"
     if "actuation.resistance_coefficient" in p:
         supply = sorted({r.kind for r in fitted if r.kind in ("voltage", "current")})

@@ -39,9 +39,21 @@ BOUNDS = {
     "material.glass_transition_width": (1.0, 40.0, False),
 }
 RUBBERY_BOUNDS = (0.02, 1.0)
-#: Without a recorded temperature the loss comes from the convection correlation, with at most
-#: this scale on it (correlations for a coil are good to about a factor of two).
-CORRELATION_SCALE = (0.5, 2.0, True)
+
+
+def correlation_scale(scene) -> tuple[float, float, bool]:
+    """Without a recorded temperature the loss comes from the convection correlation, with a
+    scale on it bounded by the published correlations' spread (Churchill-Chu, Morgan,
+    Kuehn-Goldstein) at the scene's convection length, from 1 K to the annealing temperature
+    above the ambient: ``(1/r, r, log)`` (the specification, section 14)."""
+    from tcpa.effects.convection_natural import correlation_spread
+    from tcpa.thermal.lumped import length_of
+
+    a = scene.actuation
+    r = correlation_spread(length_of(scene), 1.0, max(scene.material.anneal_temperature - a.ambient, 2.0), a.ambient)
+    return (1.0 / r, r, True)
+
+
 #: Residual (in noise units) per degree C that a run's hottest fibre temperature passes the
 #: annealing temperature: the fit is constrained to stay below it (where the loss is the one
 #: thermal parameter freed, the constraint is a hard bound on it instead: :func:`loss_bound`).
@@ -183,7 +195,7 @@ def free_parameters(scene, mech: Mechanism, records, fixed=()) -> dict[str, tupl
         # Force alone does not fix the temperature scale: the heat capacity is the material's
         # (fitted only if [fit] free names it, and then the loss is the correlation's as it
         # stands, since the two trade) and the loss the correlation's, at most scaled.
-        free["actuation.h_scale"] = CORRELATION_SCALE
+        free["actuation.h_scale"] = correlation_scale(sc)
         if any(r.kind in ("voltage", "current") for r in records):
             # A supply held at a voltage or a current delivers a power that follows R(T): how the
             # force's rise bends with the level fixes the resistance's temperature coefficient.
