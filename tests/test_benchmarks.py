@@ -92,3 +92,33 @@ def test_fit_evaluation_a_jacobians_columns(benchmark):
     rs = benchmark.pedantic(lambda: obj.residuals_many(us), rounds=100, iterations=1, warmup_rounds=10)
     for u, r in zip(us, rs, strict=True):  # each column that of its own evaluation
         np.testing.assert_array_equal(r, obj.residuals(u))
+
+
+#: The coated thread lifting its weight at 2 W (261 steps), elastic and with its stored twist
+#: relaxing in time (one term, two terms) or its amorphous modulus lagging: what carrying a
+#: state costs a run (tcpa.thermal.state.carry).
+CARRIED = {
+    "elastic": {},
+    "relaxing": {"model.twist_relaxation": True, "material.relaxation_time": 800.0},
+    "relaxing-2-terms": {
+        "model.twist_relaxation": True,
+        "material.relaxation_time": 800.0,
+        "material.relaxation_weight_2": 0.4,
+        "material.relaxation_ratio_2": 0.03,
+    },
+    "amorphous-lag": {"model.amorphous_lag": 1.0},
+}
+
+
+@pytest.mark.parametrize("case", list(CARRIED))
+def test_a_run_with_its_states_carried(benchmark, case):
+    from tcpa.io.paths import configs_dir
+    from tcpa.scene import load_scene
+    from tcpa.thermal.response import run
+
+    sc = load_scene(configs_dir() / "coated-thread.toml").with_values(
+        {"actuation.load": "isobaric", "actuation.amplitude": 2.0, **CARRIED[case]}
+    )
+    run(sc)
+    r = benchmark.pedantic(lambda: run(sc), rounds=10, iterations=1)
+    assert np.all(r["status"] == 0)
