@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from conftest import CONFIGS
 from scipy.optimize import brentq
 
 from tcpa.scene import load_scene
@@ -19,8 +20,8 @@ FLAT = dict(t_ref=800.0, E_a=1e-9, T_ref=100.0)  # a shift of one
 @pytest.fixture(scope="module")
 def tests():
     return (
-        table_test(load_scene("configs/dma.toml"), "DMA", DMA_RATE),
-        table_test(load_scene("configs/water.toml"), "water", WATER_RATE),
+        table_test(load_scene(CONFIGS / "dma.toml"), "DMA", DMA_RATE),
+        table_test(load_scene(CONFIGS / "water.toml"), "water", WATER_RATE),
     )
 
 
@@ -78,3 +79,28 @@ def test_a_shift_that_needs_an_unphysical_law_says_so(tests):
     assert not r.solved
     assert r.message.startswith("no physical lag on this shift")
     assert r.equilibrium_slope * (77.0 - 25.0) < -1.0
+
+
+def test_the_heating_rate_command(tmp_path):
+    from tcpa_cli.main import app
+    from typer.testing import CliRunner
+
+    out = tmp_path / "hr.h5"
+    r = CliRunner().invoke(
+        app, ["heating-rate", str(CONFIGS / "dma.toml"), str(CONFIGS / "water.toml"), "-o", str(out)]
+    )
+    assert r.exit_code == 0, r.output
+    first = r.output.splitlines()[0]
+    assert (
+        first.startswith("heating-rate: ok (2 tests; a lag of ") and "10% off with the amorphous phase alone" in first
+    )
+    assert out.exists()
+
+
+def test_no_physical_lag_is_said_on_the_first_line():
+    from tcpa.stages.heating_rate import heating_rate
+
+    slow = load_scene(CONFIGS / "dma.toml").with_values({"material.relaxation_glass_temperature": 45.0})
+    res = heating_rate(slow, load_scene(CONFIGS / "water.toml"), names=("DMA", "water"))
+    assert not res.summary.solved and not res.params
+    assert res.first_line().startswith("heating-rate: done (2 tests); no physical lag on this shift")

@@ -19,5 +19,6 @@ simulate-actuation     :func:`.actuation.simulate_actuation`                :mod
 fit-thermal            :func:`.fit_thermal.fit_thermal`                     :mod:`tcpa.thermal.identify`
 predict                :func:`.predict.predict`                             :mod:`tcpa.validation.apriori`
 anneal                 :func:`.anneal.anneal`                               :mod:`tcpa.effects.twist_relaxation`
+heating-rate           :func:`.heating_rate.heating_rate`                   :mod:`tcpa.thermal.rates`
 =====================  ===================================================  ===========================
 """
