@@ -121,3 +121,18 @@ def test_the_amorphous_phase_stiffens_at_once_as_the_fibre_cools():
     np.testing.assert_allclose(res["force"][-1], cold["force"][-1], rtol=1e-9)
     both_ways = structural_path(25.0, T, np.append(np.diff(t), 0.0), lag_time(T, 0.05, 800.0, 1.0e5, 100.0))
     assert both_ways[-1] > 35.0  # frozen soft
+
+
+def test_the_effects_step_is_its_path_one_step_at_a_time():
+    from tcpa.effects.amorphous_lag import AmorphousLag
+
+    sc = _ramp(**{"model.amorphous_lag": 1.0})
+    e = AmorphousLag()
+    T = np.array([25.0, 40.0, 60.0, 60.0, 50.0, 30.0])
+    dt = np.ones(T.size)
+    path = e.advance_path(25.0, T, T, dt, sc)
+    steps = [25.0]
+    for k in range(T.size):
+        steps.append(e.advance(steps[-1], T[min(k + 1, T.size - 1)], T[k], dt[k], sc))
+    np.testing.assert_array_equal(path, steps)
+    assert path[-1] <= T[-1]  # it stiffened at once on the way down

@@ -78,9 +78,9 @@ class AmorphousLag(StateEffect):
                         m.relaxation_temperature, m.relaxation_glass_temperature)  # fmt: skip
 
     def advance(self, value, target, temperature, dt, scene):
-        return lag_step(
-            float(value), float(temperature), float(target), float(dt), float(self.time_at(scene, temperature))
-        )
+        # ``temperature`` and ``target``: the fibre's at the step's start and end; only the softening lags.
+        t_m = float(self.time_at(scene, temperature))
+        return min(lag_step(float(value), float(temperature), float(target), float(dt), t_m), float(target))
 
     def advance_path(self, first, target, temperature, dt, scene):
         # target and temperature are the fibre's temperatures at the steps.

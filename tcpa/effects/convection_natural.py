@@ -34,18 +34,15 @@ def natural_convection_h(length: float, dT: float, T_amb: float = 25.0) -> float
     """Churchill-Chu correlation, horizontal cylinder in air [W/(m^2 K)]: ``length`` the
     cylinder's diameter [m] (:func:`convection_length` for a coil), ``dT`` the surface-to-air
     temperature difference [K], film properties of air near 300 K."""
-    dT = max(abs(dT), 1e-3)
-    beta = 1.0 / (T_amb + 273.15 + 0.5 * dT)
-    Ra = AIR["g"] * beta * dT * length**3 / (AIR["nu"] * AIR["alpha"])
-    Nu = (0.60 + 0.387 * Ra ** (1 / 6) / (1 + (0.559 / AIR["Pr"]) ** (9 / 16)) ** (8 / 27)) ** 2
-    return Nu * AIR["k"] / length
+    return nusselt(rayleigh(length, dT, T_amb)) * AIR["k"] / length
 
 
 def rayleigh(length: float, dT: float, T_amb: float = 25.0) -> float:
     """The Rayleigh number of a horizontal cylinder of diameter ``length`` [m] in air at ``dT``
     [K] above ``T_amb`` [C] (film properties near 300 K, ``beta = 1/T_film``)."""
     dT = max(abs(dT), 1e-3)
-    return AIR["g"] / (T_amb + 273.15 + 0.5 * dT) * dT * length**3 / (AIR["nu"] * AIR["alpha"])
+    beta = 1.0 / (T_amb + 273.15 + 0.5 * dT)
+    return AIR["g"] * beta * dT * length**3 / (AIR["nu"] * AIR["alpha"])
 
 
 def nusselt(Ra: float, correlation: str = "churchill-chu", Pr: float = AIR["Pr"]) -> float:

@@ -25,7 +25,7 @@ from tcpa.effects.twist_relaxation import SPECTRUM, law_spectrum, relaxation_tim
 from tcpa.errors import InputError, SceneError
 from tcpa.results.stage import StageResult, Summary
 
-__all__ = ["AnnealSummary", "anneal", "fiber_law"]
+__all__ = ["AnnealSummary", "anneal", "fiber_law", "relaxation_law"]
 
 #: The relaxation law's fields a fibre fit carries to the coil (and its glass transition, when
 #: the law is WLF above one).
@@ -79,6 +79,33 @@ def fiber_law(fiber: dict) -> dict[str, float]:
     return out
 
 
+def relaxation_law(scene, fiber: dict | None = None) -> tuple[dict, str]:
+    """The relaxation law of a fibre fit's parameters when given, else the scene's own.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its ``material.relaxation_*`` and spectrum fields are the law without ``fiber``.
+    fiber : dict, optional
+        A fibre fit's parameters (:func:`fiber_law`).
+
+    Returns
+    -------
+    tuple of (dict, str)
+        The law's fields by dotted name, and where they came from.
+
+    Raises
+    ------
+    InputError
+        A fibre fit whose chosen mechanism does not relax.
+    """
+    if fiber is not None:
+        return fiber_law(fiber), "the fibre fit"
+    law: dict = {n: float(getattr(scene.material, n.split(".", 1)[1])) for n in (*LAW, *SPECTRUM)}
+    law[GLASS] = scene.material.relaxation_glass_temperature
+    return law, "the scene's material.relaxation_*"
+
+
 def _program(temperature, time_s, program) -> tuple[np.ndarray, np.ndarray]:
     """(times [s], temperatures [C]) of the anneal: one hold, or the recipe's own table."""
     if program is not None:
@@ -122,11 +149,7 @@ def anneal(scene, *, temperature=None, time_s=None, program=None, fiber=None) ->
 
     t0 = time.perf_counter()
     t, T = _program(temperature, time_s, program)
-    law = {n: float(getattr(scene.material, n.split(".", 1)[1])) for n in (*LAW, *SPECTRUM)}
-    law[GLASS] = scene.material.relaxation_glass_temperature
-    law_from = "the scene's material.relaxation_*"
-    if fiber is not None:
-        law, law_from = fiber_law(fiber), "the fibre fit"
+    law, law_from = relaxation_law(scene, fiber)
     t_r = relaxation_time(T, law["material.relaxation_time"], law["material.relaxation_energy"],
                           law["material.relaxation_temperature"], law.get(GLASS))  # fmt: skip
     relaxed = relaxed_fraction(float(np.sum(np.diff(t) / t_r[:-1])), *law_spectrum(law))

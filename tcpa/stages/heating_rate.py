@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass
 
 from tcpa.results.stage import StageResult, Summary
-from tcpa.stages.anneal import GLASS, LAW, fiber_law
+from tcpa.stages.anneal import GLASS, relaxation_law
 from tcpa.thermal.rates import DMA_RATE, WATER_RATE, both_tables, table_test
 
 __all__ = ["HeatingRateSummary", "heating_rate"]
@@ -83,11 +83,8 @@ def heating_rate(
         A fibre result without the relaxation law.
     """
     t0 = time.perf_counter()
-    law = {n: float(getattr(slow_scene.material, n.split(".", 1)[1])) for n in LAW}
-    law[GLASS] = slow_scene.material.relaxation_glass_temperature
-    law_from = "the slow scene's material.relaxation_*"
-    if fiber is not None:
-        law, law_from = fiber_law(fiber), "the fibre fit"
+    law, law_from = relaxation_law(slow_scene, fiber)
+    law_from = law_from.replace("the scene's", "the slow scene's")
     slow, fast = table_test(slow_scene, names[0], slow_rate), table_test(fast_scene, names[1], fast_rate)
     T_ref = law["material.relaxation_temperature"]
     r = both_tables(slow, fast, t_ref=law["material.relaxation_time"], E_a=law["material.relaxation_energy"],
