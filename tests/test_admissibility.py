@@ -38,10 +38,18 @@ def test_an_inadmissible_vector_gets_the_penalty(obj, monkeypatch):
     assert pen == float(sum(obj._errors(obj._no_scene()[0])))  # the penalty of no scene
 
 
-def test_a_bug_in_the_model_is_raised_not_a_penalty(obj, monkeypatch):
+@pytest.mark.parametrize("path", ["python", "plan"])
+def test_a_bug_in_the_model_is_raised_not_a_penalty(obj, monkeypatch, path):
     def broken(*a, **k):
         raise ValueError("operands could not be broadcast together")
 
-    monkeypatch.setattr(O, "build_model", broken)
+    if path == "python":
+        obj.use_plan = False
+        monkeypatch.setattr(O, "build_model", broken)
+    else:
+        import tcpa.fitting.plan as plan
+
+        monkeypatch.setattr(plan, "Model", broken)
+    assert obj.path == path
     with pytest.raises(ValueError, match="broadcast"):
         obj.value(obj.params(np.full(len(obj.names), 0.5)))

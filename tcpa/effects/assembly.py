@@ -191,10 +191,18 @@ def admissibility(scene) -> tuple[list, str | None]:
     if len(set(scene.model.softening)) != len(scene.model.softening):
         return [], f"model.softening = {list(scene.model.softening)!r} names a group twice"
     effects = enabled_effects(scene)
+    return effects, rules_broken(scene, effects)
+
+
+def rules_broken(scene, effects: list) -> str | None:
+    """The part of :func:`admissibility` that a scene's values decide, its effects given (what a
+    fit's plan asks at every evaluation, its structure fixed): each enabled effect's own rules,
+    and every rigidity that must be positive positive over the scene's temperature range. The
+    reason a rule is broken, or None."""
     for e in effects:
         why = e.validate(scene)
         if why:
-            return effects, str(why)
+            return str(why)
     lo, hi = scene.temperature_range
     law = temperature_law(effects)
     T = np.array([lo, hi]) if law is None or law.monotone else np.linspace(lo, hi, RANGE_POINTS)
@@ -209,11 +217,11 @@ def admissibility(scene) -> tuple[list, str | None]:
         bad = np.flatnonzero(nonpositive)
         if bad.size:
             j = len(T) - 1 if v[-1] <= 0 else (0 if v[0] <= 0 else bad[0])
-            return effects, (
+            return (
                 f"{spec.source or name} = {v[j]:.4g} at {T[j]:g} C is not positive: the temperature range "
                 f"[{lo:g}, {hi:g}] C of this scene would make it non-positive (check its slope or the temperatures)"
             )
-    return effects, None
+    return None
 
 
 def check_scene(scene) -> list:

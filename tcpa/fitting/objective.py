@@ -8,10 +8,12 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from tcpa.effects import assembly
+from tcpa.fitting.plan import FALLBACK_CHUNK, PlanUnavailable, plan_for
 from tcpa.io.data import TensileData
 from tcpa.physics.model import build_model
 from tcpa.scene.cases import case_of, case_overrides
@@ -57,8 +59,6 @@ _FIELDS = (*VARIABLES, "converged")
 #: (:meth:`Objective.jacobian_map`): measured on the 1,000,000-row benchmark fit, stacking
 #: gains nothing there.
 STACK_BELOW = 65536
-#: Points in the first call of the re-solves in :func:`path_stages` (doubling: 4096, 8192, ...).
-FALLBACK_CHUNK = 4096
 
 
 def path_stages(scene, temperature, tol: float | None = None, **load):
@@ -183,6 +183,31 @@ class Objective:
         v = data.values
         self.penalty = float(np.max(np.abs(v)) + np.ptp(v) + 1e-12)
         self.evaluations = 0
+        #: Evaluate on the objective's plan (:mod:`tcpa.fitting.plan`) where its structure allows;
+        #: False: always on the present path (the plan's test oracle).
+        self.use_plan = True
+        self._plan: Any = None  # (finalized at the first evaluation; False: none holds)
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_plan"] = None  # a plan is this process's own (its scene is written in place)
+        return state
+
+    @property
+    def plan(self):
+        """This objective's :class:`~tcpa.fitting.plan.Plan`, finalized at the first use, or None
+        where ``use_plan`` is off or the structure is one a plan does not hold."""
+        if not self.use_plan:
+            return None
+        if self._plan is None:
+            self._plan = plan_for(self) or False
+        return self._plan or None
+
+    @property
+    def path(self) -> str:
+        """Which path evaluates this objective: ``"plan"`` (:mod:`tcpa.fitting.plan`) or
+        ``"python"`` (a scene copy and a model per evaluation)."""
+        return "plan" if self.plan is not None else "python"
 
     # Coupling constants span orders of magnitude around zero with either sign: the fast route
     # searches them on an asinh scale (resolution near zero), the rest linearly.
@@ -251,6 +276,12 @@ class Objective:
     def _predict(self, params, states=None, exact: bool = True, status: bool = True):
         """:meth:`predict`; ``status=False``: without the per-row status (None)."""
         self.evaluations += 1
+        plan = self.plan if exact and states is None else None
+        if plan is not None:
+            try:
+                return plan.predict(params, status)
+            except PlanUnavailable:  # values the plan does not hold: the present path from now on
+                self._plan = False
         model = self._model(params)
         if model is None:
             return self._no_scene()
@@ -376,7 +407,13 @@ class Objective:
         one evaluation's fixed cost, not one each."""
         us = list(us)
         self.evaluations += len(us)
-        models = [self._model(self.params(u)) for u in us]
+        params = [self.params(u) for u in us]
+        try:
+            models = self.plan.models(params) if self.plan is not None else None
+        except PlanUnavailable:  # values the plan does not hold: the present path from now on
+            self._plan, models = False, None
+        if models is None:
+            models = [self._model(p) for p in params]
         which = list(range(len(self.states)))
         loads = {i: self._load(m, which) for i, m in enumerate(models) if m is not None}
         calls = [(models[i], T, ld) for i, (T, ld) in loads.items()]

@@ -197,26 +197,20 @@ def prepare(model: Model, temperature, force, strain, torque, end_rotation, gaug
 
 def pre_status(model: Model, p: Problem, g: Grid, gauge_alpha) -> np.ndarray | None:
     """Statuses decided before the solve (int8 per point, -1 where the point is to be solved),
-    or None when every point is to be solved (checked on the grid's own, smaller arrays)."""
+    or None when every point is to be solved (checked on the grid's own, smaller arrays:
+    :func:`clean_inputs` and :func:`clean_values`)."""
+    if clean_inputs(model, p, g) and clean_values(model, p, g, gauge_alpha):
+        return None
     fin = [np.isfinite(a) for a in (g.T, g.load, g.torque, g.link)]
     every = [bool(f.all()) for f in fin]
-    # Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin alpha),
-    # so K and R of one sign (both zero: the degenerate rest state). Say so instead of iterating.
-    sign_check = p.force_control and not p.clamped and not p.material_frame and not model.twist_coupled()
     with np.errstate(invalid="ignore"):
-        if sign_check:
-            impossible = ~((g.torque * g.force > 0) | ((g.torque == 0) & (g.force == 0)))
-        else:
-            impossible = np.zeros((1, 1), dtype=bool)
+        impossible = _impossible(model, p, g)
         if not p.force_control:
-            ga = g.rest.alpha_0 if gauge_alpha is None else float(gauge_alpha)
-            s = np.sin(ga) * (1.0 + (g.load if every[1] else np.where(fin[1], g.load, 0.0)))
+            s = _gauge_sine(g, gauge_alpha, g.load if every[1] else np.where(fin[1], g.load, 0.0))
             bad_strain = (s <= 0) | (s >= 1)
         else:
             bad_strain = np.zeros((1, 1), dtype=bool)
         outside = model.outside_range(g.T if every[0] else np.where(fin[0], g.T, model.scene.material.T_ref))
-    if all(every) and not impossible.any() and not bad_strain.any() and not outside.any():
-        return None
     ok = np.broadcast_to(fin[0] & fin[1] & fin[2] & fin[3], (g.G, g.S))
     pre = np.full((g.G, g.S), Status.NONFINITE_INPUT, dtype=np.int8)
     pre[ok] = -1
@@ -224,6 +218,47 @@ def pre_status(model: Model, p: Problem, g: Grid, gauge_alpha) -> np.ndarray | N
     pre[ok & np.broadcast_to(impossible, (g.G, g.S)) & (pre == -1)] = Status.NO_HELICAL_EQUILIBRIUM
     pre[ok & np.broadcast_to(bad_strain, (g.G, g.S)) & (pre == -1)] = Status.INADMISSIBLE
     return pre.ravel()
+
+
+def clean_inputs(model: Model, p: Problem, g: Grid) -> bool:
+    """Do the grid's temperatures, end torques and (under force control) loads leave every point
+    to be solved: all finite, and no point where a helical equilibrium provably does not exist?
+    (What a fit's plan asks once: these do not change with the parameters.)"""
+    fixed = (g.T, g.torque, g.load) if p.force_control else (g.T, g.torque)
+    if not all(bool(np.isfinite(a).all()) for a in fixed):
+        return False
+    with np.errstate(invalid="ignore"):
+        return not _impossible(model, p, g).any()
+
+
+def clean_values(model: Model, p: Problem, g: Grid, gauge_alpha) -> bool:
+    """Do the grid's values that follow the model's (the linking rates, a strain control's
+    muscle strains, the rigidities at the temperatures) leave every point to be solved?"""
+    if not bool(np.isfinite(g.link).all()):
+        return False
+    if not p.force_control:
+        if not bool(np.isfinite(g.load).all()):
+            return False
+        with np.errstate(invalid="ignore"):
+            s = _gauge_sine(g, gauge_alpha, g.load)
+            if ((s <= 0) | (s >= 1)).any():
+                return False
+    return not model.outside_range(g.T).any()
+
+
+def _impossible(model: Model, p: Problem, g: Grid) -> np.ndarray:
+    """Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin
+    alpha), so K and R of one sign (both zero: the degenerate rest state). Where they are not,
+    no helical equilibrium exists: say so instead of iterating."""
+    if p.force_control and not p.clamped and not p.material_frame and not model.twist_coupled():
+        return ~((g.torque * g.force > 0) | ((g.torque == 0) & (g.force == 0)))
+    return np.zeros((1, 1), dtype=bool)
+
+
+def _gauge_sine(g: Grid, gauge_alpha, load) -> np.ndarray:
+    """sin(alpha) the strain ``load`` imposes from the gauge state (admissible inside 0 .. 1)."""
+    ga = g.rest.alpha_0 if gauge_alpha is None else float(gauge_alpha)
+    return np.sin(ga) * (1.0 + load)
 
 
 def pack_grid(p: Problem, g: Grid) -> GridParams:

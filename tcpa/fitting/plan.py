@@ -1,0 +1,196 @@
+"""A fit's evaluation finalized once per objective: from the parameter vector to the weighted
+residuals without a scene copy, a pydantic object or a result object per evaluation.
+
+:class:`Plan` is built from an :class:`~tcpa.fitting.objective.Objective` (its *finalize*
+boundary, as a simulator is finalized before its loop): the scene under the data's axial
+control, its effects, the grid of the data's temperatures and loads, the statuses that do not
+depend on the parameters, and the kernel's problem are found there, once. An evaluation then
+
+1. writes the parameter vector's scene values into the plan's own copy of the scene (plain
+   attribute writes: the values stay within their bounds, checked at the finalize boundary);
+2. asks the effects' rules (:func:`~tcpa.effects.assembly.rules_broken`): a broken rule is a
+   flag, the penalty of every row, never an exception;
+3. builds the model of those values (the effects' rigidities and rest constants) and the
+   kernel's rows, and runs the compiled kernel on the warm-started paths, each up to its first
+   limit point;
+4. solves the points the paths did not give plainly converged on their own, with the
+   continuation fallback (:func:`~tcpa.solver.api.equilibrium`): a Python path that only those
+   points take.
+
+Every number it computes is computed by the same functions, in the same order, as the present
+path (:meth:`Objective._predict`), so its residuals equal that path's bit for bit
+(tests/test_plan.py, on every shipped fit's objective and on generated ones). A scene whose
+structure a plan does not hold (a freed value that switches an effect, a boundary condition or
+a table that is no number) runs the present path; :attr:`Objective.path` says which ran.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tcpa.effects import assembly
+from tcpa.physics.model import Model
+from tcpa.solver import Status
+from tcpa.solver.api import equilibrium
+from tcpa.solver.grid import clean_inputs, clean_values, pack_grid, pre_status, prepare_grid
+from tcpa.solver.params import GridParams, _stack
+from tcpa.solver.problem import Problem, run_kernel
+from tcpa.solver.result import DEFAULT_TOL
+
+__all__ = ["Plan", "PlanUnavailable", "plan_for"]
+
+#: Points in the first call of the re-solves of the points a path leaves (doubling: 4096,
+#: 8192, ...; :func:`~tcpa.fitting.objective.path_stages`, :meth:`Plan.predict`).
+FALLBACK_CHUNK = 4096
+
+
+#: Scene tables whose values select the structure (the effects, the boundary condition, what a
+#: run records): a fit that frees one of their fields runs the present path.
+STRUCTURAL = ("model", "boundary", "actuation")
+
+
+class PlanUnavailable(Exception):
+    """The objective's structure is one a plan does not hold (the reason is the message)."""
+
+
+class Plan:
+    """One objective's evaluation, finalized (see the module docstring).
+
+    Parameters
+    ----------
+    obj : Objective
+        The objective; its data, states, loads and row map are read once.
+
+    Raises
+    ------
+    PlanUnavailable
+        A freed value in a table that selects the structure (:data:`STRUCTURAL`), or one that is
+        not a number.
+    """
+
+    def __init__(self, obj):
+        self.obj = obj
+        probe = obj.scene_values(obj.params(np.full(len(obj.names), 0.5)))
+        keys = {}
+        for key, v in probe.items():
+            table, name = key.split(".", 1)
+            if table in STRUCTURAL:
+                raise PlanUnavailable(f"{key} is freed: it selects the scene's structure")
+            if not isinstance(v, float):
+                raise PlanUnavailable(f"{key} = {v!r} is no number")
+            keys[key] = (table, name)
+        self.keys = keys
+        axial = "force" if obj.data.measured == "strain" else "displacement"
+        scene = obj.base if obj.base.boundary.axial == axial else obj.base.with_values({"boundary.axial": axial})
+        self.scene = scene.model_copy(deep=True)  # the plan's own: its values are written in place
+        self._copies: list = []
+        self.effects = assembly.enabled_effects(self.scene)
+        self.force_control = axial == "force"
+        self.T = np.array(obj.states, dtype=float)[:, None]
+        self.shape = obj.loads.shape
+        self.loads = obj.loads
+        self.evaluations = 0
+        self._clean: bool | None = None  # (known at the first evaluation)
+        self._rows: tuple | None = None
+
+    # -- one evaluation ----------------------------------------------------------------------
+    def model(self, params: dict[str, float], scene=None) -> Model | None:
+        """The model of ``params`` on the plan's scene (or on ``scene``, one of its copies), or
+        None where the scene breaks a rule of its effects (a rigidity not positive over the
+        range, ...): a flag, never an error. The model holds the scene that the next evaluation
+        writes: it is used at once."""
+        scene = self.scene if scene is None else scene
+        values = self.obj.scene_values(params)
+        if values.keys() != self.keys.keys():
+            raise PlanUnavailable(f"the scene values {sorted(values)} are not those the plan holds")
+        for key, (table, name) in self.keys.items():
+            getattr(scene, table).__dict__[name] = values[key]
+        if assembly.rules_broken(scene, self.effects) is not None:
+            return None
+        return Model(scene=scene, effects=self.effects)
+
+    def models(self, params: list[dict[str, float]]) -> list[Model | None]:
+        """:meth:`model` of each of ``params``, each on a copy of the scene of its own (the
+        columns of a Jacobian, solved together)."""
+        while len(self._copies) < len(params):
+            self._copies.append(self.scene.model_copy(deep=True))
+        return [self.model(p, sc) for p, sc in zip(params, self._copies, strict=False)]
+
+    def predict(self, params: dict[str, float], status: bool = True):
+        """Per data row, the recorded quantity at ``params`` (NaN where a point has no
+        equilibrium) and, when ``status``, the point's :class:`~tcpa.solver.Status`: what
+        :meth:`Objective.predict` returns, computed on the plan."""
+        self.evaluations += 1
+        model = self.model(params)
+        if model is None:
+            return self.obj._no_scene() if status else (self.obj._no_scene()[0], None)
+        loads = self.loads if self.force_control else model.muscle_strain(self.loads)
+        force, strain = (loads, None) if self.force_control else (None, loads)
+        p = Problem(model)
+        g = prepare_grid(model, self.T, force, strain, None, None, None, None, self.shape, 1)
+        o = run_kernel(p, self._pack(p, g), g.n, g.S, True, DEFAULT_TOL, 50, pre=self._pre(model, p, g), stop=1)
+        st = o.status
+        conv = (st == Status.CONVERGED) | (st == Status.FOLD)
+        out_force, out_strain = o.force, (o.strain if self.force_control else g.owned(g.load))
+        again = np.flatnonzero(st != Status.CONVERGED)
+        if again.size:  # the points the paths left: each on its own, the present path's stage 2
+            st = st.copy()
+            Tb, vb = np.broadcast_to(self.T, self.shape).ravel(), np.broadcast_to(loads, self.shape).ravel()
+            size = FALLBACK_CHUNK
+            while again.size:
+                now, again = again[:size], again[size:]
+                r2 = equilibrium(model, Tb[now], **({"force": vb[now]} if self.force_control else {"strain": vb[now]}))
+                out_force[now], out_strain[now], conv[now], st[now] = r2.force, r2.strain, r2.converged, r2.status
+                size *= 2
+        out = model.recorded_strain(out_strain) if self.force_control else model.recorded_force(out_force)
+        pred = np.where(conv, out, np.nan)[self.obj.gather]
+        return pred, (st[self.obj.gather] if status else None)
+
+    def _pre(self, model: Model, p: Problem, g) -> np.ndarray | None:
+        """:func:`~tcpa.solver.grid.pre_status` of the grid ``g``, its fixed inputs' part
+        (:func:`~tcpa.solver.grid.clean_inputs`) asked once."""
+        if self._clean is None:
+            self._clean = clean_inputs(model, p, g)
+        if self._clean and clean_values(model, p, g, None):
+            return None
+        return pre_status(model, p, g, None)
+
+    def _pack(self, p: Problem, g) -> GridParams:
+        """:func:`~tcpa.solver.grid.pack_grid` of ``g`` on the row plan of this structure: the rows
+        only effects that are off read are NaN once, the others placed by their shape (one value,
+        per group, per step, per point; a uniform row held per group is read as the same
+        number)."""
+        values = p.row_values(g.T, g.rest, g.force, g.torque, g.link, g.alpha_fix, g.Ls, g.Es)
+        if self._rows is None:
+            live = tuple(j for j, (_, c, e) in enumerate(p._row_plan()) if c >= 0 or e is not None)
+            self._rows = pack_grid(p, g), live
+        first, live = self._rows
+        names = p.kernel.layout.names
+        const = first.const.copy()
+        G, S = g.G, g.S
+        levels: tuple[list, list, list] = ([], [], [])
+        for j in live:
+            v = values[names[j]]
+            a = v if type(v) is np.ndarray else np.asarray(v, dtype=float)
+            if a.size == 1:
+                const[j] = a.item() if a.ndim else float(a)
+                continue
+            if a.ndim < 2:
+                a = a.reshape((1,) * (2 - a.ndim) + a.shape)
+            const[j] = a.flat[0]
+            if a.shape[1] == 1:
+                levels[0].append((j, a[:, 0]))
+            elif a.shape[0] == 1:
+                levels[1].append((j, a[0]))
+            else:
+                levels[2].append((j, np.broadcast_to(a, (G, S)).ravel()))
+        (gv, gr), (sv, sr), (vv, vr) = (_stack(x, w) for x, w in zip(levels, (G, S, G * S), strict=True))
+        return GridParams(const, gv, gr, sv, sr, vv, vr)
+
+
+def plan_for(obj) -> Plan | None:
+    """The plan of ``obj``, or None where its structure is one a plan does not hold."""
+    try:
+        return Plan(obj)
+    except PlanUnavailable:
+        return None

@@ -1,0 +1,156 @@
+"""A fit's plan (tcpa.fitting.plan) against the present path: the same predictions, statuses and
+residuals, bit for bit, on every shipped fit's objective and on generated scenes; the plan is
+the path an objective takes, and a structure it does not hold runs the present path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import CONFIGS, ROOT
+
+import tcpa
+from tcpa.fitting.objective import Objective, free_parameters
+from tcpa.io.data import TensileData, read_tensile_csv
+from tcpa.scene import SceneError, load_scene
+from tcpa.scene.cases import ALL_CASES, case_of
+from tcpa.testing.scenegen import RngDraw, generate
+from tcpa.validation import shipped_datasets
+from tcpa.validation.bounds import READINGS, LossObjective
+from tcpa.validation.scoring import bounds, mechanism_overrides
+
+
+def _present(obj):
+    """A twin of ``obj`` that evaluates on the present path."""
+    twin = type(obj).__new__(type(obj))
+    twin.__dict__.update(obj.__getstate__())
+    twin.use_plan = False
+    return twin
+
+
+def _same(obj, us):
+    """Assert the plan's predictions, statuses and residuals equal the present path's at every
+    unit vector of ``us`` (one call each, and the whole set as a Jacobian's columns); returns how
+    many points the paths left to the present path's stage 2."""
+    assert obj.path == "plan"
+    twin = _present(obj)
+    assert twin.path == "python"
+    left = 0
+    for u in us:
+        p = obj.params(u)
+        a, sa = twin.predict(p)
+        b, sb = obj.predict(p)
+        np.testing.assert_array_equal(b, a)
+        np.testing.assert_array_equal(sb, sa)
+        left += int(np.sum(sa != 0))
+    for ra, rb in zip(twin.residuals_many(us), obj.residuals_many(us), strict=True):
+        np.testing.assert_array_equal(rb, ra)
+    np.testing.assert_array_equal(obj.residuals(us[0]), twin.residuals(us[0]))
+    return left
+
+
+def _units(n, k, seed):
+    rng = np.random.default_rng(seed)
+    return [np.full(n, 0.5), np.zeros(n), np.ones(n)] + [rng.random(n) for _ in range(k)]
+
+
+@pytest.mark.parametrize("reading", READINGS)
+@pytest.mark.parametrize("mechanism", ["untwist", "microstructure", "both"])
+def test_every_validation_objective_equals_the_present_path(mechanism, reading):
+    """Each shipped real dataset's objective under each mechanism and reading; the corners of the
+    box (every parameter at a bound) included."""
+    for ds in shipped_datasets():
+        base = ds.scene.with_values(mechanism_overrides(mechanism, reading))
+        obj = LossObjective(base, read_tensile_csv(ds.data_path, ds.scene), bounds(base, mechanism, reading))
+        _same(obj, _units(len(obj.names), 6, 1))
+
+
+@pytest.mark.parametrize("case", ALL_CASES)
+def test_every_fit_coupling_case_equals_the_present_path(dma, case):
+    """The six cases of fit-coupling on the shipped SYNTHETIC DMA record."""
+    data = read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", dma)
+    obj = Objective(dma, data, case)
+    _same(obj, _units(len(obj.names), 4, 2))
+
+
+def _generated_objective(seed: int):
+    """An objective on a generated scene (every option drawn, tcpa.testing.scenegen) with its
+    points as the data's rows (SYNTHETIC values: the model's own at the drawn values, so the
+    residuals are zero there), freeing the case's parameters and the bending rigidity."""
+    case = generate(RngDraw(np.random.default_rng(seed)))
+    try:
+        scene = load_scene(CONFIGS / "dma.toml", case.overrides)
+        free = free_parameters(scene, case_of(scene))
+    except SceneError:
+        return None
+    load = np.where(np.isfinite(case.load), case.load, 0.0)
+    T = np.round(case.temperature, 0)
+    r = tcpa.equilibrium(scene, T, **({"force": load} if scene.boundary.axial == "force" else {"strain": load}))
+    measured = "strain" if scene.boundary.axial == "force" else "force"
+    values = np.where(r.converged, r.strain if measured == "strain" else r.force, 0.0)
+    strain = values if measured == "strain" else load
+    force = load if measured == "strain" else values
+    data = TensileData(None, T, strain, force, measured, "force_N")
+    B = scene.material.bending_rigidity
+    free["material.bending_rigidity"] = (0.3 * B, 3.0 * B)
+    return Objective(scene, data, None, free=free)
+
+
+def _generated(n: int, seed0: int) -> tuple[int, int, int]:
+    made = left = 0
+    for seed in range(seed0, seed0 + n):
+        obj = _generated_objective(seed)
+        if obj is None:
+            continue
+        made += 1
+        left += _same(obj, _units(len(obj.names), 2, seed))
+    return n, made, left
+
+
+def test_generated_scenes_equal_the_present_path():
+    n, made, left = _generated(60, 0)
+    assert made >= n // 2  # most drawn scenes load
+    assert left > 0  # and some points took the present path's stage 2 (no equilibrium on a path)
+
+
+@pytest.mark.heavy
+def test_a_thousand_generated_scenes_equal_the_present_path():
+    n, made, left = _generated(1000, 1000)
+    assert made >= n // 2
+    assert left > 0
+
+
+def test_an_inadmissible_vector_is_a_flag(dma):
+    """A parameter vector that makes a rigidity non-positive over the range is every row's
+    penalty on both paths (no exception)."""
+    data = read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", dma)
+    slope = dma.material.bending_rigidity / (dma.temperatures.actuation - dma.material.T_ref)
+    free = {"material.bending_rigidity_slope": (-3.0 * slope, 0.0)}
+    obj = Objective(dma, data, None, free=free)
+    r = obj.residuals(np.zeros(1))
+    np.testing.assert_array_equal(r, _present(obj).residuals(np.zeros(1)))
+    np.testing.assert_allclose(np.abs(r), obj.penalty * obj.weights)
+    assert obj.path == "plan"
+
+
+def test_a_structural_value_freed_runs_the_present_path(dma):
+    """A freed value of a table that selects the structure (the model's switches) is one no plan
+    holds: the objective says so and runs the present path."""
+    data = read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", dma)
+    obj = Objective(dma, data, None, free={"model.softening_lag": (0.0, 5.0)})
+    assert obj.plan is None and obj.path == "python"
+    assert np.isfinite(obj.residuals(np.full(1, 0.5))).all()
+
+
+def test_an_objective_pickles_without_its_plan(dma):
+    """A plan writes its scene in place and is the process's own: a pickled objective leaves it
+    and finalizes its own."""
+    import pickle
+
+    data = read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", dma)
+    obj = Objective(dma, data, "B1")
+    u = np.full(len(obj.names), 0.3)
+    before = obj.residuals(u)
+    assert obj._plan
+    again = pickle.loads(pickle.dumps(obj))
+    assert again._plan is None
+    np.testing.assert_array_equal(again.residuals(u), before)
