@@ -65,31 +65,25 @@ def test_fit_coupling_b1_on_1m_row_csv(benchmark, tmp_path):
     assert r["rows_counted"] == r["rows"] == 1_000_000
 
 
-def _real_fit_objective():
-    """The objective of the first shipped REAL dataset under the thermal-untwist mechanism, the
-    normal reading (one of `validate`'s fits), and the columns of a finite-difference Jacobian
-    at the middle of its bounds (the first the point itself)."""
-    from tcpa.io.data import read_tensile_csv
-    from tcpa.validation import shipped_datasets
-    from tcpa.validation.bounds import LossObjective
-    from tcpa.validation.scoring import bounds, mechanism_overrides
+@pytest.mark.parametrize("path", ["plan", "python"])
+def test_fit_evaluation_one_residual_vector(benchmark, path):
+    from tcpa.benchmark.bench import real_fit_objective
 
-    ds = shipped_datasets()[0]
-    base = ds.scene.with_values(mechanism_overrides("untwist", "normal"))
-    obj = LossObjective(base, read_tensile_csv(ds.data_path, ds.scene), bounds(base, "untwist", "normal"))
-    u0 = np.full(len(obj.names), 0.5)
-    return obj, [u0] + [u0 + 1e-7 * e for e in np.eye(len(obj.names))]
-
-
-def test_fit_evaluation_one_residual_vector(benchmark):
-    obj, us = _real_fit_objective()
+    obj, us = real_fit_objective()
+    obj.use_plan = path == "plan"
     r = benchmark.pedantic(lambda: obj.residuals(us[0]), rounds=300, iterations=1, warmup_rounds=20)
+    assert obj.path == path
     assert np.isfinite(r).all()
 
 
-def test_fit_evaluation_a_jacobians_columns(benchmark):
-    obj, us = _real_fit_objective()
+@pytest.mark.parametrize("path", ["plan", "python"])
+def test_fit_evaluation_a_jacobians_columns(benchmark, path):
+    from tcpa.benchmark.bench import real_fit_objective
+
+    obj, us = real_fit_objective()
+    obj.use_plan = path == "plan"
     rs = benchmark.pedantic(lambda: obj.residuals_many(us), rounds=100, iterations=1, warmup_rounds=10)
+    assert obj.path == path
     for u, r in zip(us, rs, strict=True):  # each column that of its own evaluation
         np.testing.assert_array_equal(r, obj.residuals(u))
 

@@ -7,6 +7,8 @@
 - the paper's design sweep (50 x 50 geometries, 100 loads, two temperatures) with peak memory;
 - the six-case fit on the synthetic DMA data, fast route and (``paper_trials``) the paper's;
 - fit-coupling (fast route, case B1) on a 1,000,000-row SYNTHETIC tensile CSV, end to end;
+- one evaluation of the real monocoil's ``validate`` objective and a Jacobian's columns, on its
+  plan and on the present path (:func:`fit_evaluation_cost`);
 - (``with_scaling``) the same sweep, bootstrap and paper fit on one and two local worker
   processes, in this process and on a Dask LocalCluster: the speed-up of two workers over one.
 
@@ -296,6 +298,67 @@ def closed_loop_cost(steps: int = 10000) -> dict:
     }
 
 
+def real_fit_objective():
+    """The objective of the first shipped REAL dataset (the monocoil) under the thermal-untwist
+    mechanism, the normal reading (one of ``validate``'s fits), and the unit vectors of a
+    finite-difference Jacobian's columns at the middle of its bounds (the first the point)."""
+    from tcpa.io.data import read_tensile_csv
+    from tcpa.validation import shipped_datasets
+    from tcpa.validation.bounds import LossObjective
+    from tcpa.validation.scoring import bounds, mechanism_overrides
+
+    ds = shipped_datasets()[0]
+    base = ds.scene.with_values(mechanism_overrides("untwist", "normal"))
+    obj = LossObjective(base, read_tensile_csv(ds.data_path, ds.scene), bounds(base, "untwist", "normal"))
+    u0 = np.full(len(obj.names), 0.5)
+    return obj, [u0] + [u0 + 1e-7 * e for e in np.eye(len(obj.names))]
+
+
+def fit_evaluation_cost(calls: int = 300, rounds: int = 5) -> dict:
+    """One evaluation of the real monocoil's ``validate`` objective, and a Jacobian's columns
+    (:meth:`~tcpa.fitting.objective.Objective.residuals_many`), on its plan
+    (:mod:`tcpa.fitting.plan`) and on the present path, timed in turn (the least of ``rounds``
+    rounds of ``calls`` calls each, so that the ratios hold within a run), with the largest
+    difference between the two paths' residuals."""
+    import copy
+
+    plan, _ = real_fit_objective()
+    present = copy.copy(plan)
+    present.use_plan = False
+    _, us = real_fit_objective()
+    best = {k: np.inf for k in ("plan_eval", "present_eval", "plan_jac", "present_jac")}
+    objs = {"plan": plan, "present": present}
+    for obj in objs.values():  # warm both (the plan finalizes at its first call)
+        obj.residuals(us[0])
+        obj.residuals_many(us)
+    for _ in range(rounds):
+        for name, obj in objs.items():
+            t = time.perf_counter()
+            for i in range(calls):
+                obj.residuals(us[i % len(us)])
+            best[f"{name}_eval"] = min(best[f"{name}_eval"], (time.perf_counter() - t) / calls)
+            t = time.perf_counter()
+            for _ in range(max(1, calls // 10)):
+                obj.residuals_many(us)
+            best[f"{name}_jac"] = min(best[f"{name}_jac"], (time.perf_counter() - t) / max(1, calls // 10))
+    diff = max(
+        float(np.max(np.abs(a - b))) for a, b in zip(plan.residuals_many(us), present.residuals_many(us), strict=True)
+    )
+    return {
+        "path": plan.path,
+        "parameters": len(plan.names),
+        "equilibria": int(plan.loads.size),
+        "plan_evaluation_us": best["plan_eval"] * 1e6,
+        "present_evaluation_us": best["present_eval"] * 1e6,
+        "evaluation_speed_up": best["present_eval"] / best["plan_eval"],
+        "plan_jacobian_us": best["plan_jac"] * 1e6,
+        "present_jacobian_us": best["present_jac"] * 1e6,
+        "jacobian_speed_up": best["present_jac"] / best["plan_jac"],
+        "plan_jacobian_over_evaluation": best["plan_jac"] / best["plan_eval"],
+        "max_residual_difference": diff,
+    }
+
+
 def cold_start_cost() -> dict:
     """The first command on a machine: ``tcpa simulate-dma`` on the bundled DMA scene in a fresh
     interpreter with empty kernel and numba caches, then the same command again with them filled
@@ -346,7 +409,9 @@ def run_benchmark(
     act = actuation_cost(1000 if quick else 10000)
     loop = closed_loop_cost(1000 if quick else 10000)
     cold = cold_start_cost() if with_cold_start else {}
+    evaluation = fit_evaluation_cost(100 if quick else 300)
     out = {
+        "fit_evaluation": evaluation,
         "cold_start": cold,
         "throughput": thr,
         "sweep": sw,
@@ -386,6 +451,10 @@ def floors(res: dict) -> list[dict]:
         check(
             f"{s}: warm and independent solves land alike [strain]", r["max_strain_diff_warm_cold"], 1e-8, above=False
         )
+    ev = res["fit_evaluation"]
+    check("fit evaluation: the plan's residuals against the present path's [-]", ev["max_residual_difference"], 0.0,
+          above=False)  # fmt: skip
+    check("fit evaluation: the plan no slower than the present path (speed-up)", ev["evaluation_speed_up"], 1.0)
     loop = res["closed_loop"]
     check("closed loop: batched against step by step (speed-up)", loop["speed_up"], 2.0)
     check("closed loop: batched trajectory against step by step [-]", loop["max_difference"], 1e-10, above=False)

@@ -445,7 +445,7 @@ class CaseFit:
     """One formulation fitted by one route: the fitted ``params`` (dotted names), the objective
     and each state's mean squared error, the prediction and status per data row, the wall time
     [s], the objective evaluations (and optuna trials, pruned trials), the parameters at a bound,
-    and the fit's status."""
+    the fit's status and the path that evaluated the objective."""
 
     case: str
     method: str
@@ -460,6 +460,8 @@ class CaseFit:
     pruned: int = 0
     at_bound: list[str] = field(default_factory=list)
     status: str = "converged"
+    #: Which path evaluated the objective (:attr:`Objective.path`: "plan" or "python").
+    path: str = "python"
 
 
 def _finish(obj: Objective, method, params, t0, trials=0, pruned=0, status="converged") -> CaseFit:
@@ -486,4 +488,5 @@ def _finish(obj: Objective, method, params, t0, trials=0, pruned=0, status="conv
         pruned,
         at_bound,
         status,
+        obj.path,
     )

@@ -129,6 +129,7 @@ def _case_groups(fits, unit) -> tuple[dict, list[dict]]:
                 "pruned": f.pruned,
                 "at_bound": ",".join(f.at_bound),
                 "fit_status": f.status,
+                "evaluation_path": f.path,
             }
             table.append(
                 {

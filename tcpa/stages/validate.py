@@ -155,7 +155,10 @@ def _fit_group(r: ValidationFit) -> dict:
         "status": Dataset(r.status, ""),
         "params": {**r.values, **r.slopes},
         "at_bound": ",".join(r.at_bound),
-        **{k: getattr(r, k) for k in ("rmse_N", "heldout_rmse_N", "floor_N", "tau_00_source", "aic", "bic", "n", "k")},
+        **{
+            k: getattr(r, k)
+            for k in ("rmse_N", "heldout_rmse_N", "floor_N", "tau_00_source", "aic", "bic", "n", "k", "evaluation_path")
+        },
         **{f"rmse_N_at_{t}C": v for t, v in r.rmse_per_T.items()},
     }
 

@@ -93,6 +93,8 @@ class ValidationFit:
     status: np.ndarray
     failed_points: int
     wall_time_s: float
+    #: Which path evaluated the fit's objective (:attr:`~tcpa.fitting.objective.Objective.path`).
+    evaluation_path: str = "python"
 
     @property
     def at_bound(self) -> list[str]:
@@ -218,6 +220,7 @@ def fit_one(
         status=s.status,
         failed_points=s.failed_points,
         wall_time_s=time.perf_counter() - t0,
+        evaluation_path=fit.path,
     )
 
 
