@@ -38,7 +38,7 @@ def test_an_inadmissible_vector_gets_the_penalty(obj, monkeypatch):
     assert pen == float(sum(obj._errors(obj._no_scene()[0])))  # the penalty of no scene
 
 
-@pytest.mark.parametrize("path", ["python", "plan"])
+@pytest.mark.parametrize("path", ["python", "plan", "compiled"])
 def test_a_bug_in_the_model_is_raised_not_a_penalty(obj, monkeypatch, path):
     def broken(*a, **k):
         raise ValueError("operands could not be broadcast together")
@@ -46,10 +46,15 @@ def test_a_bug_in_the_model_is_raised_not_a_penalty(obj, monkeypatch, path):
     if path == "python":
         obj.use_plan = False
         monkeypatch.setattr(O, "build_model", broken)
-    else:
+    elif path == "plan":
         import tcpa.fitting.plan as plan
 
+        obj.use_compiled = False
         monkeypatch.setattr(plan, "Model", broken)
+    else:
+        import tcpa.fitting.compiled as compiled
+
+        monkeypatch.setattr(compiled, "run_kernel", broken)
     assert obj.path == path
     with pytest.raises(ValueError, match="broadcast"):
         obj.value(obj.params(np.full(len(obj.names), 0.5)))

@@ -19,38 +19,52 @@ from tcpa.validation.bounds import READINGS, LossObjective
 from tcpa.validation.scoring import bounds, mechanism_overrides
 
 
-def _present(obj):
-    """A twin of ``obj`` that evaluates on the present path."""
+def _twin(obj, plan: bool, compiled: bool = False):
+    """A twin of ``obj`` that evaluates on the present path (``plan`` off), on the plan with the
+    effects' hooks, or on the compiled plan."""
     twin = type(obj).__new__(type(obj))
     twin.__dict__.update(obj.__getstate__())
-    twin.use_plan = False
+    twin.use_plan, twin.use_compiled = plan, compiled
     return twin
 
 
-def _same(obj, us):
-    """Assert the plan's predictions, statuses and residuals equal the present path's at every
-    unit vector of ``us`` (one call each, and the whole set as a Jacobian's columns); returns how
-    many points the paths left to the present path's stage 2."""
-    assert obj.path == "plan"
-    twin = _present(obj)
-    assert twin.path == "python"
+def _present(obj):
+    return _twin(obj, False)
+
+
+def _same(obj, us, compiled: bool = True):
+    """Assert the plan's (with its hooks, and compiled where ``compiled``) predictions, statuses
+    and residuals equal the present path's at every unit vector of ``us`` (one call each, and the
+    whole set as a Jacobian's columns); returns how many points the paths left to the present
+    path's stage 2, and whether the compiled plan ran (where its hooks can be traced and the
+    fixed inputs leave every point to the solve; else the plan with its hooks does)."""
+    present = _twin(obj, False)
+    assert present.path == "python"
+    plans = [_twin(obj, True, False)] + ([_twin(obj, True, True)] if compiled else [])
+    assert plans[0].path == "plan"
+    ran = compiled and plans[1].path == "compiled"
     left = 0
     for u in us:
         p = obj.params(u)
-        a, sa = twin.predict(p)
-        b, sb = obj.predict(p)
-        np.testing.assert_array_equal(b, a)
-        np.testing.assert_array_equal(sb, sa)
+        a, sa = present.predict(p)
+        for plan in plans:
+            b, sb = plan.predict(p)
+            np.testing.assert_array_equal(b, a)
+            np.testing.assert_array_equal(sb, sa)
         left += int(np.sum(sa != 0))
-    for ra, rb in zip(twin.residuals_many(us), obj.residuals_many(us), strict=True):
-        np.testing.assert_array_equal(rb, ra)
-    np.testing.assert_array_equal(obj.residuals(us[0]), twin.residuals(us[0]))
-    return left
+    ras = present.residuals_many(us)
+    for plan in plans:
+        for ra, rb in zip(ras, plan.residuals_many(us), strict=True):
+            np.testing.assert_array_equal(rb, ra)
+        np.testing.assert_array_equal(plan.residuals(us[0]), present.residuals(us[0]))
+    return left, ran
 
 
 def _units(n, k, seed):
     rng = np.random.default_rng(seed)
-    return [np.full(n, 0.5), np.zeros(n), np.ones(n)] + [rng.random(n) for _ in range(k)]
+    # A random vector first: the plan learns nothing from the middle of the box (where a
+    # symmetric coupling bound puts the constant at zero) that a later vector could contradict.
+    return [rng.random(n), np.full(n, 0.5), np.zeros(n), np.ones(n)] + [rng.random(n) for _ in range(k)]
 
 
 @pytest.mark.parametrize("reading", READINGS)
@@ -61,7 +75,7 @@ def test_every_validation_objective_equals_the_present_path(mechanism, reading):
     for ds in shipped_datasets():
         base = ds.scene.with_values(mechanism_overrides(mechanism, reading))
         obj = LossObjective(base, read_tensile_csv(ds.data_path, ds.scene), bounds(base, mechanism, reading))
-        _same(obj, _units(len(obj.names), 6, 1))
+        assert _same(obj, _units(len(obj.names), 6, 1))[1]  # compiled
 
 
 @pytest.mark.parametrize("case", ALL_CASES)
@@ -69,7 +83,7 @@ def test_every_fit_coupling_case_equals_the_present_path(dma, case):
     """The six cases of fit-coupling on the shipped SYNTHETIC DMA record."""
     data = read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", dma)
     obj = Objective(dma, data, case)
-    _same(obj, _units(len(obj.names), 4, 2))
+    assert _same(obj, _units(len(obj.names), 4, 2))[1]  # compiled
 
 
 def _generated_objective(seed: int):
@@ -95,27 +109,31 @@ def _generated_objective(seed: int):
     return Objective(scene, data, None, free=free)
 
 
-def _generated(n: int, seed0: int) -> tuple[int, int, int]:
-    made = left = 0
+def _generated(n: int, seed0: int) -> tuple[int, int, int, int]:
+    """(scenes drawn, loaded, compiled, points left to stage 2) over ``n`` generated scenes."""
+    made = ran = left = 0
     for seed in range(seed0, seed0 + n):
         obj = _generated_objective(seed)
         if obj is None:
             continue
         made += 1
-        left += _same(obj, _units(len(obj.names), 2, seed))
-    return n, made, left
+        k, c = _same(obj, _units(len(obj.names), 2, seed))
+        left, ran = left + k, ran + c
+    return n, made, ran, left
 
 
 def test_generated_scenes_equal_the_present_path():
-    n, made, left = _generated(60, 0)
+    n, made, ran, left = _generated(60, 0)
     assert made >= n // 2  # most drawn scenes load
+    assert ran >= made // 2  # most compile (the others have points flagged before any solve)
     assert left > 0  # and some points took the present path's stage 2 (no equilibrium on a path)
 
 
 @pytest.mark.heavy
 def test_a_thousand_generated_scenes_equal_the_present_path():
-    n, made, left = _generated(1000, 1000)
+    n, made, ran, left = _generated(1000, 1000)
     assert made >= n // 2
+    assert ran >= made // 2
     assert left > 0
 
 
@@ -127,9 +145,10 @@ def test_an_inadmissible_vector_is_a_flag(dma):
     free = {"material.bending_rigidity_slope": (-3.0 * slope, 0.0)}
     obj = Objective(dma, data, None, free=free)
     r = obj.residuals(np.zeros(1))
-    np.testing.assert_array_equal(r, _present(obj).residuals(np.zeros(1)))
+    assert obj.path == "compiled"
+    for twin in (_present(obj), _twin(obj, True, False)):
+        np.testing.assert_array_equal(r, twin.residuals(np.zeros(1)))
     np.testing.assert_allclose(np.abs(r), obj.penalty * obj.weights)
-    assert obj.path == "plan"
 
 
 def test_a_structural_value_freed_runs_the_present_path(dma):

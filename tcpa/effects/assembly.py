@@ -10,6 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from tcpa.effects import fn
 from tcpa.effects.base import (
     Option,
     Quantities,
@@ -135,7 +136,7 @@ def reference_rigidities(scene, effects) -> Quantities:
     out = Quantities()
     for name, r in rigidity_specs(effects).items():
         v = r.reference(scene)
-        out[name] = np.nan if v is None else float(v)
+        out[name] = np.nan if v is None else fn.number(v)
     return out
 
 
@@ -167,7 +168,7 @@ def rigidities_at(scene, effects, temperature, ref: Quantities | None = None) ->
     out = law.soften(scene, T, ref, specs) if law is not None else ref
     out = section_rigidities(scene, effects, out, specs)
     zero = 0.0 * T
-    return Quantities({k: np.asarray(v, dtype=float) + zero for k, v in out.items()})
+    return Quantities({k: fn.values(v) + zero for k, v in out.items()})
 
 
 #: Points of the temperature range at which the positivity of the rigidities is checked under a
@@ -203,18 +204,30 @@ def rules_broken(scene, effects: list) -> str | None:
         why = e.validate(scene)
         if why:
             return str(why)
+    T = range_temperatures(scene, effects)
+    return nonpositive(rigidities_at(scene, effects, T), rigidity_specs(effects), T)
+
+
+def range_temperatures(scene, effects) -> np.ndarray:
+    """The temperatures [C] of the scene's range at which :func:`rules_broken` checks the
+    rigidities: its ends under a monotone law, :data:`RANGE_POINTS` points otherwise."""
     lo, hi = scene.temperature_range
     law = temperature_law(effects)
-    T = np.array([lo, hi]) if law is None or law.monotone else np.linspace(lo, hi, RANGE_POINTS)
-    rig = rigidities_at(scene, effects, T)
-    for name, spec in rigidity_specs(effects).items():
+    return np.array([lo, hi]) if law is None or law.monotone else np.linspace(lo, hi, RANGE_POINTS)
+
+
+def nonpositive(rig, specs: dict, T: np.ndarray) -> str | None:
+    """Why a rigidity that must be positive is not, at one of the range's temperatures ``T``
+    (``rig``: the rigidities there), or None."""
+    lo, hi = T[0], T[-1]
+    for name, spec in specs.items():
         v = rig[name]
         if not spec.positive:
             continue
-        nonpositive = v <= 0
-        if not nonpositive.any() or not np.isfinite(v).all():  # (NaN is not <= 0)
+        low = v <= 0
+        if not low.any() or not np.isfinite(v).all():  # (NaN is not <= 0)
             continue
-        bad = np.flatnonzero(nonpositive)
+        bad = np.flatnonzero(low)
         if bad.size:
             j = len(T) - 1 if v[-1] <= 0 else (0 if v[0] <= 0 else bad[0])
             return (

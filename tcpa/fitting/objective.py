@@ -186,6 +186,9 @@ class Objective:
         #: Evaluate on the objective's plan (:mod:`tcpa.fitting.plan`) where its structure allows;
         #: False: always on the present path (the plan's test oracle).
         self.use_plan = True
+        #: With the plan: its kernel rows from one generated function (:mod:`tcpa.fitting.compiled`)
+        #: where the effects' hooks can be traced; False: from the hooks at every evaluation.
+        self.use_compiled = True
         self._plan: Any = None  # (finalized at the first evaluation; False: none holds)
 
     def __getstate__(self) -> dict:
@@ -200,14 +203,16 @@ class Objective:
         if not self.use_plan:
             return None
         if self._plan is None:
-            self._plan = plan_for(self) or False
+            self._plan = plan_for(self, self.use_compiled) or False
         return self._plan or None
 
     @property
     def path(self) -> str:
-        """Which path evaluates this objective: ``"plan"`` (:mod:`tcpa.fitting.plan`) or
-        ``"python"`` (a scene copy and a model per evaluation)."""
-        return "plan" if self.plan is not None else "python"
+        """Which path evaluates this objective: ``"compiled"`` (the plan with its rows generated,
+        :mod:`tcpa.fitting.compiled`), ``"plan"`` (:mod:`tcpa.fitting.plan`) or ``"python"`` (a
+        scene copy and a model per evaluation)."""
+        plan = self.plan
+        return "python" if plan is None else ("compiled" if plan.compiled is not None else "plan")
 
     # Coupling constants span orders of magnitude around zero with either sign: the fast route
     # searches them on an asinh scale (resolution near zero), the rest linearly.
@@ -407,6 +412,12 @@ class Objective:
         one evaluation's fixed cost, not one each."""
         us = list(us)
         self.evaluations += len(us)
+        plan = self.plan
+        if plan is not None and plan.compiled is not None:
+            try:
+                return [self._residuals(pred) for pred in plan.compiled.predict_many([self.params(u) for u in us])]
+            except PlanUnavailable:  # values the plan does not hold: the present path from now on
+                self._plan = False
         params = [self.params(u) for u in us]
         try:
             models = self.plan.models(params) if self.plan is not None else None

@@ -29,7 +29,9 @@ from __future__ import annotations
 import numpy as np
 
 from tcpa.effects import assembly
-from tcpa.physics.model import Model
+from tcpa.effects.base import ProtocolEffect
+from tcpa.fitting.compiled import PlanUnavailable, compile_plan
+from tcpa.physics.model import Model, recorded_force, recorded_strain
 from tcpa.solver import Status
 from tcpa.solver.api import equilibrium
 from tcpa.solver.grid import clean_inputs, clean_values, pack_grid, pre_status, prepare_grid
@@ -44,13 +46,10 @@ __all__ = ["Plan", "PlanUnavailable", "plan_for"]
 FALLBACK_CHUNK = 4096
 
 
+_CONVERGED, _FOLD = int(Status.CONVERGED), int(Status.FOLD)
 #: Scene tables whose values select the structure (the effects, the boundary condition, what a
 #: run records): a fit that frees one of their fields runs the present path.
 STRUCTURAL = ("model", "boundary", "actuation")
-
-
-class PlanUnavailable(Exception):
-    """The objective's structure is one a plan does not hold (the reason is the message)."""
 
 
 class Plan:
@@ -68,7 +67,7 @@ class Plan:
         not a number.
     """
 
-    def __init__(self, obj):
+    def __init__(self, obj, compile: bool = True):
         self.obj = obj
         probe = obj.scene_values(obj.params(np.full(len(obj.names), 0.5)))
         keys = {}
@@ -85,13 +84,17 @@ class Plan:
         self.scene = scene.model_copy(deep=True)  # the plan's own: its values are written in place
         self._copies: list = []
         self.effects = assembly.enabled_effects(self.scene)
+        self.protocols = [e for e in self.effects if isinstance(e, ProtocolEffect)]
         self.force_control = axial == "force"
         self.T = np.array(obj.states, dtype=float)[:, None]
         self.shape = obj.loads.shape
         self.loads = obj.loads
         self.evaluations = 0
-        self._clean: bool | None = None  # (known at the first evaluation)
+        self._clean: dict[bool, bool] = {}  # clean_inputs per twist coupling (known once asked)
         self._rows: tuple | None = None
+        self.compiled = None
+        if compile:
+            self.compiled = compile_plan(self)
 
     # -- one evaluation ----------------------------------------------------------------------
     def model(self, params: dict[str, float], scene=None) -> Model | None:
@@ -119,7 +122,14 @@ class Plan:
     def predict(self, params: dict[str, float], status: bool = True):
         """Per data row, the recorded quantity at ``params`` (NaN where a point has no
         equilibrium) and, when ``status``, the point's :class:`~tcpa.solver.Status`: what
-        :meth:`Objective.predict` returns, computed on the plan."""
+        :meth:`Objective.predict` returns, computed on the compiled plan where there is one
+        (:mod:`tcpa.fitting.compiled`), else by :meth:`evaluate`."""
+        if self.compiled is not None:
+            return self.compiled.predict(params, status)
+        return self.evaluate(params, status)
+
+    def evaluate(self, params: dict[str, float], status: bool = True):
+        """:meth:`predict` with the model and the kernel's rows from the effects' hooks."""
         self.evaluations += 1
         model = self.model(params)
         if model is None:
@@ -129,29 +139,39 @@ class Plan:
         p = Problem(model)
         g = prepare_grid(model, self.T, force, strain, None, None, None, None, self.shape, 1)
         o = run_kernel(p, self._pack(p, g), g.n, g.S, True, DEFAULT_TOL, 50, pre=self._pre(model, p, g), stop=1)
-        st = o.status
-        conv = (st == Status.CONVERGED) | (st == Status.FOLD)
-        out_force, out_strain = o.force, (o.strain if self.force_control else g.owned(g.load))
-        again = np.flatnonzero(st != Status.CONVERGED)
-        if again.size:  # the points the paths left: each on its own, the present path's stage 2
+        strain_out = o.strain if self.force_control else g.owned(g.load)
+        return self.finish(lambda: model, loads, o.status, o.force, strain_out, status)
+
+    def finish(self, model_of, loads, st, force, strain, status: bool):
+        """Per data row, the recorded quantity and (``status``) the status, from the paths'
+        statuses ``st``, forces and strains per point; the points not plainly converged are
+        solved on their own from rest, with the continuation fallback (the present path's
+        stage 2, on the model ``model_of()`` gives)."""
+        conv = (st == _CONVERGED) | (st == _FOLD)
+        again = np.flatnonzero(st != _CONVERGED)
+        model = model_of() if again.size else None
+        if again.size:  # the points the paths left: each on its own
             st = st.copy()
             Tb, vb = np.broadcast_to(self.T, self.shape).ravel(), np.broadcast_to(loads, self.shape).ravel()
             size = FALLBACK_CHUNK
             while again.size:
                 now, again = again[:size], again[size:]
                 r2 = equilibrium(model, Tb[now], **({"force": vb[now]} if self.force_control else {"strain": vb[now]}))
-                out_force[now], out_strain[now], conv[now], st[now] = r2.force, r2.strain, r2.converged, r2.status
+                force[now], strain[now], conv[now], st[now] = r2.force, r2.strain, r2.converged, r2.status
                 size *= 2
-        out = model.recorded_strain(out_strain) if self.force_control else model.recorded_force(out_force)
+        protocols, sc = self.protocols, self.scene
+        out = recorded_strain(protocols, sc, strain) if self.force_control else recorded_force(protocols, sc, force)
         pred = np.where(conv, out, np.nan)[self.obj.gather]
         return pred, (st[self.obj.gather] if status else None)
 
     def _pre(self, model: Model, p: Problem, g) -> np.ndarray | None:
         """:func:`~tcpa.solver.grid.pre_status` of the grid ``g``, its fixed inputs' part
-        (:func:`~tcpa.solver.grid.clean_inputs`) asked once."""
-        if self._clean is None:
-            self._clean = clean_inputs(model, p, g)
-        if self._clean and clean_values(model, p, g, None):
+        (:func:`~tcpa.solver.grid.clean_inputs`) asked once per twist coupling (on or off)."""
+        coupled = model.twist_coupled()  # (a coupling constant at zero switches the sign rule on)
+        clean = self._clean.get(coupled)
+        if clean is None:
+            clean = self._clean[coupled] = clean_inputs(model, p, g, coupled)
+        if clean and clean_values(model, p, g, None):
             return None
         return pre_status(model, p, g, None)
 
@@ -188,9 +208,10 @@ class Plan:
         return GridParams(const, gv, gr, sv, sr, vv, vr)
 
 
-def plan_for(obj) -> Plan | None:
-    """The plan of ``obj``, or None where its structure is one a plan does not hold."""
+def plan_for(obj, compile: bool = True) -> Plan | None:
+    """The plan of ``obj`` (``compile``: with its compiled rows where the hooks can be traced),
+    or None where its structure is one a plan does not hold."""
     try:
-        return Plan(obj)
+        return Plan(obj, compile)
     except PlanUnavailable:
         return None

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tcpa.effects import assembly
+from tcpa.effects import assembly, fn
 from tcpa.effects.base import (
     EndLoad,
     Frame,
@@ -104,7 +104,7 @@ class Model:
         if held is None:
             specs = assembly.rigidity_specs(self.effects)
             ref = self.reference_rigidities
-            held = self._rigidity_scale = float(sum(abs(ref[n]) for n, r in specs.items() if r.unit == "N m^2"))
+            held = self._rigidity_scale = fn.number(sum(abs(ref[n]) for n, r in specs.items() if r.unit == "N m^2"))
         return held
 
     def energy_scale(self, l_0=None):
@@ -185,21 +185,15 @@ class Model:
     # -- what a test records ---------------------------------------------------------------------
     def muscle_strain(self, recorded):
         """The muscle's strain at a recorded (clamp) strain (protocol effects, e.g. slack)."""
-        for e in self._of(ProtocolEffect):
-            recorded = e.muscle_strain(recorded, self.scene)
-        return recorded
+        return muscle_strain(self._of(ProtocolEffect), self.scene, recorded)
 
     def recorded_strain(self, muscle):
         """The recorded strain of a muscle at strain ``muscle``."""
-        for e in reversed(self._of(ProtocolEffect)):
-            muscle = e.recorded_strain(muscle, self.scene)
-        return muscle
+        return recorded_strain(self._of(ProtocolEffect), self.scene, muscle)
 
     def recorded_force(self, force):
         """The force a test records when the muscle's equilibrium force is ``force``."""
-        for e in self._of(ProtocolEffect):
-            force = e.recorded_force(force, self.scene)
-        return force
+        return recorded_force(self._of(ProtocolEffect), self.scene, force)
 
     # -- temperature in time ---------------------------------------------------------------------
     def temperature_step(self, T_eff: float, T0: float, T1: float, dt: float) -> float:
@@ -220,6 +214,28 @@ class Model:
         for i in range(1, T.size):
             out[i] = self.temperature_step(out[i - 1], T[i - 1], T[i], t[i] - t[i - 1])
         return out
+
+
+def muscle_strain(protocols: list, scene, recorded):
+    """The muscle's strain at a recorded (clamp) strain under the protocol effects ``protocols``."""
+    for e in protocols:
+        recorded = e.muscle_strain(recorded, scene)
+    return recorded
+
+
+def recorded_strain(protocols: list, scene, muscle):
+    """The recorded strain of a muscle at strain ``muscle`` under ``protocols``."""
+    for e in reversed(protocols):
+        muscle = e.recorded_strain(muscle, scene)
+    return muscle
+
+
+def recorded_force(protocols: list, scene, force):
+    """The force a test records under ``protocols`` when the muscle's equilibrium force is
+    ``force``."""
+    for e in protocols:
+        force = e.recorded_force(force, scene)
+    return force
 
 
 def rest_constants(

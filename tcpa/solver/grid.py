@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tcpa.effects import fn
 from tcpa.effects.base import Quantities
 from tcpa.errors import InputError
 from tcpa.physics.model import Model, build_model, rest_constants
@@ -169,7 +170,7 @@ def prepare_grid(
     a0, l0, t00 = (None if geo.get(k) is None else grid(geo[k]) for k in ("alpha_0", "l_0", "tau_00"))
     given = a0 is not None or l0 is not None or t00 is not None
     r = rest_constants(sc, a0, l0, t00, effects=model.effects) if given else model.rest
-    r = Quantities({k: np.asarray(v, dtype=float) for k, v in r.items()})
+    r = Quantities({k: fn.values(v) for k, v in r.items()})
     for k, v in (rest_state or {}).items():
         r[k] = grid(v)
     ga = r.alpha_0 if gauge_alpha is None else float(gauge_alpha)
@@ -178,12 +179,17 @@ def prepare_grid(
         R, alpha_fix = load, r.alpha_0
     else:
         R = np.zeros((1, 1))  # no axial load under displacement control
-        with np.errstate(invalid="ignore"):
-            alpha_fix = np.arcsin(np.clip(np.sin(ga) * (1.0 + load), -1, 1))
+        alpha_fix = imposed_alpha(ga, load)
     if sc.boundary.torsion == "clamped":
         K = np.zeros((1, 1))  # the torque is a reaction there, not a load
     Es = model.energy_scale(r.l_0)
     return Grid(shape, ax, G, S, T, load, R, K, link, alpha_fix, r, r.l_0, Es)
+
+
+def imposed_alpha(gauge_alpha, strain) -> np.ndarray:
+    """The helix angle [rad] a strain imposes from the gauge state's angle (NaN where none)."""
+    with np.errstate(invalid="ignore"):
+        return np.arcsin(np.clip(np.sin(gauge_alpha) * (1.0 + strain), -1, 1))
 
 
 def prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix=None):
@@ -220,15 +226,16 @@ def pre_status(model: Model, p: Problem, g: Grid, gauge_alpha) -> np.ndarray | N
     return pre.ravel()
 
 
-def clean_inputs(model: Model, p: Problem, g: Grid) -> bool:
+def clean_inputs(model: Model, p: Problem, g: Grid, coupled: bool | None = None) -> bool:
     """Do the grid's temperatures, end torques and (under force control) loads leave every point
     to be solved: all finite, and no point where a helical equilibrium provably does not exist?
-    (What a fit's plan asks once: these do not change with the parameters.)"""
+    (What a fit's plan asks once per ``coupled``, whether the energy couples the internal twist,
+    default the model's: these do not change with the parameters otherwise.)"""
     fixed = (g.T, g.torque, g.load) if p.force_control else (g.T, g.torque)
     if not all(bool(np.isfinite(a).all()) for a in fixed):
         return False
     with np.errstate(invalid="ignore"):
-        return not _impossible(model, p, g).any()
+        return not _impossible(model, p, g, coupled).any()
 
 
 def clean_values(model: Model, p: Problem, g: Grid, gauge_alpha) -> bool:
@@ -246,11 +253,13 @@ def clean_values(model: Model, p: Problem, g: Grid, gauge_alpha) -> bool:
     return not model.outside_range(g.T).any()
 
 
-def _impossible(model: Model, p: Problem, g: Grid) -> np.ndarray:
+def _impossible(model: Model, p: Problem, g: Grid, coupled: bool | None = None) -> np.ndarray:
     """Free end, no coupling, normal frame, force control: equilibrium needs K = R l (1 + sin
     alpha), so K and R of one sign (both zero: the degenerate rest state). Where they are not,
-    no helical equilibrium exists: say so instead of iterating."""
-    if p.force_control and not p.clamped and not p.material_frame and not model.twist_coupled():
+    no helical equilibrium exists: say so instead of iterating (``coupled``: whether the energy
+    couples the internal twist, default the model's)."""
+    coupled = model.twist_coupled() if coupled is None else coupled
+    if p.force_control and not p.clamped and not p.material_frame and not coupled:
         return ~((g.torque * g.force > 0) | ((g.torque == 0) & (g.force == 0)))
     return np.zeros((1, 1), dtype=bool)
 

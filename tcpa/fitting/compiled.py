@@ -1,0 +1,280 @@
+"""A fit's plan compiled: the kernel's rows as one generated function of the free values.
+
+:class:`Compiled` is made from a :class:`~tcpa.fitting.plan.Plan` once per objective. It
+evaluates the effects' hooks (reference rigidities, temperature laws, section factors, rest
+constants, rest constants at temperature, the energy scale) once on a scene whose free values
+are traced (:mod:`tcpa.effects.trace`), at the data's temperatures and at the ends of the
+scene's range, and writes what they computed as one Python function of the free values: the
+kernel's rows that depend on them (one value, or one per temperature), the rigidities the rules
+check over the range and at the data's temperatures, and the linking rate. Every other row is a
+number found once. An evaluation then is
+
+1. the free values (:meth:`Objective.params`, :meth:`Objective.scene_values`) written into the
+   plan's scene (what the protocol effects read) and passed to the generated function;
+2. the rules checked on its numbers (:func:`~tcpa.effects.assembly.nonpositive`): a broken one
+   is every row's penalty; a value the statuses before a solve would flag (a rigidity not
+   positive at a data temperature, a non-finite linking rate, an inadmissible strain) sends the
+   evaluation to the plan, which computes those statuses;
+3. the rows placed into the kernel's parameter arrays and one kernel call on the warm-started
+   paths; the points they leave take the plan's present-path stage 2.
+
+The generated function replays the hooks' own operations in their order, so its rows are the
+hooks' bit for bit, and the compiled plan's residuals equal the plan's and the present path's
+(tests/test_plan.py). A hook that branches on a free value cannot be traced: that objective
+evaluates on the plan (:attr:`Objective.path` says which ran).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tcpa.effects import assembly
+from tcpa.effects.base import Effect
+from tcpa.effects.trace import Tape, is_traced
+from tcpa.physics.model import Model, muscle_strain
+from tcpa.solver.grid import clean_inputs, imposed_alpha, prepare_grid
+from tcpa.solver.params import GridParams, _stack
+from tcpa.solver.problem import Problem, run_kernel
+from tcpa.solver.result import DEFAULT_TOL
+
+__all__ = ["Compiled", "PlanUnavailable", "compile_plan"]
+
+
+class PlanUnavailable(Exception):
+    """The objective's structure, or the values it sets, are ones a plan does not hold (the
+    reason is the message)."""
+
+
+def _traced(v) -> bool:
+    return is_traced(v) or (isinstance(v, np.ndarray) and v.dtype == object)
+
+
+class Compiled:
+    """A plan's evaluation with its rows generated (see the module docstring).
+
+    Parameters
+    ----------
+    plan : Plan
+        The objective's plan (its scene, effects, grid and fixed statuses).
+
+    Raises
+    ------
+    TypeError
+        A hook the trace cannot follow (it branches on a free value, or asks it for a number),
+        or a row of a shape the compiled packing does not hold.
+    """
+
+    def __init__(self, plan):
+        self.plan = plan
+        tape = Tape()
+        sc = plan.scene.model_copy(deep=True)
+        for (table, name), key in zip(plan.keys.values(), plan.keys, strict=True):
+            getattr(sc, table).__dict__[name] = tape.input(key)
+        effects = plan.effects
+        model = Model(scene=sc, effects=effects)
+        self.specs = assembly.rigidity_specs(effects)
+        self.positive = [n for n, s in self.specs.items() if s.positive]
+        self.specs_positive = {n: self.specs[n] for n in self.positive}
+        # The effects with rules of their own (none of the built-in ones): asked on the numbers.
+        self.validators = [e for e in effects if type(e).validate is not Effect.validate]
+        self.T_range = assembly.range_temperatures(sc, effects)
+        fc = plan.force_control
+        # Under displacement control the imposed angle is each evaluation's (a placeholder here).
+        force, strain = (plan.loads, None) if fc else (None, np.zeros(plan.shape))
+        g = prepare_grid(model, plan.T, force, strain, None, None, None, None, plan.shape, 1)
+        p = self.problem = Problem(model)
+        if not clean_inputs(model, p, g, coupled=False):  # (clean without a coupling: clean with one)
+            raise TypeError("the fixed inputs leave points a status before the solve")
+        if not fc and _traced(g.rest.alpha_0):
+            raise TypeError("the gauge helix angle follows a free value")
+        self.gauge_alpha = None if fc else np.asarray(g.rest.alpha_0, dtype=float)
+        self.G, self.S = g.G, g.S
+        outputs = self._place(p, p.row_values(g.T, g.rest, g.force, g.torque, g.link, g.alpha_fix, g.Ls, g.Es))
+        # The checks' values: the rigidities that must be positive over the range and at the
+        # data's temperatures, and the linking rate (finite).
+        self.n_rows = len(outputs)
+        rig_range, rig_T = assembly.rigidities_at(sc, effects, self.T_range), model.rigidities(g.T)
+        for n in self.positive:
+            outputs += list(np.broadcast_to(rig_range[n], self.T_range.shape))
+        self.n_range = len(outputs)
+        for n in self.positive:
+            outputs += list(np.broadcast_to(rig_T[n], (g.G, 1))[:, 0])
+        self.n_at_T = len(outputs)
+        outputs += list(np.ravel(g.link))
+        self.function, self.source = tape.function(outputs)
+        self.n_const = len(self.const_at)
+        gi = np.array(self.group_at, dtype=np.int64).reshape(-1, 2)
+        self._gr, self._gk = gi[:, 0], gi[:, 1]
+        self.evaluations = 0
+
+    def _place(self, p: Problem, values: dict) -> list:
+        """Place the kernel's rows ``values``: numbers once into the parameter arrays (one value,
+        per group, per step, per point), traced ones as outputs of the generated function (one
+        value, or one per group); the outputs, in order (the const rows', then the groups')."""
+        fc, G, S = self.plan.force_control, self.G, self.S
+        names = p.kernel.layout.names
+        const = np.full(len(names), np.nan)
+        outputs: list = []
+        self.const_at: list[int] = []  # const rows the function gives
+        group_rows: list[tuple[int, np.ndarray]] = []  # (row, (G,) values: numbers or traced)
+        step_rows: list[tuple[int, np.ndarray]] = []
+        var_rows: list[tuple[int, np.ndarray]] = []
+        self.afix_row = None
+        for j in (j for j, (_, c, e) in enumerate(p._row_plan()) if c >= 0 or e is not None):
+            v = values[names[j]]
+            if not fc and names[j] == "AFIX":
+                self.afix_row = j
+                continue
+            a = v if isinstance(v, np.ndarray) else np.asarray(v, dtype=object if is_traced(v) else float)
+            if a.size == 1:
+                x = a.reshape(-1)[0]
+                if is_traced(x):
+                    self.const_at.append(j)
+                    outputs.append(x)
+                else:
+                    const[j] = float(x)
+                continue
+            a = a.reshape((1,) * (2 - a.ndim) + a.shape) if a.ndim < 2 else a
+            if a.dtype != object:
+                const[j] = a.flat[0]
+            if a.shape[1] == 1:
+                group_rows.append((j, np.broadcast_to(a, (G, 1))[:, 0]))
+            elif a.dtype == object:
+                raise TypeError(f"row {names[j]}: a free value's row of shape {a.shape}")
+            elif a.shape[0] == 1:
+                step_rows.append((j, np.asarray(a[0], dtype=float)))
+            else:
+                var_rows.append((j, np.broadcast_to(a, (G, S)).ravel().astype(float)))
+        self.const = const
+        self.group_rows = np.array([j for j, _ in group_rows], dtype=np.int64)
+        self.group = np.empty((len(group_rows), G))
+        self.group_at: list[tuple[int, int]] = []  # (row, group) entries the function gives
+        for r, (_, vals) in enumerate(group_rows):
+            for k, x in enumerate(vals):
+                if is_traced(x):
+                    self.group_at.append((r, k))
+                    outputs.append(x)
+                else:
+                    self.group[r, k] = float(x)
+        self.step, self.step_rows = _stack(step_rows, S)
+        self.var_fixed = var_rows
+        return outputs
+
+    def _rows(self, params: dict[str, float]):
+        """The generated rows of ``params``: ("ok", (values, const rows' values, group rows'
+        values (ng, G), loads, the imposed angle's var row or None)); ("penalty", None) where a
+        rule is broken; ("plan", None) where the statuses before a solve would flag a point (the
+        plan computes those). The values are written into the plan's scene first."""
+        plan = self.plan
+        values = self._write(params)
+        if any(e.validate(plan.scene) for e in self.validators):
+            return "penalty", None
+        out = self.function(*[values[k] for k in plan.keys])
+        if not all(v > 0 for v in out[self.n_rows : self.n_range]):  # (NaN: not > 0) the rule, in full
+            n_T = len(self.T_range)
+            at = self.n_rows
+            rng = {n: np.array(out[at + i * n_T : at + (i + 1) * n_T]) for i, n in enumerate(self.positive)}
+            if assembly.nonpositive(rng, self.specs_positive, self.T_range) is not None:
+                return "penalty", None
+        if not all(v > 0 for v in out[self.n_range : self.n_at_T]) or not all(map(math.isfinite, out[self.n_at_T :])):
+            return "plan", None
+        loads, afix = plan.loads, None
+        if not plan.force_control:
+            loads = muscle_strain(plan.protocols, plan.scene, plan.loads)
+            s = np.sin(self.gauge_alpha) * (1.0 + loads)
+            if not np.isfinite(loads).all() or ((s <= 0) | (s >= 1)).any():
+                return "plan", None
+            afix = np.broadcast_to(imposed_alpha(self.gauge_alpha, loads), (self.G, self.S)).ravel()
+        group = self.group.copy()
+        group[self._gr, self._gk] = out[self.n_const : self.n_rows]
+        return "ok", (out[: self.n_const], group, loads, afix)
+
+    def _write(self, params: dict[str, float]) -> dict[str, float]:
+        """The scene values of ``params``, written into the plan's scene (what the protocol
+        effects and the effects' rules read)."""
+        plan = self.plan
+        values = plan.obj.scene_values(params)
+        if values.keys() != plan.keys.keys():
+            raise PlanUnavailable(f"the scene values {sorted(values)} are not those the plan holds")
+        for key, (table, name) in plan.keys.items():
+            getattr(plan.scene, table).__dict__[name] = values[key]
+        return values
+
+    def predict(self, params: dict[str, float], status: bool = True):
+        """What :meth:`Plan.predict` returns at ``params``, the kernel's rows from the generated
+        function."""
+        plan = self.plan
+        self.evaluations += 1
+        kind, rows = self._rows(params)
+        if kind == "penalty":
+            return plan.obj._no_scene() if status else (plan.obj._no_scene()[0], None)
+        if kind == "plan":
+            return plan.evaluate(params, status)
+        c, group, loads, afix = rows
+        const = self.const.copy()
+        const[self.const_at] = c
+        var = self.var_fixed if afix is None else [*self.var_fixed, (self.afix_row, afix)]
+        vv, vr = _stack(var, self.G * self.S)
+        P = GridParams(const, group, self.group_rows, self.step, self.step_rows, vv, vr)
+        o = run_kernel(self.problem, P, self.G * self.S, self.S, True, DEFAULT_TOL, 50, stop=1)
+        return self._finish(params, o, loads, status)
+
+    def _finish(self, params, o, loads, status):
+        plan = self.plan
+        strain = o.strain if plan.force_control else np.broadcast_to(loads, (self.G, self.S)).ravel().copy()
+        return plan.finish(lambda: plan.model(params), loads, o.status, o.force, strain, status)
+
+    def predict_many(self, params: list[dict[str, float]]) -> list[np.ndarray]:
+        """The prediction per data row (:meth:`predict` without the statuses) of each of
+        ``params``, their warm-started paths in one call of the kernel: each set's rows held
+        per group (its paths), every path solved on its own as it is alone."""
+        plan = self.plan
+        self.evaluations += len(params)
+        made = [self._rows(p) for p in params]
+        ok = [m for m, (kind, _) in enumerate(made) if kind == "ok"]
+        out: list = [None] * len(params)
+        for m, (kind, _) in enumerate(made):
+            if kind == "penalty":
+                out[m] = plan.obj._no_scene()[0]
+            elif kind == "plan":
+                out[m] = plan.evaluate(params[m], False)[0]
+        if ok:
+            G, S, k = self.G, self.S, len(ok)
+            ng, nc = len(self.group_rows), self.n_const
+            group = np.empty((ng + nc, k * G))
+            for i, m in enumerate(ok):
+                c, grp, _, _ = made[m][1]
+                group[:ng, i * G : (i + 1) * G] = grp
+                group[ng:, i * G : (i + 1) * G] = np.asarray(c, dtype=float)[:, None]
+            group_rows = np.concatenate([self.group_rows, np.asarray(self.const_at, dtype=np.int64)])
+            var = [(j, np.tile(v, k)) for j, v in self.var_fixed]
+            if not plan.force_control:
+                var.append((self.afix_row, np.concatenate([made[m][1][3] for m in ok])))
+            vv, vr = _stack(var, k * G * S)
+            P = GridParams(self.const, group, group_rows, self.step, self.step_rows, vv, vr)
+            o = run_kernel(self.problem, P, k * G * S, S, True, DEFAULT_TOL, 50, stop=1)
+            for i, m in enumerate(ok):
+                part = _Part(o, i * G * S, (i + 1) * G * S)
+                if plan.protocols:
+                    self._write(params[m])  # (its values back in the scene, for the protocol maps)
+                out[m] = self._finish(params[m], part, made[m][1][2], False)[0]
+        return out
+
+
+class _Part:
+    """The points ``lo`` to ``hi`` of a kernel call's outputs: the fields :meth:`Compiled._finish`
+    reads, as copies (its stage 2 writes into them)."""
+
+    def __init__(self, o, lo: int, hi: int):
+        self.status, self.force, self.strain = o.status[lo:hi].copy(), o.force[lo:hi].copy(), o.strain[lo:hi].copy()
+
+
+def compile_plan(plan) -> Compiled | None:
+    """The compiled plan of ``plan``, or None where a hook cannot be traced (the plan then
+    evaluates as it is)."""
+    try:
+        return Compiled(plan)
+    except (TypeError, ValueError, AttributeError):
+        return None
