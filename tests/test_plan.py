@@ -47,11 +47,20 @@ def _same(obj, us, compiled: bool = True):
     for u in us:
         p = obj.params(u)
         a, sa = present.predict(p)
+        ab, sab = present.predict(p, exact=False)
         for plan in plans:
             b, sb = plan.predict(p)
             np.testing.assert_array_equal(b, a)
             np.testing.assert_array_equal(sb, sa)
+            b, sb = plan.predict(p, exact=False)  # a lower bound's (the paths alone)
+            np.testing.assert_array_equal(b, ab)
+            np.testing.assert_array_equal(sb, sab)
         left += int(np.sum(sa != 0))
+        v = present.value(p)
+        for cap in (0.0, 0.5 * v, v, np.inf):  # a value above a cap: from the stages needed
+            want = present.value_above(p, cap)
+            for plan in plans:
+                assert plan.value_above(p, cap) == want
     ras = present.residuals_many(us)
     for plan in plans:
         for ra, rb in zip(ras, plan.residuals_many(us), strict=True):

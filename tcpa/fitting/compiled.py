@@ -212,14 +212,57 @@ class Compiled:
             return plan.obj._no_scene() if status else (plan.obj._no_scene()[0], None)
         if kind == "plan":
             return plan.evaluate(params, status)
-        c, group, loads, afix = rows
+        o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, 50, stop=1)
+        return self._finish(params, o, rows[2], status)
+
+    def bound(self, params: dict[str, float], max_iter: int):
+        """What :meth:`Objective.predict` returns with ``exact=False`` at ``params`` (the
+        warm-started paths alone, at most ``max_iter`` Newton iterations a point, each path up to
+        its first point not plainly converged), or None where the statuses before a solve
+        would flag a point (the present path computes those)."""
+        plan = self.plan
+        self.evaluations += 1
+        kind, rows = self._rows(params)
+        if kind == "penalty":
+            return plan.obj._no_scene()
+        if kind == "plan":
+            return None
+        o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, max_iter, stop=2)
+        st = o.status.reshape(self.G, self.S)
+        ok = np.logical_and.accumulate(st == 0, axis=1).ravel()
+        strain = o.strain if plan.force_control else np.broadcast_to(rows[2], (self.G, self.S)).ravel().copy()
+        return plan.rows(ok, o.force, strain), o.status[plan.obj.gather]
+
+    def value_above(self, params: dict[str, float], cap: float) -> tuple[float, bool] | None:
+        """What :meth:`Objective.value_above` returns at ``params`` (the value, or a lower bound
+        above ``cap`` from only the stages needed to show it), or None where the statuses before a
+        solve would flag a point (the present path computes those)."""
+        plan, obj = self.plan, self.plan.obj
+        self.evaluations += 1
+        kind, rows = self._rows(params)
+        if kind == "penalty":
+            return float(sum(obj._errors(obj._no_scene()[0]))), True
+        if kind == "plan":
+            return None
+        o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, 50, stop=1)
+        e = o.strain if plan.force_control else np.broadcast_to(rows[2], (self.G, self.S)).ravel().copy()
+        for conv, _, force, strain, pending in plan.stages(lambda: plan.model(params), rows[2], o.status, o.force, e):
+            known = np.ones(conv.size, dtype=bool)
+            known[pending] = False
+            missing = np.where(known[obj.gather], obj.penalty, 0.0)
+            b = float(sum(obj._errors(plan.rows(conv & known, force, strain), None, missing)))
+            if not pending.size or b > cap:
+                return b, not pending.size
+        raise AssertionError("unreachable: the last stage leaves no point pending")  # pragma: no cover
+
+    def _params(self, rows) -> GridParams:
+        """The kernel's parameters of one evaluation's generated rows (:meth:`_rows`)."""
+        c, group, _, afix = rows
         const = self.const.copy()
         const[self.const_at] = c
         var = self.var_fixed if afix is None else [*self.var_fixed, (self.afix_row, afix)]
         vv, vr = _stack(var, self.G * self.S)
-        P = GridParams(const, group, self.group_rows, self.step, self.step_rows, vv, vr)
-        o = run_kernel(self.problem, P, self.G * self.S, self.S, True, DEFAULT_TOL, 50, stop=1)
-        return self._finish(params, o, loads, status)
+        return GridParams(const, group, self.group_rows, self.step, self.step_rows, vv, vr)
 
     def _finish(self, params, o, loads, status):
         plan = self.plan

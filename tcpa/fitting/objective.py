@@ -281,10 +281,15 @@ class Objective:
     def _predict(self, params, states=None, exact: bool = True, status: bool = True):
         """:meth:`predict`; ``status=False``: without the per-row status (None)."""
         self.evaluations += 1
-        plan = self.plan if exact and states is None else None
+        plan = self.plan if states is None else None
         if plan is not None:
             try:
-                return plan.predict(params, status)
+                if exact:
+                    return plan.predict(params, status)
+                if plan.compiled is not None:
+                    got = plan.compiled.bound(params, BOUND_MAX_ITER)
+                    if got is not None:
+                        return got
             except PlanUnavailable:  # values the plan does not hold: the present path from now on
                 self._plan = False
         model = self._model(params)
@@ -381,6 +386,14 @@ class Objective:
         points known count their miss or the penalty, the pending ones 0. Far from the data most
         points fail, and a few thousand of them certify that, without continuing the rest."""
         self.evaluations += 1
+        compiled = self.plan.compiled if self.plan is not None else None
+        if compiled is not None:
+            try:
+                got = compiled.value_above(params, cap)
+                if got is not None:
+                    return got
+            except PlanUnavailable:  # values the plan does not hold: the present path from now on
+                self._plan = False
         model = self._model(params)
         if model is None:
             return float(sum(self._errors(self._no_scene()[0]))), True

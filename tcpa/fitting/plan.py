@@ -147,22 +147,37 @@ class Plan:
         statuses ``st``, forces and strains per point; the points not plainly converged are
         solved on their own from rest, with the continuation fallback (the present path's
         stage 2, on the model ``model_of()`` gives)."""
-        conv = (st == _CONVERGED) | (st == _FOLD)
-        again = np.flatnonzero(st != _CONVERGED)
-        model = model_of() if again.size else None
-        if again.size:  # the points the paths left: each on its own
-            st = st.copy()
-            Tb, vb = np.broadcast_to(self.T, self.shape).ravel(), np.broadcast_to(loads, self.shape).ravel()
-            size = FALLBACK_CHUNK
-            while again.size:
-                now, again = again[:size], again[size:]
-                r2 = equilibrium(model, Tb[now], **({"force": vb[now]} if self.force_control else {"strain": vb[now]}))
-                force[now], strain[now], conv[now], st[now] = r2.force, r2.strain, r2.converged, r2.status
-                size *= 2
+        *_, (conv, st, force, strain, _) = self.stages(model_of, loads, st, force, strain)
+        return self.rows(conv, force, strain), (st[self.obj.gather] if status else None)
+
+    def rows(self, ok, force, strain) -> np.ndarray:
+        """Per data row, the recorded quantity of the points' forces and strains where ``ok``
+        (NaN elsewhere), through the protocol effects on the plan's scene."""
         protocols, sc = self.protocols, self.scene
         out = recorded_strain(protocols, sc, strain) if self.force_control else recorded_force(protocols, sc, force)
-        pred = np.where(conv, out, np.nan)[self.obj.gather]
-        return pred, (st[self.obj.gather] if status else None)
+        return np.where(ok, out, np.nan)[self.obj.gather]
+
+    def stages(self, model_of, loads, st, force, strain):
+        """The points the paths did not give plainly converged (statuses ``st``), solved on
+        their own from rest with the continuation fallback, in chunks of doubling size (the
+        present path's stage 2, :func:`~tcpa.fitting.objective.path_stages`, on the model
+        ``model_of()`` gives): yields ``(converged, statuses, forces, strains, pending)`` after
+        the paths and after each chunk (``pending``: the points not yet final)."""
+        conv = (st == _CONVERGED) | (st == _FOLD)
+        again = np.flatnonzero(st != _CONVERGED)
+        yield conv, st, force, strain, again
+        if not again.size:
+            return
+        model = model_of()
+        st = st.copy()
+        Tb, vb = np.broadcast_to(self.T, self.shape).ravel(), np.broadcast_to(loads, self.shape).ravel()
+        size = FALLBACK_CHUNK
+        while again.size:
+            now, again = again[:size], again[size:]
+            r2 = equilibrium(model, Tb[now], **({"force": vb[now]} if self.force_control else {"strain": vb[now]}))
+            force[now], strain[now], conv[now], st[now] = r2.force, r2.strain, r2.converged, r2.status
+            size *= 2
+            yield conv, st, force, strain, again
 
     def _pre(self, model: Model, p: Problem, g) -> np.ndarray | None:
         """:func:`~tcpa.solver.grid.pre_status` of the grid ``g``, its fixed inputs' part
