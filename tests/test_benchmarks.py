@@ -65,23 +65,23 @@ def test_fit_coupling_b1_on_1m_row_csv(benchmark, tmp_path):
     assert r["rows_counted"] == r["rows"] == 1_000_000
 
 
-@pytest.mark.parametrize("path", ["plan", "python"])
+@pytest.mark.parametrize("path", ["compiled", "plan", "python"])
 def test_fit_evaluation_one_residual_vector(benchmark, path):
     from tcpa.benchmark.bench import real_fit_objective
 
     obj, us = real_fit_objective()
-    obj.use_plan = path == "plan"
+    obj.use_plan, obj.use_compiled = path != "python", path == "compiled"
     r = benchmark.pedantic(lambda: obj.residuals(us[0]), rounds=300, iterations=1, warmup_rounds=20)
     assert obj.path == path
     assert np.isfinite(r).all()
 
 
-@pytest.mark.parametrize("path", ["plan", "python"])
+@pytest.mark.parametrize("path", ["compiled", "plan", "python"])
 def test_fit_evaluation_a_jacobians_columns(benchmark, path):
     from tcpa.benchmark.bench import real_fit_objective
 
     obj, us = real_fit_objective()
-    obj.use_plan = path == "plan"
+    obj.use_plan, obj.use_compiled = path != "python", path == "compiled"
     rs = benchmark.pedantic(lambda: obj.residuals_many(us), rounds=100, iterations=1, warmup_rounds=10)
     assert obj.path == path
     for u, r in zip(us, rs, strict=True):  # each column that of its own evaluation

@@ -8,7 +8,7 @@
 - the six-case fit on the synthetic DMA data, fast route and (``paper_trials``) the paper's;
 - fit-coupling (fast route, case B1) on a 1,000,000-row SYNTHETIC tensile CSV, end to end;
 - one evaluation of the real monocoil's ``validate`` objective and a Jacobian's columns, on its
-  plan and on the present path (:func:`fit_evaluation_cost`);
+  compiled plan, its plan and the present path (:func:`fit_evaluation_cost`);
 - (``with_scaling``) the same sweep, bootstrap and paper fit on one and two local worker
   processes, in this process and on a Dask LocalCluster: the speed-up of two workers over one.
 
@@ -316,47 +316,50 @@ def real_fit_objective():
 
 def fit_evaluation_cost(calls: int = 300, rounds: int = 5) -> dict:
     """One evaluation of the real monocoil's ``validate`` objective, and a Jacobian's columns
-    (:meth:`~tcpa.fitting.objective.Objective.residuals_many`), on its plan
-    (:mod:`tcpa.fitting.plan`) and on the present path, timed in turn (the least of ``rounds``
-    rounds of ``calls`` calls each, so that the ratios hold within a run), with the largest
-    difference between the two paths' residuals."""
-    import copy
-
-    plan, _ = real_fit_objective()
-    present = copy.copy(plan)
-    present.use_plan = False
-    _, us = real_fit_objective()
-    best = {k: np.inf for k in ("plan_eval", "present_eval", "plan_jac", "present_jac")}
-    objs = {"plan": plan, "present": present}
-    for obj in objs.values():  # warm both (the plan finalizes at its first call)
+    (:meth:`~tcpa.fitting.objective.Objective.residuals_many`), on its compiled plan
+    (:mod:`tcpa.fitting.compiled`), on its plan with the effects' hooks (:mod:`tcpa.fitting.plan`)
+    and on the present path, timed in turn (the least of ``rounds`` rounds of ``calls`` calls
+    each, so that the ratios hold within a run); the time to finalize and compile the plan, and
+    the largest difference between the paths' residuals."""
+    objs = {}
+    for name in ("compiled", "plan", "present"):
+        obj, us = real_fit_objective()
+        obj.use_plan, obj.use_compiled = name != "present", name == "compiled"
+        t = time.perf_counter()
+        assert obj.path == {"present": "python"}.get(name, name)
+        objs[name] = (obj, time.perf_counter() - t)
+    best = {f"{n}_{k}": np.inf for n in objs for k in ("eval", "jac")}
+    for obj, _ in objs.values():  # warm every path
         obj.residuals(us[0])
         obj.residuals_many(us)
+    n_jac = max(1, calls // 10)
     for _ in range(rounds):
-        for name, obj in objs.items():
+        for name, (obj, _) in objs.items():
             t = time.perf_counter()
             for i in range(calls):
                 obj.residuals(us[i % len(us)])
             best[f"{name}_eval"] = min(best[f"{name}_eval"], (time.perf_counter() - t) / calls)
             t = time.perf_counter()
-            for _ in range(max(1, calls // 10)):
+            for _ in range(n_jac):
                 obj.residuals_many(us)
-            best[f"{name}_jac"] = min(best[f"{name}_jac"], (time.perf_counter() - t) / max(1, calls // 10))
+            best[f"{name}_jac"] = min(best[f"{name}_jac"], (time.perf_counter() - t) / n_jac)
+    ref = objs["present"][0].residuals_many(us)
     diff = max(
-        float(np.max(np.abs(a - b))) for a, b in zip(plan.residuals_many(us), present.residuals_many(us), strict=True)
+        float(np.max(np.abs(a - b)))
+        for name in ("compiled", "plan")
+        for a, b in zip(objs[name][0].residuals_many(us), ref, strict=True)
     )
-    return {
-        "path": plan.path,
-        "parameters": len(plan.names),
-        "equilibria": int(plan.loads.size),
-        "plan_evaluation_us": best["plan_eval"] * 1e6,
-        "present_evaluation_us": best["present_eval"] * 1e6,
-        "evaluation_speed_up": best["present_eval"] / best["plan_eval"],
-        "plan_jacobian_us": best["plan_jac"] * 1e6,
-        "present_jacobian_us": best["present_jac"] * 1e6,
-        "jacobian_speed_up": best["present_jac"] / best["plan_jac"],
-        "plan_jacobian_over_evaluation": best["plan_jac"] / best["plan_eval"],
-        "max_residual_difference": diff,
-    }
+    out: dict = {"parameters": len(us[0]), "equilibria": int(objs["present"][0].loads.size)}
+    for name in objs:
+        out[f"{name}_evaluation_us"] = best[f"{name}_eval"] * 1e6
+        out[f"{name}_jacobian_us"] = best[f"{name}_jac"] * 1e6
+    out["compiled_finalize_s"] = objs["compiled"][1]
+    out["plan_finalize_s"] = objs["plan"][1]
+    out["evaluation_speed_up"] = best["present_eval"] / best["compiled_eval"]
+    out["jacobian_speed_up"] = best["present_jac"] / best["compiled_jac"]
+    out["compiled_jacobian_over_evaluation"] = best["compiled_jac"] / best["compiled_eval"]
+    out["max_residual_difference"] = diff
+    return out
 
 
 def cold_start_cost() -> dict:
@@ -454,7 +457,7 @@ def floors(res: dict) -> list[dict]:
     ev = res["fit_evaluation"]
     check("fit evaluation: the plan's residuals against the present path's [-]", ev["max_residual_difference"], 0.0,
           above=False)  # fmt: skip
-    check("fit evaluation: the plan no slower than the present path (speed-up)", ev["evaluation_speed_up"], 1.0)
+    check("fit evaluation: the compiled plan against the present path (speed-up)", ev["evaluation_speed_up"], 1.5)
     loop = res["closed_loop"]
     check("closed loop: batched against step by step (speed-up)", loop["speed_up"], 2.0)
     check("closed loop: batched trajectory against step by step [-]", loop["max_difference"], 1e-10, above=False)
