@@ -7,8 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import CONFIGS, ROOT
+from test_effect_plugin import ExtraBending
 
 import tcpa
+from tcpa.effects import Option, Quantities, registered, scene_field
+from tcpa.effects.base import ProtocolEffect, RestEffect, SectionEffect, TemperatureLaw
 from tcpa.fitting.objective import Objective, free_parameters
 from tcpa.io.data import TensileData, read_tensile_csv
 from tcpa.scene import SceneError, load_scene
@@ -182,3 +185,103 @@ def test_an_objective_pickles_without_its_plan(dma):
     again = pickle.loads(pickle.dumps(obj))
     assert again._plan is None
     np.testing.assert_array_equal(again.residuals(u), before)
+
+
+# -- effects written outside the package: one of each kind a fit's evaluation asks --------------
+
+
+class _GainedForce(ProtocolEffect):
+    """A load cell read with a gain: the test records ``g F`` of a force ``F`` (a protocol
+    effect with a fitted value)."""
+
+    name = "force_gain"
+    fields = (scene_field("protocol.force_gain", float, 1.0, "-", "gain of the load cell", gt=0),)
+
+    def recorded_force(self, force, scene):
+        return scene.protocol.force_gain * np.asarray(force, dtype=float)
+
+
+class _ShiftedRest(RestEffect):
+    """The amorphous rest twist shifted by a fitted constant (a rest effect)."""
+
+    name = "rest_shift"
+    fields = (scene_field("material.rest_shift", float, 0.0, "rad/m", "shift of tau_0"),)
+
+    def rest_at(self, rest, scene, temperature):
+        out = rest.copy()
+        if "tau_0" in out:
+            out["tau_0"] = out["tau_0"] + scene.material.rest_shift
+        return out
+
+
+class _ScaledSection(SectionEffect):
+    """Every rigidity of the rod a fitted factor of its parts' (a section effect)."""
+
+    name = "scaled_section"
+    fields = (scene_field("material.section_factor", float, 1.0, "-", "rigidities of the rod over its parts'", gt=0),)
+
+    def section(self, scene, rig, specs):
+        return Quantities({k: scene.material.section_factor * v for k, v in rig.items()})
+
+
+class _FlooredLaw(TemperatureLaw):
+    """The linear law with each rigidity floored at a tenth of its T_ref value: a law that
+    branches on the values (``np.maximum``), which the trace cannot follow."""
+
+    name = "floored_softening"
+    law = "floored"
+    fields = (Option("model.softening_law", "floored", "linear, floored at a tenth"),)
+
+    def soften(self, scene, temperature, ref, specs):
+        dT = np.asarray(temperature, dtype=float) - scene.material.T_ref
+        out = ref.copy()
+        for name, spec in specs.items():
+            if spec.group in scene.model.softening:
+                slope = getattr(scene.material, f"{spec.group}_rigidity_slope")
+                out[name] = np.maximum(ref[name] + slope * dT, 0.1 * ref[name])
+        return out
+
+
+PLUGINS = {
+    # effect, its scene values, the fitted value and its bounds, the path its fit takes
+    "strain": (
+        ExtraBending,
+        {
+            "model.extra": ["extra_bending"],
+            "model.softening": ["bending", "amorphous", "cubic", "extra_bending"],
+            "material.extra_bending_rigidity": 7.5e-5,
+            "material.extra_bending_rigidity_slope": -4e-7,
+        },
+        ("material.extra_bending_rigidity", (1e-5, 2e-4)),
+        "compiled",
+    ),
+    "protocol": (_GainedForce, {"model.extra": ["force_gain"]}, ("protocol.force_gain", (0.8, 1.2)), "compiled"),
+    "rest": (_ShiftedRest, {"model.extra": ["rest_shift"]}, ("material.rest_shift", (-50.0, 50.0)), "compiled"),
+    "section": (
+        _ScaledSection,
+        {"model.extra": ["scaled_section"]},
+        ("material.section_factor", (0.5, 2.0)),
+        "compiled",
+    ),
+    "temperature": (
+        _FlooredLaw,
+        {"model.softening_law": "floored"},
+        ("material.bending_rigidity_slope", (-8e-6, 0.0)),
+        "plan",
+    ),
+}
+
+
+@pytest.mark.parametrize("kind", list(PLUGINS))
+def test_a_plugin_of_each_kind_runs_the_path_it_can(kind):
+    """A plugin effect of each kind, with a value of its own fitted: its hooks traced where they
+    can be (the compiled plan), else run on the plan; equal to the present path either way, and
+    the objective says which ran."""
+    cls, over, (name, bounds_), path = PLUGINS[kind]
+    with registered(cls):
+        scene = load_scene(CONFIGS / "dma.toml", {"boundary.axial": "displacement", "model.slack": True, **over})
+        data = read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", scene)
+        free = {name: bounds_, "protocol.slack": (0.0, 0.05), "geometry.initial_internal_twist": (0.0, 500.0)}
+        obj = Objective(scene, data, None, free=free)
+        left, ran = _same(obj, _units(3, 3, 7))
+        assert obj.path == path and ran == (path == "compiled")

@@ -108,7 +108,6 @@ class Traced:
     """A traced value (see the module docstring)."""
 
     __slots__ = ("name", "tape")
-    __array_priority__ = 1000  # numpy defers to it: a float array with it is an object array
 
     def __init__(self, tape: Tape, name: str):
         self.tape, self.name = tape, name
