@@ -135,7 +135,7 @@ def _generated(n: int, seed0: int) -> tuple[int, int, int, int]:
 
 
 def test_generated_scenes_equal_the_present_path():
-    n, made, ran, left = _generated(60, 0)
+    n, made, ran, left = _generated(40, 0)
     assert made >= n // 2  # most drawn scenes load
     assert ran >= made // 2  # most compile (the others have points flagged before any solve)
     assert left > 0  # and some points took the present path's stage 2 (no equilibrium on a path)

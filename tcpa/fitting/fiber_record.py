@@ -20,6 +20,7 @@ from tcpa.errors import DataError, SceneError
 from tcpa.fitting import cycles as cy
 from tcpa.fitting import free_end as fe
 from tcpa.io.data import TorsionData
+from tcpa.results.stage import Row
 
 __all__ = ["Analysis", "Prediction", "analyse", "check_moves", "predict"]
 
@@ -43,24 +44,41 @@ class Analysis:
     loops: list[dict] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
-    def table(self) -> list[dict]:
+    def table(self) -> list[FibreMechanismRow]:
         """One row per mechanism, as ``validate`` reports them: k, RMSE, % of the reversible
         range, AIC and its difference from the best, parameters at a bound, notes."""
         best_aic = min(f.aic for f in self.fits)
         return [
-            {
-                "mechanism": f.mechanism.name,
-                "k": f.k,
-                "rmse_rad": f.rmse_rad,
-                "pct_of_range": f.pct_of_range,
-                "aic": f.aic,
-                "delta_aic": f.aic - best_aic,
-                "at_bound": ", ".join(n.split(".")[-1] for n in f.at_bound) or "-",
-                "chosen": "yes" if f is self.best else "",
-                "notes": "; ".join(f.notes) or "-",
-            }
+            FibreMechanismRow(
+                f.mechanism.name,
+                f.k,
+                f.rmse_rad,
+                f.pct_of_range,
+                f.aic,
+                f.aic - best_aic,
+                ", ".join(n.split(".")[-1] for n in f.at_bound) or "-",
+                "yes" if f is self.best else "",
+                "; ".join(f.notes) or "-",
+            )
             for f in self.fits
         ]
+
+
+@dataclass
+class FibreMechanismRow(Row):
+    """One mechanism fitted to a fibre's record: its parameters k, RMSE [rad] and % of the
+    reversible range, AIC and its difference from the best, the parameters at a bound, whether
+    it was chosen, and notes."""
+
+    mechanism: str
+    k: int
+    rmse_rad: float
+    pct_of_range: float
+    aic: float
+    delta_aic: float
+    at_bound: str
+    chosen: str
+    notes: str
 
 
 def check_moves(data: TorsionData) -> None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -68,6 +69,34 @@ def check_writable(out: Path) -> None:
         raise PermissionError(f"{out}: the folder {probe} is not writable")
 
 
+class Row(Mapping):
+    """A typed row of a summary's table: a dataclass whose fields are its columns (units in the
+    names), read by attribute (``row.objective``) or, as a mapping, by column name
+    (``row["objective"]``, ``dict(row)``, a table printed or written column by column). A field
+    named after a Python keyword ends in ``_``; its column does not (``from_`` is "from")."""
+
+    def _columns(self) -> dict[str, str]:
+        """Column name -> field name, in the fields' order (made once per class)."""
+        cls = type(self)
+        held = cls.__dict__.get("_column_map")
+        if held is None:
+            held = {f.name.rstrip("_"): f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+            cls._column_map = held  # type: ignore[attr-defined]
+        return held
+
+    def __getitem__(self, key: str) -> Any:
+        name = self._columns().get(key)
+        if name is None:
+            raise KeyError(key)
+        return getattr(self, name)
+
+    def __iter__(self):
+        return iter(self._columns())
+
+    def __len__(self) -> int:
+        return len(self._columns())
+
+
 class Summary:
     """The base of a stage's typed summary: a dataclass of named quantities (units in the
     names), with :meth:`~tcpa.results.stage.Summary.as_dict` for tables and JSON."""
@@ -82,6 +111,8 @@ class Summary:
 
 
 def _plain(v: Any) -> Any:
+    if isinstance(v, Row):
+        return {k: _plain(x) for k, x in v.items()}
     if dataclasses.is_dataclass(v) and not isinstance(v, type):
         return {f.name: _plain(getattr(v, f.name)) for f in dataclasses.fields(v)}
     if isinstance(v, dict):

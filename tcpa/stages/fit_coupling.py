@@ -30,21 +30,39 @@ from tcpa.fitting.objective import CaseFit, Objective
 from tcpa.fitting.optuna_study import fit_paper, redact, worker_offset
 from tcpa.io.data import read_tensile_csv
 from tcpa.results.files import Dataset, file_sha256
-from tcpa.results.stage import StageResult, Summary
+from tcpa.results.stage import Row, StageResult, Summary
 from tcpa.scene.cases import ALL_CASES, case_overrides
 from tcpa.solver.status import failures
 
-__all__ = ["CouplingSummary", "fit_coupling", "two_state_data"]
+__all__ = ["CaseRow", "CouplingSummary", "fit_coupling", "two_state_data"]
+
+
+@dataclass
+class CaseRow(Row):
+    """One case fitted by one route: its objective, wall time [s], optuna trials and objective
+    evaluations, fitted parameters, the parameters at a bound, the fit's status and the path
+    that evaluated the objective."""
+
+    case: str
+    method: str
+    objective: float
+    wall_time_s: float
+    trials: int
+    evaluations: int
+    params: dict[str, float]
+    at_bound: list[str]
+    status: str
+    evaluation_path: str
 
 
 @dataclass
 class CouplingSummary(Summary):
-    """The best case of the fit, one row per case and route (its objective, RMSE, parameters),
-    what was measured (strain under force control, force under displacement control) and its
-    unit, and the wall time [s]."""
+    """The best case of the fit, one row per case and route (:class:`CaseRow`), what was
+    measured (strain under force control, force under displacement control) and its unit, and
+    the wall time [s]."""
 
     best_case: str
-    table: list[dict]
+    table: list[CaseRow]
     measured: str
     unit: str
     wall_time_s: float
@@ -111,9 +129,10 @@ def _fit_cases(
     return fits
 
 
-def _case_groups(fits, unit) -> tuple[dict, list[dict]]:
+def _case_groups(fits, unit) -> tuple[dict, list[CaseRow]]:
     """The result groups per case and route, and the summary table rows."""
-    groups, table = {}, []
+    groups: dict = {}
+    table: list[CaseRow] = []
     for c, per in fits.items():
         g = {}
         for m, f in per.items():
@@ -132,17 +151,9 @@ def _case_groups(fits, unit) -> tuple[dict, list[dict]]:
                 "evaluation_path": f.path,
             }
             table.append(
-                {
-                    "case": c,
-                    "method": m,
-                    "objective": f.objective,
-                    "wall_time_s": f.wall_time_s,
-                    "trials": f.trials,
-                    "evaluations": f.evaluations,
-                    "params": f.params,
-                    "at_bound": f.at_bound,
-                    "status": f.status,
-                }
+                CaseRow(
+                    c, m, f.objective, f.wall_time_s, f.trials, f.evaluations, f.params, f.at_bound, f.status, f.path
+                )
             )
         best_m = min(per, key=lambda m: per[m].objective)
         g["params"] = dict(per[best_m].params)

@@ -19,6 +19,7 @@ import numpy as np
 
 from tcpa.errors import DataError
 from tcpa.fitting import fiber_record
+from tcpa.fitting.fiber_record import FibreMechanismRow
 from tcpa.fitting.torsion import NAMES, fitted_names, linear_start, polish
 from tcpa.io.data import read_torsion_csv
 from tcpa.physics.fiber import StraightFiber
@@ -39,7 +40,7 @@ class FiberSummary(Summary):
     identified: str = "torque"
     #: Free-end records: the mechanisms compared (as validate reports them), the first heating,
     #: the drift and the loop per cycle, the reversible range [rad], the predicted fibres.
-    mechanisms: list[dict] = field(default_factory=list)
+    mechanisms: list[FibreMechanismRow] = field(default_factory=list)
     training: dict | None = None
     drift: list[dict] = field(default_factory=list)
     loops: list[dict] = field(default_factory=list)

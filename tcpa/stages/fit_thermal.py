@@ -28,7 +28,7 @@ import numpy as np
 from tcpa.errors import InputError
 from tcpa.fitting.selection import supported_best
 from tcpa.results.files import Dataset
-from tcpa.results.stage import StageResult, Summary
+from tcpa.results.stage import Row, StageResult, Summary
 from tcpa.solver.status import CONVERGED_STATUSES, failures
 from tcpa.thermal.baselines import fit_baselines
 from tcpa.thermal.identify import correlation_scale, fit_mechanism, mechanisms, simulate
@@ -51,7 +51,7 @@ class ThermalSummary(Summary):
     uncertainty: dict[str, float]
     derived: dict[str, float]
     derived_uncertainty: dict[str, float | None]
-    mechanisms: list[dict]
+    mechanisms: list[ThermalMechanismRow]
     best_mechanism: str
     runs: list[dict]
     baselines: dict[str, dict]
@@ -148,20 +148,37 @@ def choose(fits):
     return supported_best(admissible or fits, lambda f: f.aic, lambda f: f.success and not f.at_bound)
 
 
-def _mechanism_rows(fits) -> list[dict]:
+@dataclass
+class ThermalMechanismRow(Row):
+    """One mechanism fitted to the runs: its parameters k, AIC and its difference from the best,
+    BIC, the parameters at a bound, the hottest fibre temperature of its runs [C], the rank of
+    its sensitivities (of k) and the parameters they leave correlated."""
+
+    mechanism: str
+    k: int
+    aic: float
+    delta_aic: float
+    bic: float
+    at_bound: str
+    hottest_C: float
+    rank: str
+    correlated: str
+
+
+def _mechanism_rows(fits) -> list[ThermalMechanismRow]:
     best = min(f.aic for f in fits)
     return [
-        {
-            "mechanism": f.mechanism.name,
-            "k": f.k,
-            "aic": f.aic,
-            "delta_aic": f.aic - best,
-            "bic": f.bic,
-            "at_bound": ",".join(f.at_bound) or "-",
-            "hottest_C": f.hottest_C,
-            "rank": f"{f.identifiability.get('rank', '?')}/{f.identifiability.get('k', '?')}",
-            "correlated": f.identifiability.get("correlated", "") or "-",
-        }
+        ThermalMechanismRow(
+            f.mechanism.name,
+            f.k,
+            f.aic,
+            f.aic - best,
+            f.bic,
+            ",".join(f.at_bound) or "-",
+            f.hottest_C,
+            f"{f.identifiability.get('rank', '?')}/{f.identifiability.get('k', '?')}",
+            f.identifiability.get("correlated", "") or "-",
+        )
         for f in sorted(fits, key=lambda f: f.aic)
     ]
 

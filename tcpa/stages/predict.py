@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 from tcpa.results.stage import StageResult, Summary
-from tcpa.validation.apriori import a_priori
+from tcpa.validation.apriori import APrioriRow, a_priori
 
 __all__ = ["PredictSummary", "predict"]
 
@@ -23,7 +23,7 @@ class PredictSummary(Summary):
     """The a priori values with the field each came from, the protocol simulated, what it
     gives (the protocol stage's summary as a dict) and the notes."""
 
-    rows: list[dict]
+    rows: list[APrioriRow]
     protocol: str
     result: dict
     notes: list[str] = field(default_factory=list)

@@ -15,9 +15,9 @@ from tcpa.errors import InputError, SceneError
 from tcpa.io.data import read_tensile_csv
 from tcpa.parallel.executors import here_and_processes, processes
 from tcpa.results.files import Dataset
-from tcpa.results.stage import StageResult, Summary
+from tcpa.results.stage import Row, StageResult, Summary
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets, table, verdict
-from tcpa.validation.apriori import APrioriRung, a_priori, apriori_rung, single_fits, with_gap_closed
+from tcpa.validation.apriori import APrioriRung, SingleFit, a_priori, apriori_rung, single_fits, with_gap_closed
 
 __all__ = ["ValidateSummary", "apriori_table", "bound_caveat", "table", "validate"]
 
@@ -37,7 +37,24 @@ class ValidateSummary(Summary):
     notes: list[str] | None = None
 
 
-def apriori_table(rungs: list[APrioriRung]) -> list[dict]:
+@dataclass
+class APrioriTableRow(Row):
+    """One dataset's a priori rung: the RMSEs [N] nothing fitted, slack only, the direct fit and
+    the data's floor, the a priori over the direct fit, the same with the annealed stored twist,
+    and the bonded ply's a priori RMSE ("-" for a monocoil)."""
+
+    dataset: str
+    a_priori_N: float
+    slack_only_N: float
+    direct_fit_N: float
+    floor_N: float
+    a_priori_over_direct: float
+    annealed_a_priori_N: float
+    annealed_over_direct: float
+    ply_bonded_a_priori_N: float | str
+
+
+def apriori_table(rungs: list[APrioriRung]) -> list[APrioriTableRow]:
     """One row per dataset: the four RMSEs side by side [N] and the a priori over the direct fit.
 
     Parameters
@@ -47,7 +64,7 @@ def apriori_table(rungs: list[APrioriRung]) -> list[dict]:
 
     Returns
     -------
-    list of dict
+    list of APrioriTableRow
         The table's rows.
 
     Raises
@@ -56,22 +73,22 @@ def apriori_table(rungs: list[APrioriRung]) -> list[dict]:
         It only reads the rungs.
     """
     return [
-        {
-            "dataset": r.dataset,
-            "a_priori_N": r.apriori_N,
-            "slack_only_N": r.slack_only_N,
-            "direct_fit_N": r.direct_N,
-            "floor_N": r.floor_N,
-            "a_priori_over_direct": r.ratio,
-            "annealed_a_priori_N": r.annealed_N,
-            "annealed_over_direct": r.annealed_ratio,
-            "ply_bonded_a_priori_N": r.bonded_N if r.bonded_N is not None else "-",
-        }
+        APrioriTableRow(
+            r.dataset,
+            r.apriori_N,
+            r.slack_only_N,
+            r.direct_N,
+            r.floor_N,
+            r.ratio,
+            r.annealed_N,
+            r.annealed_ratio,
+            r.bonded_N if r.bonded_N is not None else "-",
+        )
         for r in rungs
     ]
 
 
-def _apriori_task(ds, data) -> tuple[APrioriRung | None, list[dict], str]:
+def _apriori_task(ds, data) -> tuple[APrioriRung | None, list[SingleFit], str]:
     """A dataset's a priori rung and its single-parameter fits, before any direct fit (a worker
     process's task; the rung's direct fit is set when it is known): (rung or None, fits, why
     there is none)."""

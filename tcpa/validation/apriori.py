@@ -23,6 +23,7 @@ Each value comes with the field it came from (:attr:`APriori.rows`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -30,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from tcpa.errors import SceneError
+from tcpa.results.stage import Row
 from tcpa.validation.bounds import LOSS_BOUNDS, mechanism_overrides
 from tcpa.validation.ply import rod_factors
 
@@ -107,12 +109,33 @@ def shear_modulus(scene, temperatures, E) -> tuple[float, ...]:
 
 
 @dataclass
+class APrioriRow(Row):
+    """One a priori value: the quantity (a dotted scene name, or a modulus), its value and
+    unit, and the field it came from."""
+
+    quantity: str
+    value: float
+    unit: str
+    from_: str
+
+
+@dataclass
+class SingleFit(Row):
+    """One parameter freed from the a priori scene: the RMSE [N] its fit reaches and the share of
+    the rung's gap to the direct fit it closes [%] (NaN until known)."""
+
+    parameter: str
+    rmse_N: float
+    closes_pct_of_gap: float = math.nan
+
+
+@dataclass
 class APriori:
     """The a priori scene, its values with the field each came from, its bonded-ply variant
     (None for a monocoil) and notes."""
 
     scene: Any
-    rows: list[dict] = field(default_factory=list)
+    rows: list[APrioriRow] = field(default_factory=list)
     bonded: Any | None = None
     notes: list[str] = field(default_factory=list)
 
@@ -139,7 +162,7 @@ def held_twist(scene) -> tuple[float, str]:
     raise SceneError("specimen: neither link nor inserted_twist recorded: tau_00 has no a priori value")
 
 
-def _rows(scene, law: str, v: dict) -> list[dict]:
+def _rows(scene, law: str, v: dict) -> list[APrioriRow]:
     """The a priori values with the field each came from."""
     sp = scene.specimen
     d, nu, lam, T_ref, T_hot = v["d"], v["nu"], v["lam"], v["T_ref"], v["T_hot"]
@@ -153,41 +176,36 @@ def _rows(scene, law: str, v: dict) -> list[dict]:
     plyc = f" x k_C = {k_C:.4g} (ply, slip limit)" if sp.fibers > 1 else ""
     lam_from = "specimen.crystallinity" if sp.crystallinity is not None else "material.crystallinity"
     return [
-        {"quantity": "E(T_ref)", "value": v["E_ref"], "unit": "Pa", "from": f"{mod_from} at {T_ref:g} C"},
-        {"quantity": f"E({T_hot:g} C)", "value": v["E_hot"], "unit": "Pa", "from": mod_from},
-        {
-            "quantity": "material.bending_rigidity",
-            "value": v["B"],
-            "unit": "N m^2",
-            "from": f"E I, d = {d * 1e3:g} mm{ply}",
-        },
-        {
-            "quantity": "material.torsional_rigidity",
-            "value": v["C"],
-            "unit": "N m^2",
-            "from": (
+        APrioriRow("E(T_ref)", v["E_ref"], "Pa", f"{mod_from} at {T_ref:g} C"),
+        APrioriRow(f"E({T_hot:g} C)", v["E_hot"], "Pa", mod_from),
+        APrioriRow("material.bending_rigidity", v["B"], "N m^2", f"E I, d = {d * 1e3:g} mm{ply}"),
+        APrioriRow(
+            "material.torsional_rigidity",
+            v["C"],
+            "N m^2",
+            (
                 f"G J, G from specimen.shear_modulus_curve at {T_ref:g} C{plyc}"
                 if sp.shear_modulus_curve is not None
                 else f"G J, G = E/2(1 + {nu:g}) (specimen.poisson){plyc}"
             ),
-        },
-        {"quantity": "material.crystallinity", "value": float(lam), "unit": "-", "from": lam_from},
-        {
-            "quantity": "material.bending_rigidity_slope",
-            "value": v["slope_B"],
-            "unit": "N m^2/C",
-            "from": f"secant of E(T), {T_ref:g}-{T_hot:g} C (loss {loss_B:.3f})",
-        },
-        {
-            "quantity": "material.amorphous_rigidity_slope",
-            "value": v["slope_C"],
-            "unit": "N m^2/C",
-            "from": f"secant of {'G' if sp.shear_modulus_curve is not None else 'E'}(T); the crystalline share "
+        ),
+        APrioriRow("material.crystallinity", float(lam), "-", lam_from),
+        APrioriRow(
+            "material.bending_rigidity_slope",
+            v["slope_B"],
+            "N m^2/C",
+            f"secant of E(T), {T_ref:g}-{T_hot:g} C (loss {loss_B:.3f})",
+        ),
+        APrioriRow(
+            "material.amorphous_rigidity_slope",
+            v["slope_C"],
+            "N m^2/C",
+            f"secant of {'G' if sp.shear_modulus_curve is not None else 'E'}(T); the crystalline share "
             f"holds (amorphous loss {loss_C:.3f})",
-        },
-        {"quantity": "geometry.initial_internal_twist", "value": v["tau00"], "unit": "rad/m", "from": v["tau_from"]},
-        {"quantity": "coupling.B_C1", "value": 0.0, "unit": "N m^2", "from": "none a priori"},
-        {"quantity": "protocol.slack", "value": 0.0, "unit": "-", "from": "none a priori"},
+        ),
+        APrioriRow("geometry.initial_internal_twist", v["tau00"], "rad/m", v["tau_from"]),
+        APrioriRow("coupling.B_C1", 0.0, "N m^2", "none a priori"),
+        APrioriRow("protocol.slack", 0.0, "-", "none a priori"),
     ]
 
 
@@ -303,8 +321,8 @@ class APrioriRung:
     bonded_N: float | None
     prediction: np.ndarray
     status: np.ndarray
-    rows: list[dict]
-    singles: list[dict] = field(default_factory=list)
+    rows: list[APrioriRow]
+    singles: list[SingleFit] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     #: RMSE [N] a priori with the stored twist an anneal leaves instead of the whole held twist
     #: (the specification, section 16, in the limit of an anneal long against t_r: the
@@ -370,26 +388,26 @@ def apriori_rung(name: str, scene, data, direct_N: float, *, singles: bool = Fal
     return rung
 
 
-def single_parameters(apriori_scene, data, rung: APrioriRung, *, starts: int = 8, seed: int = 0) -> list[dict]:
+def single_parameters(apriori_scene, data, rung: APrioriRung, *, starts: int = 8, seed: int = 0) -> list[SingleFit]:
     """One parameter at a time freed from the a priori scene (validate's bounds around it): the
     RMSE [N] each reaches and the share of the gap to the direct fit it closes, best first."""
     return with_gap_closed(single_fits(apriori_scene, data, starts=starts, seed=seed), rung)
 
 
-def single_fits(apriori_scene, data, *, starts: int = 8, seed: int = 0) -> list[dict]:
+def single_fits(apriori_scene, data, *, starts: int = 8, seed: int = 0) -> list[SingleFit]:
     """The fits of :func:`single_parameters` (parameter, RMSE [N]), best first: they need no
     direct fit, so they can run beside it."""
     from tcpa.validation.bounds import bounds
 
     box = bounds(apriori_scene, "microstructure", "normal")
     box.pop("geometry.initial_internal_twist", None)
-    out = [{"parameter": p, "rmse_N": _fit_only(apriori_scene, data, {p: b}, starts, seed)} for p, b in box.items()]
-    return sorted(out, key=lambda r: r["rmse_N"] if math.isfinite(r["rmse_N"]) else math.inf)
+    out = [SingleFit(p, _fit_only(apriori_scene, data, {p: b}, starts, seed)) for p, b in box.items()]
+    return sorted(out, key=lambda r: r.rmse_N if math.isfinite(r.rmse_N) else math.inf)
 
 
-def with_gap_closed(fits: list[dict], rung: APrioriRung) -> list[dict]:
+def with_gap_closed(fits: list[SingleFit], rung: APrioriRung) -> list[SingleFit]:
     """:func:`single_fits` rows with the share of the rung's gap each closes [%]."""
-    return [dict(r, closes_pct_of_gap=_closes(rung.apriori_N, r["rmse_N"], rung.direct_N)) for r in fits]
+    return [dataclasses.replace(r, closes_pct_of_gap=_closes(rung.apriori_N, r.rmse_N, rung.direct_N)) for r in fits]
 
 
 def _closes(apriori: float, reached: float, direct: float) -> float:
