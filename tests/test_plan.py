@@ -285,3 +285,33 @@ def test_a_plugin_of_each_kind_runs_the_path_it_can(kind):
         obj = Objective(scene, data, None, free=free)
         left, ran = _same(obj, _units(3, 3, 7))
         assert obj.path == path and ran == (path == "compiled")
+
+
+SHIPPED_COILS = ["coated-thread", "dma", "joule", "monocoil-1mm", "monocoil", "supercoil", "water"]
+
+
+@pytest.mark.parametrize("control", ["force", "displacement"])
+@pytest.mark.parametrize("name", SHIPPED_COILS)
+def test_every_shipped_coil_scene_equals_the_present_path(name, control):
+    """Each shipped coil scene under each axial control, fitted to SYNTHETIC rows of its own
+    model (two temperatures of its range, six loads each) with its rigidities, their slopes and
+    its stored twist free: the compiled plan against the present path."""
+    scene = load_scene(CONFIGS / f"{name}.toml", {"boundary.axial": control})
+    lo, hi = scene.temperature_range
+    T = np.repeat([lo, 0.5 * (lo + hi)], 6)
+    if control == "force":
+        load = np.tile(np.linspace(0.0, 0.05, 6), 2)
+        r = tcpa.equilibrium(scene, T, force=load)
+        data = TensileData(None, T, np.where(r.converged, r.strain, 0.0), load, "strain", "force_N")
+    else:
+        load = np.tile(np.linspace(0.0, 0.02, 6), 2)
+        r = tcpa.equilibrium(scene, T, strain=load)
+        data = TensileData(None, T, load, np.where(r.converged, r.force, 0.0), "force", "force_N")
+    m = scene.material
+    free = {
+        "material.bending_rigidity": (0.5 * m.bending_rigidity, 2.0 * m.bending_rigidity),
+        "material.torsional_rigidity": (0.5 * m.torsional_rigidity, 2.0 * m.torsional_rigidity),
+        "geometry.initial_internal_twist": (0.0, 2.0 * max(scene.geometry.initial_internal_twist, 100.0)),
+    }
+    obj = Objective(scene, data, None, free=free)
+    assert _same(obj, _units(len(free), 3, 11))[1]  # compiled

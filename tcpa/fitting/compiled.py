@@ -32,7 +32,7 @@ import numpy as np
 
 from tcpa.effects import assembly
 from tcpa.effects.base import Effect
-from tcpa.effects.trace import Tape, is_traced
+from tcpa.effects.trace import NotTraceable, Tape, is_traced
 from tcpa.physics.model import Model, muscle_strain
 from tcpa.solver.grid import clean_inputs, imposed_alpha, prepare_grid
 from tcpa.solver.params import GridParams, _stack
@@ -85,7 +85,11 @@ class Compiled:
         force, strain = (plan.loads, None) if fc else (None, np.zeros(plan.shape))
         g = prepare_grid(model, plan.T, force, strain, None, None, None, None, plan.shape, 1)
         p = self.problem = Problem(model)
-        if not clean_inputs(model, p, g, coupled=False):  # (clean without a coupling: clean with one)
+        try:  # whether the energy couples the internal twist, where no fitted value decides it
+            coupled = model.twist_coupled()
+        except NotTraceable:  # (a coupling constant fitted: clean without the coupling is clean with it)
+            coupled = False
+        if not clean_inputs(model, p, g, coupled=coupled):
             raise TypeError("the fixed inputs leave points a status before the solve")
         if not fc and _traced(g.rest.alpha_0):
             raise TypeError("the gauge helix angle follows a free value")
