@@ -118,6 +118,12 @@ def test_doctor_says_what_is_installed():
     assert "kernel cache:" in r.output and "extra dask:" in r.output and "effects: bending" in r.output
 
 
+def test_doctor_warm_says_which_path_a_fit_takes():
+    r = runner.invoke(app, ["doctor", "--warm"])
+    assert r.exit_code == 0, r.output
+    assert "fit evaluation: compiled (the DMA scene's case B2 fit" in r.output
+
+
 def test_a_table_of_rows_with_different_keys_shows_every_column(capsys):
     from tcpa_cli.render import print_table
 

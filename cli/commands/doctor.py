@@ -54,6 +54,8 @@ def doctor_cmd(
         )
     state = "compiled" if compiled(path) else "not compiled yet (the first solve, or doctor --warm, compiles it)"
     typer.echo(f"kernel: {path.name}: {state}")
+    unchecked = "compiled plans where the effects' hooks trace (--warm checks one)"
+    typer.echo(f"fit evaluation: {_fit_path() if warm else unchecked}")
     threads = os.environ.get("NUMBA_NUM_THREADS")
     typer.echo(
         f"threads: {threads or os.cpu_count()} kernel threads (NUMBA_NUM_THREADS={threads or 'unset'}), "
@@ -65,3 +67,20 @@ def doctor_cmd(
         typer.echo(f"plugin not loaded: {err}")
     for extra, module in EXTRAS.items():
         typer.echo(f"extra {extra}: {'installed' if importlib.util.find_spec(module) else 'not installed'}")
+
+
+def _fit_path() -> str:
+    """Which path a fit on the bundled DMA scene (case B2, its SYNTHETIC record) evaluates on,
+    and what finalizing its plan took."""
+    import time
+
+    from tcpa.fitting.objective import Objective
+    from tcpa.io.data import read_tensile_csv
+    from tcpa.io.paths import bundled_scene, experiments_dir
+    from tcpa.scene import load_scene
+
+    scene = load_scene(bundled_scene("dma.toml"))
+    obj = Objective(scene, read_tensile_csv(experiments_dir() / "synthetic-dma-B2.csv", scene), "B2")
+    t0 = time.perf_counter()
+    path = obj.path
+    return f"{path} (the DMA scene's case B2 fit; its plan finalized in {1e3 * (time.perf_counter() - t0):.1f} ms)"
