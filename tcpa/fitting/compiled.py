@@ -9,8 +9,9 @@ kernel's rows that depend on them (one value, or one per temperature), the rigid
 check over the range and at the data's temperatures, and the linking rate. Every other row is a
 number found once. An evaluation then is
 
-1. the free values (:meth:`Objective.params`, :meth:`Objective.scene_values`) written into the
-   plan's scene (what the protocol effects read) and passed to the generated function;
+1. the free values (:meth:`~tcpa.fitting.objective.Objective.params`,
+   :meth:`~tcpa.fitting.objective.Objective.scene_values`) written into the plan's scene (what
+   the protocol effects read) and passed to the generated function;
 2. the rules checked on its numbers (:func:`~tcpa.effects.assembly.nonpositive`): a broken one
    is every row's penalty; a value the statuses before a solve would flag (a rigidity not
    positive at a data temperature, a non-finite linking rate, an inadmissible strain) sends the
@@ -21,7 +22,7 @@ number found once. An evaluation then is
 The generated function replays the hooks' own operations in their order, so its rows are the
 hooks' bit for bit, and the compiled plan's residuals equal the plan's and the present path's
 (tests/test_plan.py). A hook that branches on a free value cannot be traced: that objective
-evaluates on the plan (:attr:`Objective.path` says which ran).
+evaluates on the plan (:attr:`~tcpa.fitting.objective.Objective.path` says which ran).
 """
 
 from __future__ import annotations
@@ -207,7 +208,7 @@ class Compiled:
         return values
 
     def predict(self, params: dict[str, float], status: bool = True):
-        """What :meth:`Plan.predict` returns at ``params``, the kernel's rows from the generated
+        """What :meth:`~tcpa.fitting.plan.Plan.predict` returns at ``params``, the kernel's rows from the generated
         function."""
         plan = self.plan
         self.evaluations += 1
@@ -220,7 +221,7 @@ class Compiled:
         return self._finish(params, o, rows[2], status)
 
     def bound(self, params: dict[str, float], max_iter: int):
-        """What :meth:`Objective.predict` returns with ``exact=False`` at ``params`` (the
+        """What :meth:`~tcpa.fitting.objective.Objective.predict` returns with ``exact=False`` at ``params`` (the
         warm-started paths alone, at most ``max_iter`` Newton iterations a point, each path up to
         its first point not plainly converged), or None where the statuses before a solve
         would flag a point (the present path computes those)."""
@@ -238,7 +239,7 @@ class Compiled:
         return plan.rows(ok, o.force, strain), o.status[plan.obj.gather]
 
     def value_above(self, params: dict[str, float], cap: float) -> tuple[float, bool] | None:
-        """What :meth:`Objective.value_above` returns at ``params`` (the value, or a lower bound
+        """What :meth:`~tcpa.fitting.objective.Objective.value_above` returns at ``params`` (the value, or a lower bound
         above ``cap`` from only the stages needed to show it), or None where the statuses before a
         solve would flag a point (the present path computes those)."""
         plan, obj = self.plan, self.plan.obj

@@ -4,10 +4,13 @@ residuals without a scene copy, a pydantic object or a result object per evaluat
 :class:`Plan` is built from an :class:`~tcpa.fitting.objective.Objective` (its *finalize*
 boundary, as a simulator is finalized before its loop): the scene under the data's axial
 control, its effects, the grid of the data's temperatures and loads, the statuses that do not
-depend on the parameters, and the kernel's problem are found there, once. An evaluation then
+depend on the parameters, and the kernel's problem are found there, once; and, where the
+effects' hooks can be traced, its compiled form (:mod:`tcpa.fitting.compiled`), which an
+evaluation then takes. Without it, an evaluation (:meth:`Plan.evaluate`)
 
 1. writes the parameter vector's scene values into the plan's own copy of the scene (plain
-   attribute writes: the values stay within their bounds, checked at the finalize boundary);
+   attribute writes, as the present path's copy skips the field checks: the values stay within
+   their bounds);
 2. asks the effects' rules (:func:`~tcpa.effects.assembly.rules_broken`): a broken rule is a
    flag, the penalty of every row, never an exception;
 3. builds the model of those values (the effects' rigidities and rest constants) and the
@@ -18,10 +21,10 @@ depend on the parameters, and the kernel's problem are found there, once. An eva
    points take.
 
 Every number it computes is computed by the same functions, in the same order, as the present
-path (:meth:`Objective._predict`), so its residuals equal that path's bit for bit
-(tests/test_plan.py, on every shipped fit's objective and on generated ones). A scene whose
-structure a plan does not hold (a freed value that switches an effect, a boundary condition or
-a table that is no number) runs the present path; :attr:`Objective.path` says which ran.
+path, so its residuals equal that path's bit for bit (tests/test_plan.py, on every shipped
+fit's objective and on generated ones). A scene whose structure a plan does not hold (a freed
+value that switches an effect, a boundary condition or a table that is no number) runs the
+present path; :attr:`~tcpa.fitting.objective.Objective.path` says which ran.
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ from tcpa.solver.result import DEFAULT_TOL
 __all__ = ["Plan", "PlanUnavailable", "plan_for"]
 
 #: Points in the first call of the re-solves of the points a path leaves (doubling: 4096,
-#: 8192, ...; :func:`~tcpa.fitting.objective.path_stages`, :meth:`Plan.predict`).
+#: 8192, ...; :func:`~tcpa.fitting.objective.path_stages`, :meth:`~tcpa.fitting.plan.Plan.predict`).
 FALLBACK_CHUNK = 4096
 
 
@@ -121,8 +124,8 @@ class Plan:
 
     def predict(self, params: dict[str, float], status: bool = True):
         """Per data row, the recorded quantity at ``params`` (NaN where a point has no
-        equilibrium) and, when ``status``, the point's :class:`~tcpa.solver.Status`: what
-        :meth:`Objective.predict` returns, computed on the compiled plan where there is one
+        equilibrium) and, when ``status``, the point's :class:`~tcpa.solver.status.Status`: what
+        :meth:`~tcpa.fitting.objective.Objective.predict` returns, computed on the compiled plan where there is one
         (:mod:`tcpa.fitting.compiled`), else by :meth:`evaluate`."""
         if self.compiled is not None:
             return self.compiled.predict(params, status)
