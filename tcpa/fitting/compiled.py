@@ -35,7 +35,7 @@ from tcpa.effects import assembly
 from tcpa.effects.base import Effect
 from tcpa.effects.trace import NotTraceable, Tape, is_traced
 from tcpa.physics.model import Model, muscle_strain
-from tcpa.solver.grid import clean_inputs, imposed_alpha, prepare_grid
+from tcpa.solver.grid import alpha_of_sine, clean_inputs, gauge_sine, prepare_grid
 from tcpa.solver.params import GridParams, _stack
 from tcpa.solver.problem import Problem, run_kernel
 from tcpa.solver.result import DEFAULT_TOL
@@ -188,10 +188,10 @@ class Compiled:
         loads, afix = plan.loads, None
         if not plan.force_control:
             loads = muscle_strain(plan.protocols, plan.scene, plan.loads)
-            s = np.sin(self.gauge_alpha) * (1.0 + loads)
+            s = gauge_sine(self.gauge_alpha, loads)
             if not np.isfinite(loads).all() or ((s <= 0) | (s >= 1)).any():
                 return "plan", None
-            afix = np.broadcast_to(imposed_alpha(self.gauge_alpha, loads), (self.G, self.S)).ravel()
+            afix = np.broadcast_to(alpha_of_sine(s), (self.G, self.S)).ravel()  # (finite: no invalid)
         group = self.group.copy()
         group[self._gr, self._gk] = out[self.n_const : self.n_rows]
         return "ok", (out[: self.n_const], group, loads, afix)

@@ -189,7 +189,17 @@ def prepare_grid(
 def imposed_alpha(gauge_alpha, strain) -> np.ndarray:
     """The helix angle [rad] a strain imposes from the gauge state's angle (NaN where none)."""
     with np.errstate(invalid="ignore"):
-        return np.arcsin(np.clip(np.sin(gauge_alpha) * (1.0 + strain), -1, 1))
+        return alpha_of_sine(gauge_sine(gauge_alpha, strain))
+
+
+def gauge_sine(gauge_alpha, strain) -> np.ndarray:
+    """sin(alpha) a strain imposes from the gauge state's angle (admissible inside 0 .. 1)."""
+    return np.sin(gauge_alpha) * (1.0 + strain)
+
+
+def alpha_of_sine(s) -> np.ndarray:
+    """The helix angle [rad] of the sine ``s`` (clipped to -1 .. 1; NaN stays NaN)."""
+    return np.arcsin(np.clip(s, -1, 1))
 
 
 def prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix=None):
@@ -266,8 +276,7 @@ def _impossible(model: Model, p: Problem, g: Grid, coupled: bool | None = None) 
 
 def _gauge_sine(g: Grid, gauge_alpha, load) -> np.ndarray:
     """sin(alpha) the strain ``load`` imposes from the gauge state (admissible inside 0 .. 1)."""
-    ga = g.rest.alpha_0 if gauge_alpha is None else float(gauge_alpha)
-    return np.sin(ga) * (1.0 + load)
+    return gauge_sine(g.rest.alpha_0 if gauge_alpha is None else float(gauge_alpha), load)
 
 
 def pack_grid(p: Problem, g: Grid) -> GridParams:
