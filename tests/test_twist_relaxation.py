@@ -215,3 +215,18 @@ def test_a_held_twist_relaxes_each_term_on_its_own():
         0.6 * (1 - math.exp(-I)) + 0.4 * (1 - math.exp(-I / 0.1)), rel=1e-14
     )
     assert R.relaxed_fraction(I) == pytest.approx(1 - math.exp(-I), rel=1e-14)
+
+
+def test_the_steps_products_are_the_loops():
+    """The recursive doubling of tcpa.effects.twist_relaxation.step_products against the plain
+    loop of 2x2 products (an independent computation), on random contraction steps."""
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 3, 7, 64, 1000, 3861):
+        a, t_r, dt = rng.uniform(0, 0.99, n), 10 ** rng.uniform(-1, 5, n), rng.uniform(0, 5, n)
+        E = R.spectrum_matrices(a, t_r, dt, (0.6, 0.4), (1.0, 0.03))
+        P, want = np.eye(2), np.empty((n, 2, 2))
+        for k in range(n):
+            P = E[k] @ P
+            want[k] = P
+        got = np.stack([np.stack(R.step_products(E)[:2], -1), np.stack(R.step_products(E)[2:], -1)], -2)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)

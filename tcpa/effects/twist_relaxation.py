@@ -34,6 +34,7 @@ __all__ = [
     "law_spectrum",
     "relaxed_fraction",
     "spectrum_matrices",
+    "step_products",
     "held_relaxation",
     "ramp_decay",
     "relaxation_time",
@@ -163,6 +164,21 @@ def spectrum_matrices(a, t_r, dt, weights, ratios) -> np.ndarray:
     return np.where(close[:, None, None], met, split)
 
 
+def step_products(E: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The products ``P_k = E_k E_(k-1) ... E_0`` of a sequence of 2x2 steps ``E`` (n, 2, 2),
+    as their four entries (each (n,)): by recursive doubling (``P_k <- P_k P_(k-s)`` for
+    ``s = 1, 2, 4, ...``), log2(n) array operations instead of n products in a loop. The
+    products associate differently from the loop's, within a few ulps times log2(n) of it."""
+    a, b, c, d = (np.array(E[:, i, j]) for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)))
+    s = 1
+    while s < a.size:
+        a0, b0, c0, d0 = a[:-s], b[:-s], c[:-s], d[:-s]
+        a1, b1, c1, d1 = a[s:], b[s:], c[s:], d[s:]
+        a[s:], b[s:], c[s:], d[s:] = (a1 * a0 + b1 * c0, a1 * b0 + b1 * d0, c1 * a0 + d1 * c0, c1 * b0 + d1 * d0)
+        s *= 2
+    return a, b, c, d
+
+
 def free_end_spectrum(m_0, time, C, C_am, t_r, weights, ratios) -> np.ndarray:
     """The mismatch ``M = sum_k w_k m_k`` of a free end carried along a record with a spectrum
     of relaxation times (``lambda_k t_r``; section 16): every term from ``m_0``, each interval
@@ -175,13 +191,9 @@ def free_end_spectrum(m_0, time, C, C_am, t_r, weights, ratios) -> np.ndarray:
     m = np.full(w.size, float(m_0))
     out = np.empty(time.size)
     out[0] = w @ m
-    if w.size == 2:  # two terms: the products in floats (a record is thousands of samples)
-        m1, m2 = float(m[0]), float(m[1])
-        e = E.reshape(-1, 4).tolist()
-        w1, w2 = float(w[0]), float(w[1])
-        for k, (e11, e12, e21, e22) in enumerate(e, start=1):
-            m1, m2 = e11 * m1 + e12 * m2, e21 * m1 + e22 * m2
-            out[k] = w1 * m1 + w2 * m2
+    if w.size == 2:  # two terms: every sample's product of the steps before it, at once
+        p11, p12, p21, p22 = step_products(E)
+        out[1:] = float(m_0) * (w[0] * (p11 + p12) + w[1] * (p21 + p22))
         return out
     for k in range(E.shape[0]):
         m = E[k] @ m
