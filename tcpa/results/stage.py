@@ -73,28 +73,47 @@ class Row(Mapping):
     """A typed row of a summary's table: a dataclass whose fields are its columns (units in the
     names), read by attribute (``row.objective``) or, as a mapping, by column name
     (``row["objective"]``, ``dict(row)``, a table printed or written column by column). A field
-    named after a Python keyword ends in ``_``; its column does not (``from_`` is "from")."""
+    named after a Python keyword ends in ``_``; its column does not (``from_`` is "from"). A
+    field declared with :func:`columns` holds a mapping of columns named by the data (one per
+    temperature, per baseline): they stand in its place, in their order."""
 
-    def _columns(self) -> dict[str, str]:
-        """Column name -> field name, in the fields' order (made once per class)."""
+    def _columns(self) -> dict[str, tuple[str, str | None]]:
+        """Column name -> (field name, key in it or None), in the fields' order."""
         cls = type(self)
-        held = cls.__dict__.get("_column_map")
-        if held is None:
-            held = {f.name.rstrip("_"): f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-            cls._column_map = held  # type: ignore[attr-defined]
-        return held
+        fixed = cls.__dict__.get("_fixed_columns")
+        if fixed is None:
+            fixed = tuple(
+                (f.name, bool(f.metadata.get("columns")))
+                for f in dataclasses.fields(cls)  # type: ignore[arg-type]
+            )
+            cls._fixed_columns = fixed  # type: ignore[attr-defined]
+        out: dict[str, tuple[str, str | None]] = {}
+        for name, spread in fixed:
+            if spread:
+                out.update({k: (name, k) for k in getattr(self, name)})
+            else:
+                out[name.rstrip("_")] = (name, None)
+        return out
 
     def __getitem__(self, key: str) -> Any:
-        name = self._columns().get(key)
-        if name is None:
+        where = self._columns().get(key)
+        if where is None:
             raise KeyError(key)
-        return getattr(self, name)
+        name, inner = where
+        v = getattr(self, name)
+        return v if inner is None else v[inner]
 
     def __iter__(self):
         return iter(self._columns())
 
     def __len__(self) -> int:
         return len(self._columns())
+
+
+def columns() -> Any:
+    """A :class:`Row` field of columns named by the data (a ``dict``, default empty): each of its
+    entries is a column of the row, in its place."""
+    return field(default_factory=dict, metadata={"columns": True})
 
 
 class Summary:

@@ -24,7 +24,7 @@ from tcpa.fitting.torsion import NAMES, fitted_names, linear_start, polish
 from tcpa.io.data import read_torsion_csv
 from tcpa.physics.fiber import StraightFiber
 from tcpa.results.files import Dataset, Timer
-from tcpa.results.stage import StageResult, Summary
+from tcpa.results.stage import Row, StageResult, Summary
 
 __all__ = ["NAMES", "FiberSummary", "fit_fiber"]
 
@@ -45,7 +45,7 @@ class FiberSummary(Summary):
     drift: list[dict] = field(default_factory=list)
     loops: list[dict] = field(default_factory=list)
     range_rad: float = float("nan")
-    predictions: list[dict] = field(default_factory=list)
+    predictions: list[FibrePredictionRow] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
 
@@ -174,19 +174,36 @@ def _data_group(data) -> dict:
     return group
 
 
-def _prediction_rows(preds) -> list[dict]:
+@dataclass
+class FibrePredictionRow(Row):
+    """Another fibre predicted with the fitted law: its stored twist (predicted and from its own
+    direct fit) [rad/m], the RMSE [rad] and % of its reversible range of the prediction and of
+    the direct fit, its range [rad], and where its stored twist came from."""
+
+    fibre: str
+    tau_00_rad_per_m: float
+    tau_00_direct_rad_per_m: float
+    rmse_rad: float
+    pct_of_range: float
+    direct_rmse_rad: float
+    direct_pct_of_range: float
+    range_rad: float
+    tau_00_from: str
+
+
+def _prediction_rows(preds) -> list[FibrePredictionRow]:
     return [
-        {
-            "fibre": p.name,
-            "tau_00_rad_per_m": float(p.params["torsion_test.initial_internal_twist"]),
-            "tau_00_direct_rad_per_m": float(p.direct.params["torsion_test.initial_internal_twist"]),
-            "rmse_rad": p.rmse_rad,
-            "pct_of_range": p.pct_of_range,
-            "direct_rmse_rad": p.direct.rmse_rad,
-            "direct_pct_of_range": p.direct.pct_of_range,
-            "range_rad": p.range_rad,
-            "tau_00_from": p.tau_00_source,
-        }
+        FibrePredictionRow(
+            p.name,
+            float(p.params["torsion_test.initial_internal_twist"]),
+            float(p.direct.params["torsion_test.initial_internal_twist"]),
+            p.rmse_rad,
+            p.pct_of_range,
+            p.direct.rmse_rad,
+            p.direct.pct_of_range,
+            p.range_rad,
+            p.tau_00_source,
+        )
         for p in preds
     ]
 

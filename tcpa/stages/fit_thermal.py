@@ -28,7 +28,7 @@ import numpy as np
 from tcpa.errors import InputError
 from tcpa.fitting.selection import supported_best
 from tcpa.results.files import Dataset
-from tcpa.results.stage import Row, StageResult, Summary
+from tcpa.results.stage import Row, StageResult, Summary, columns
 from tcpa.solver.status import CONVERGED_STATUSES, failures
 from tcpa.thermal.baselines import fit_baselines
 from tcpa.thermal.identify import correlation_scale, fit_mechanism, mechanisms, simulate
@@ -53,7 +53,7 @@ class ThermalSummary(Summary):
     derived_uncertainty: dict[str, float | None]
     mechanisms: list[ThermalMechanismRow]
     best_mechanism: str
-    runs: list[dict]
+    runs: list[RunRow]
     baselines: dict[str, dict]
     at_bound: list[str]
     all_converged: bool
@@ -94,7 +94,30 @@ def _derived(scene, best) -> tuple[dict, dict]:
     return d, s
 
 
-def _run_report(record, role: str, pred: dict, baselines: dict, quantity: str, R_0: float) -> tuple[dict, dict]:
+@dataclass
+class RunRow(Row):
+    """One run, fitted or predicted: its label, role ("fit" or "predict"), the quantity it
+    records, the model's RMSE, the run's peak, the hottest fibre temperature [C], the model's
+    RMSE as % of the peak, each baseline's RMSE and % of the peak (columns ``rmse_<baseline>``,
+    ``<baseline>_pct_of_peak``), the heating and cooling time constants of the data, the model
+    and each baseline [s] (``tau_heat_<who>_s``, ``tau_cool_<who>_s``), a note on them, what
+    kind of held-out run it is ("" when fitted) and its test."""
+
+    run: str
+    role: str
+    quantity: str
+    rmse_model: float
+    peak: float
+    hottest_C: float
+    model_pct_of_peak: float = math.nan
+    baselines: dict = columns()
+    time_constants: dict = columns()
+    note: str = ""
+    held: str = ""
+    test: str = ""
+
+
+def _run_report(record, role: str, pred: dict, baselines: dict, quantity: str, R_0: float) -> tuple[RunRow, dict]:
     """Errors and time constants of one run (data, model, each baseline), and its datasets."""
     y = record.values[quantity]
     m = pred[quantity]
@@ -102,14 +125,14 @@ def _run_report(record, role: str, pred: dict, baselines: dict, quantity: str, R
     peak = float(np.max(np.abs(y - y0)))
     ok = np.isfinite(m)
     pct = lambda e: 100 * e / peak if peak > 0 else math.nan  # noqa: E731
-    row = {
-        "run": record.label,
-        "role": role,
-        "quantity": quantity,
-        "rmse_model": float(np.sqrt(np.mean((m[ok] - y[ok]) ** 2))) if ok.all() else math.nan,
-        "peak": peak,
-        "hottest_C": float(np.nanmax(pred["temperature_model"])),
-    }
+    row = RunRow(
+        record.label,
+        role,
+        quantity,
+        float(np.sqrt(np.mean((m[ok] - y[ok]) ** 2))) if ok.all() else math.nan,
+        peak,
+        float(np.nanmax(pred["temperature_model"])),
+    )
     groups: dict[str, Any] = {
         "time": Dataset(record.time, "s"),
         "input": Dataset(record.input, record.input_column),
@@ -122,18 +145,18 @@ def _run_report(record, role: str, pred: dict, baselines: dict, quantity: str, R
         groups[f"data_std_{quantity}"] = Dataset(record.std[quantity], _UNITS[quantity])
     tc = {"data": heating_cooling(record.time, y, record.t_on, record.t_off)}
     tc["model"] = heating_cooling(record.time, m, record.t_on, record.t_off)
-    row["model_pct_of_peak"] = pct(row["rmse_model"])
+    row.model_pct_of_peak = pct(row.rmse_model)
     for name, fit in baselines.items():
         key = _slug(name)
         b = fit.predict(record, quantity, R_0)
-        row[f"rmse_{key}"] = float(np.sqrt(np.mean((b - y) ** 2)))
-        row[f"{key}_pct_of_peak"] = pct(row[f"rmse_{key}"])
+        row.baselines[f"rmse_{key}"] = float(np.sqrt(np.mean((b - y) ** 2)))
+        row.baselines[f"{key}_pct_of_peak"] = pct(row.baselines[f"rmse_{key}"])
         groups[f"{key}_{quantity}"] = Dataset(b, _UNITS[quantity])
         tc[key] = heating_cooling(record.time, b, record.t_on, record.t_off)
     for who, v in tc.items():
-        row[f"tau_heat_{who}_s"] = v["heating_s"]
-        row[f"tau_cool_{who}_s"] = v["cooling_s"]
-    row["note"] = tc["data"]["note"]
+        row.time_constants[f"tau_heat_{who}_s"] = v["heating_s"]
+        row.time_constants[f"tau_cool_{who}_s"] = v["cooling_s"]
+    row.note = tc["data"]["note"]
     groups.update({k: v for k, v in row.items() if isinstance(v, (int, float, str))})
     return row, groups
 
@@ -238,11 +261,9 @@ def _reports(final, best, fitted, held, R_0):
         for r, pred in zip(recs, preds, strict=True):
             q = _primary(r)
             row, groups = _run_report(r, role, pred, by_q.get(q, {}), q, R_0)
-            row["held"] = (
-                "" if role == "fit" else "across tests" if r.test not in tests else _held_kind(_level(r), levels)
-            )
-            row["test"] = groups["test"] = r.test
-            groups["held"] = row["held"]
+            row.held = "" if role == "fit" else "across tests" if r.test not in tests else _held_kind(_level(r), levels)
+            row.test = groups["test"] = r.test
+            groups["held"] = row.held
             rows.append(row)
             runs[f"{role}_{_slug(r.name)}"] = groups
     several = len(by_q) > 1

@@ -20,7 +20,7 @@ from tcpa.errors import InputError
 from tcpa.io.data import read_tensile_csv
 from tcpa.parallel.executors import here_and_processes, processes, wait_for_any
 from tcpa.results.files import Dataset
-from tcpa.results.stage import StageResult, Summary
+from tcpa.results.stage import Row, StageResult, Summary, columns
 from tcpa.validation import MECHANISMS, READINGS, RealDataset, ValidationFit, fit_one, shipped_datasets
 from tcpa.validation.bounds import mechanism_overrides, tau00_from_link
 from tcpa.validation.ply import as_ply
@@ -35,8 +35,8 @@ class TransferSummary(Summary):
     the source's winning mechanism per reading, the isobaric stroke the monocoil's fit predicts,
     every transfer in full, and the monocoil's test temperatures [C]."""
 
-    rows: list[dict]
-    ply_fits: list[dict]
+    rows: list[TransferRow]
+    ply_fits: list[PlyFitRow]
     winners: dict[str, str]
     isobaric: dict
     transfers: list[Transfer]
@@ -61,22 +61,55 @@ def _fit(ds, scene, data, mech, reading, starts, seed) -> ValidationFit:
     return fit_one(ds, scene, data, mech, reading, starts=starts, seed=seed, heldout=False)
 
 
-def _row(r: Transfer) -> dict:
+@dataclass
+class TransferRow(Row):
+    """One transfer (reading x slip limit): the source's RMSE [N], the target's direct fit and
+    its RMSE per temperature, the transferred prediction with only the slack fitted and per
+    temperature, the RMSE at the end of the ladder with the parameters it freed, and whether the
+    transfer met its goal."""
+
+    transfer: str
+    reading: str
+    mechanism: str
+    limit: str
+    source_N: float
+    direct_N: float
+    direct_per_T: dict = columns()
+    slack_only_N: float = math.nan
+    slack_only_per_T: dict = columns()
+    final_N: float = math.nan
+    freed: str = "-"
+    met: str = "no"
+
+
+@dataclass
+class PlyFitRow(Row):
+    """The target fitted directly as a ply of fibres under one slip limit: its RMSE [N] and the
+    parameters at a bound."""
+
+    reading: str
+    mechanism: str
+    limit: str
+    rmse_N: float
+    at_bound: str
+
+
+def _row(r: Transfer) -> TransferRow:
     first, last = r.rungs[0].score, r.rungs[-1]
-    row = {
-        "transfer": f"{r.source} -> {r.target}",
-        "reading": r.reading,
-        "mechanism": r.mechanism,
-        "limit": r.limit,
-        "source_N": r.source_rmse_N,
-        "direct_N": r.direct.rmse_N,
-    }
-    row.update({f"direct_{t}C": v for t, v in r.direct.rmse_per_T.items()})
-    row["slack_only_N"] = first.rmse_N
-    row.update({f"slack_only_{t}C": v for t, v in first.rmse_per_T.items()})
-    row.update({"final_N": last.score.rmse_N, "freed": ", ".join(n.split(".")[-1] for n in last.freed) or "-"})
-    row["met"] = "yes" if r.met else "no"
-    return row
+    return TransferRow(
+        f"{r.source} -> {r.target}",
+        r.reading,
+        r.mechanism,
+        r.limit,
+        r.source_rmse_N,
+        r.direct.rmse_N,
+        {f"direct_{t}C": v for t, v in r.direct.rmse_per_T.items()},
+        first.rmse_N,
+        {f"slack_only_{t}C": v for t, v in first.rmse_per_T.items()},
+        last.score.rmse_N,
+        ", ".join(n.split(".")[-1] for n in last.freed) or "-",
+        "yes" if r.met else "no",
+    )
 
 
 def _group(r: Transfer, data) -> dict:
@@ -104,17 +137,11 @@ def _group(r: Transfer, data) -> dict:
     return g
 
 
-def _ply_fit(target, data, mech, reading, limit, starts, seed) -> dict:
+def _ply_fit(target, data, mech, reading, limit, starts, seed) -> PlyFitRow:
     """The target fitted directly as a ply of fibres under one slip limit (a worker's task): are
     its rigidities still at a bound?"""
     f = _fit(target, as_ply(target.scene, limit), data, mech, reading, starts, seed)
-    return {
-        "reading": reading,
-        "mechanism": mech,
-        "limit": limit,
-        "rmse_N": f.rmse_N,
-        "at_bound": ", ".join(f.at_bound) or "-",
-    }
+    return PlyFitRow(reading, mech, limit, f.rmse_N, ", ".join(f.at_bound) or "-")
 
 
 def _temperatures(src, dst) -> tuple[float, float]:
