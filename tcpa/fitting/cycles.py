@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tcpa.errors import DataError
+from tcpa.results.stage import Row, columns
 
 __all__ = [
     "Branch",
@@ -206,7 +207,31 @@ def reversible_range(values, temperature, parts: list[Branch]) -> float:
     return float(np.median([np.ptp(z[b.rows]) for b in heat]))
 
 
-def drift(values, temperature, parts: list[Branch], scale: float) -> list[dict]:
+@dataclass
+class DriftRow(Row):
+    """The permanent rotation one cycle leaves [rad] and in % of the reversible range, and (the
+    ``*_model`` columns, once known) the fitted model's of the same history."""
+
+    cycle: int
+    drift_rad: float
+    drift_pct_of_range: float
+    model: dict = columns()
+
+
+@dataclass
+class LoopRow(Row):
+    """One cycle's heating-against-cooling loop: its area [rad C], its largest gap at equal
+    temperature [rad] and where [C], and (the ``*_model`` columns, once known) the fitted
+    model's."""
+
+    cycle: int
+    area_rad_C: float
+    max_gap_rad: float
+    max_gap_at_C: float
+    model: dict = columns()
+
+
+def drift(values, temperature, parts: list[Branch], scale: float) -> list[DriftRow]:
     """The permanent rotation each cycle leaves: its heating's cold start to the next cycle's
     (or to its own cooling's cold end for the last), in rad and in % of ``scale``."""
     heat = {b.cycle: b for b in parts if b.kind == "heating"}
@@ -222,7 +247,7 @@ def drift(values, temperature, parts: list[Branch], scale: float) -> list[dict]:
         else:
             continue
         d = end - start
-        out.append({"cycle": c, "drift_rad": d, "drift_pct_of_range": 100.0 * d / scale if scale else float("nan")})
+        out.append(DriftRow(c, d, 100.0 * d / scale if scale else float("nan")))
     return out
 
 
@@ -241,7 +266,7 @@ def _on_grid(T: np.ndarray, v: np.ndarray, edges: np.ndarray, grid: np.ndarray) 
     return np.interp(grid, tb, vb, left=np.nan, right=np.nan)
 
 
-def loops(values, temperature, parts: list[Branch], bins: int = 40) -> list[dict]:
+def loops(values, temperature, parts: list[Branch], bins: int = 40) -> list[LoopRow]:
     """Per cycle with both branches: the heating-against-cooling loop of the zeroed rotation,
     its area (the integral over temperature of cooling minus heating, rad C) and its largest
     gap at equal temperature [rad] (and where, C), on ``bins`` temperature bins of the range
@@ -263,14 +288,7 @@ def loops(values, temperature, parts: list[Branch], bins: int = 40) -> list[dict
         if not ok.any():
             continue
         j = int(np.nanargmax(np.abs(gap)))
-        out.append(
-            {
-                "cycle": c,
-                "area_rad_C": float(np.sum(gap[ok]) * (edges[1] - edges[0])),
-                "max_gap_rad": float(gap[j]),
-                "max_gap_at_C": float(mid[j]),
-            }
-        )
+        out.append(LoopRow(c, float(np.sum(gap[ok]) * (edges[1] - edges[0])), float(gap[j]), float(mid[j])))
     return out
 
 

@@ -40,8 +40,8 @@ class Analysis:
     C_tot: float
     C_tot_source: str
     training: dict | None = None
-    drift: list[dict] = field(default_factory=list)
-    loops: list[dict] = field(default_factory=list)
+    drift: list[cy.DriftRow] = field(default_factory=list)
+    loops: list[cy.LoopRow] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
     def table(self) -> list[FibreMechanismRow]:
@@ -135,9 +135,9 @@ def _as_fitted(out: Analysis, scene, data: TorsionData, parts, scale: float) -> 
         out.training.update({"permanent_rad_model": model["permanent_rad"], "permanent_pct_of_range_model": model[
             "permanent_pct_of_range"]})  # fmt: skip
     for row, m in zip(out.drift, cy.drift(rot, data.temperature, parts, scale), strict=False):
-        row.update({"drift_rad_model": m["drift_rad"], "drift_pct_of_range_model": m["drift_pct_of_range"]})
-    for row, m in zip(out.loops, cy.loops(rot, data.temperature, parts), strict=False):
-        row.update({f"{k}_model": v for k, v in m.items() if k != "cycle"})
+        row.model.update({"drift_rad_model": m.drift_rad, "drift_pct_of_range_model": m.drift_pct_of_range})
+    for loop, n in zip(out.loops, cy.loops(rot, data.temperature, parts), strict=False):
+        loop.model.update({f"{k}_model": v for k, v in n.items() if k != "cycle"})
 
 
 def analyse(

@@ -19,6 +19,7 @@ import numpy as np
 
 from tcpa.errors import DataError
 from tcpa.fitting import fiber_record
+from tcpa.fitting.cycles import DriftRow, LoopRow
 from tcpa.fitting.fiber_record import FibreMechanismRow
 from tcpa.fitting.torsion import NAMES, fitted_names, linear_start, polish
 from tcpa.io.data import read_torsion_csv
@@ -42,8 +43,8 @@ class FiberSummary(Summary):
     #: the drift and the loop per cycle, the reversible range [rad], the predicted fibres.
     mechanisms: list[FibreMechanismRow] = field(default_factory=list)
     training: dict | None = None
-    drift: list[dict] = field(default_factory=list)
-    loops: list[dict] = field(default_factory=list)
+    drift: list[DriftRow] = field(default_factory=list)
+    loops: list[LoopRow] = field(default_factory=list)
     range_rad: float = float("nan")
     predictions: list[FibrePredictionRow] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
