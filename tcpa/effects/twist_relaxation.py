@@ -165,8 +165,8 @@ def spectrum_matrices(a, t_r, dt, weights, ratios) -> np.ndarray:
 
 
 def step_products(E: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The products ``P_k = E_k E_(k-1) ... E_0`` of a sequence of 2x2 steps ``E`` (n, 2, 2),
-    as their four entries (each (n,)): by recursive doubling (``P_k <- P_k P_(k-s)`` for
+    """Every product of a sequence of 2x2 steps ``E`` (n, 2, 2) up to each step, ``P_k = E_k
+    E_(k-1) ⋯ E_0``, as its four entries (each (n,)): by recursive doubling (``P_k <- P_k P_(k-s)`` for
     ``s = 1, 2, 4, ...``), log2(n) array operations instead of n products in a loop. The
     products associate differently from the loop's, within a few ulps times log2(n) of it."""
     a, b, c, d = (np.array(E[:, i, j]) for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)))
