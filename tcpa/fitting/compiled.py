@@ -168,8 +168,8 @@ class Compiled:
         return outputs
 
     def _rows(self, params: dict[str, float]):
-        """The generated rows of ``params``: ("ok", (values, const rows' values, group rows'
-        values (ng, G), loads, the imposed angle's var row or None)); ("penalty", None) where a
+        """The generated rows of ``params``: ("ok", (const rows' values, group rows' values (ng,
+        G), loads, the imposed angle's var row or None, the scene values)); ("penalty", None) where a
         rule is broken; ("plan", None) where the statuses before a solve would flag a point (the
         plan computes those). The values are written into the plan's scene first."""
         plan = self.plan
@@ -191,10 +191,10 @@ class Compiled:
             s = gauge_sine(self.gauge_alpha, loads)
             if not np.isfinite(loads).all() or ((s <= 0) | (s >= 1)).any():
                 return "plan", None
-            afix = np.broadcast_to(alpha_of_sine(s), (self.G, self.S)).ravel()  # (finite: no invalid)
+            afix = alpha_of_sine(s).reshape(-1)  # (the grid's shape; finite: no invalid)
         group = self.group.copy()
         group[self._gr, self._gk] = out[self.n_const : self.n_rows]
-        return "ok", (out[: self.n_const], group, loads, afix)
+        return "ok", (out[: self.n_const], group, loads, afix, values)
 
     def _write(self, params: dict[str, float]) -> dict[str, float]:
         """The scene values of ``params``, written into the plan's scene (what the protocol
@@ -203,9 +203,14 @@ class Compiled:
         values = plan.obj.scene_values(params)
         if values.keys() != plan.keys.keys():
             raise PlanUnavailable(f"the scene values {sorted(values)} are not those the plan holds")
-        for key, (table, name) in plan.keys.items():
-            getattr(plan.scene, table).__dict__[name] = values[key]
+        self._put(values)
         return values
+
+    def _put(self, values: dict[str, float]) -> None:
+        """Write scene values (of :meth:`_write`) into the plan's scene."""
+        scene = self.plan.scene
+        for key, (table, name) in self.plan.keys.items():
+            getattr(scene, table).__dict__[name] = values[key]
 
     def predict(self, params: dict[str, float], status: bool = True):
         """What :meth:`~tcpa.fitting.plan.Plan.predict` returns at ``params``, the kernel's rows from the generated
@@ -235,8 +240,7 @@ class Compiled:
         o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, max_iter, stop=2)
         st = o.status.reshape(self.G, self.S)
         ok = np.logical_and.accumulate(st == 0, axis=1).ravel()
-        strain = o.strain if plan.force_control else np.broadcast_to(rows[2], (self.G, self.S)).ravel().copy()
-        return plan.rows(ok, o.force, strain), o.status[plan.obj.gather]
+        return plan.rows(ok, o.force, self._strain(o, rows[2])), o.status[plan.obj.gather]
 
     def value_above(self, params: dict[str, float], cap: float) -> tuple[float, bool] | None:
         """What :meth:`~tcpa.fitting.objective.Objective.value_above` returns at ``params`` (the value, or a lower bound
@@ -250,7 +254,7 @@ class Compiled:
         if kind == "plan":
             return None
         o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, 50, stop=1)
-        e = o.strain if plan.force_control else np.broadcast_to(rows[2], (self.G, self.S)).ravel().copy()
+        e = self._strain(o, rows[2])
         for conv, _, force, strain, pending in plan.stages(lambda: plan.model(params), rows[2], o.status, o.force, e):
             known = np.ones(conv.size, dtype=bool)
             known[pending] = False
@@ -262,7 +266,7 @@ class Compiled:
 
     def _params(self, rows) -> GridParams:
         """The kernel's parameters of one evaluation's generated rows (:meth:`_rows`)."""
-        c, group, _, afix = rows
+        c, group, _, afix, _ = rows
         const = self.const.copy()
         const[self.const_at] = c
         var = self.var_fixed if afix is None else [*self.var_fixed, (self.afix_row, afix)]
@@ -271,8 +275,12 @@ class Compiled:
 
     def _finish(self, params, o, loads, status):
         plan = self.plan
-        strain = o.strain if plan.force_control else np.broadcast_to(loads, (self.G, self.S)).ravel().copy()
-        return plan.finish(lambda: plan.model(params), loads, o.status, o.force, strain, status)
+        return plan.finish(lambda: plan.model(params), loads, o.status, o.force, self._strain(o, loads), status)
+
+    def _strain(self, o, loads) -> np.ndarray:
+        """The points' strains: the kernel's under force control, else the imposed muscle strains
+        (a copy: the points a path leaves are written into it)."""
+        return o.strain if self.plan.force_control else np.array(loads, dtype=float).reshape(-1)
 
     def predict_many(self, params: list[dict[str, float]]) -> list[np.ndarray]:
         """The prediction per data row (:meth:`predict` without the statuses) of each of
@@ -293,7 +301,7 @@ class Compiled:
             ng, nc = len(self.group_rows), self.n_const
             group = np.empty((ng + nc, k * G))
             for i, m in enumerate(ok):
-                c, grp, _, _ = made[m][1]
+                c, grp, _, _, _ = made[m][1]
                 group[:ng, i * G : (i + 1) * G] = grp
                 group[ng:, i * G : (i + 1) * G] = np.asarray(c, dtype=float)[:, None]
             group_rows = np.concatenate([self.group_rows, np.asarray(self.const_at, dtype=np.int64)])
@@ -306,7 +314,7 @@ class Compiled:
             for i, m in enumerate(ok):
                 part = _Part(o, i * G * S, (i + 1) * G * S)
                 if plan.protocols:
-                    self._write(params[m])  # (its values back in the scene, for the protocol maps)
+                    self._put(made[m][1][4])  # (its values back in the scene, for the protocol maps)
                 out[m] = self._finish(params[m], part, made[m][1][2], False)[0]
         return out
 

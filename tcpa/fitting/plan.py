@@ -150,6 +150,8 @@ class Plan:
         statuses ``st``, forces and strains per point; the points not plainly converged are
         solved on their own from rest, with the continuation fallback (the present path's
         stage 2, on the model ``model_of()`` gives)."""
+        if not st.any():  # every point plainly converged on the paths (the common case)
+            return self.rows(True, force, strain), (st[self.obj.gather] if status else None)
         *_, (conv, st, force, strain, _) = self.stages(model_of, loads, st, force, strain)
         return self.rows(conv, force, strain), (st[self.obj.gather] if status else None)
 

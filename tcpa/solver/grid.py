@@ -199,7 +199,7 @@ def gauge_sine(gauge_alpha, strain) -> np.ndarray:
 
 def alpha_of_sine(s) -> np.ndarray:
     """The helix angle [rad] of the sine ``s`` (clipped to -1 .. 1; NaN stays NaN)."""
-    return np.arcsin(np.clip(s, -1, 1))
+    return np.arcsin(np.minimum(np.maximum(s, -1.0), 1.0))
 
 
 def prepare(model: Model, temperature, force, strain, torque, end_rotation, gauge_alpha, rest_helix=None):
