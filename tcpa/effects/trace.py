@@ -104,6 +104,19 @@ def is_traced(x) -> bool:
     return isinstance(x, Traced)
 
 
+def _binary(symbol: str):
+    """A traced value's operator ``symbol`` and its reflected form (operands in their order)."""
+    fmt = "{} " + symbol + " {}"
+
+    def op(self, o):
+        return self._op(fmt, self, o)
+
+    def rop(self, o):
+        return self._op(fmt, o, self)
+
+    return op, rop
+
+
 class Traced:
     """A traced value (see the module docstring)."""
 
@@ -118,29 +131,10 @@ class Traced:
         reads = tuple(a.name for a in args if isinstance(a, Traced))
         return self.tape.record(fmt.format(*(_text(a) for a in args)), reads)
 
-    def __add__(self, o):
-        return self._op("{} + {}", self, o)
-
-    def __radd__(self, o):
-        return self._op("{} + {}", o, self)
-
-    def __sub__(self, o):
-        return self._op("{} - {}", self, o)
-
-    def __rsub__(self, o):
-        return self._op("{} - {}", o, self)
-
-    def __mul__(self, o):
-        return self._op("{} * {}", self, o)
-
-    def __rmul__(self, o):
-        return self._op("{} * {}", o, self)
-
-    def __truediv__(self, o):
-        return self._op("{} / {}", self, o)
-
-    def __rtruediv__(self, o):
-        return self._op("{} / {}", o, self)
+    __add__, __radd__ = _binary("+")
+    __sub__, __rsub__ = _binary("-")
+    __mul__, __rmul__ = _binary("*")
+    __truediv__, __rtruediv__ = _binary("/")
 
     def __pow__(self, o):
         if o == 2:  # numpy squares a float array by one product: so does the replay

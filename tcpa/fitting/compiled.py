@@ -173,7 +173,8 @@ class Compiled:
         rule is broken; ("plan", None) where the statuses before a solve would flag a point (the
         plan computes those). The values are written into the plan's scene first."""
         plan = self.plan
-        values = self._write(params)
+        values = plan.values(params)
+        plan.write(values)
         if any(e.validate(plan.scene) for e in self.validators):
             return "penalty", None
         out = self.function(*[values[k] for k in plan.keys])
@@ -196,22 +197,6 @@ class Compiled:
         group[self._gr, self._gk] = out[self.n_const : self.n_rows]
         return "ok", (out[: self.n_const], group, loads, afix, values)
 
-    def _write(self, params: dict[str, float]) -> dict[str, float]:
-        """The scene values of ``params``, written into the plan's scene (what the protocol
-        effects and the effects' rules read)."""
-        plan = self.plan
-        values = plan.obj.scene_values(params)
-        if values.keys() != plan.keys.keys():
-            raise PlanUnavailable(f"the scene values {sorted(values)} are not those the plan holds")
-        self._put(values)
-        return values
-
-    def _put(self, values: dict[str, float]) -> None:
-        """Write scene values (of :meth:`_write`) into the plan's scene."""
-        scene = self.plan.scene
-        for key, (table, name) in self.plan.keys.items():
-            getattr(scene, table).__dict__[name] = values[key]
-
     def predict(self, params: dict[str, float], status: bool = True):
         """What :meth:`~tcpa.fitting.plan.Plan.predict` returns at ``params``, the kernel's rows from the generated
         function."""
@@ -219,7 +204,7 @@ class Compiled:
         self.evaluations += 1
         kind, rows = self._rows(params)
         if kind == "penalty":
-            return plan.obj._no_scene() if status else (plan.obj._no_scene()[0], None)
+            return plan.penalty(status)
         if kind == "plan":
             return plan.evaluate(params, status)
         o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, 50, stop=1)
@@ -234,7 +219,7 @@ class Compiled:
         self.evaluations += 1
         kind, rows = self._rows(params)
         if kind == "penalty":
-            return plan.obj._no_scene()
+            return plan.penalty()
         if kind == "plan":
             return None
         o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, max_iter, stop=2)
@@ -293,7 +278,7 @@ class Compiled:
         out: list = [None] * len(params)
         for m, (kind, _) in enumerate(made):
             if kind == "penalty":
-                out[m] = plan.obj._no_scene()[0]
+                out[m] = plan.penalty(False)[0]
             elif kind == "plan":
                 out[m] = plan.evaluate(params[m], False)[0]
         if ok:
@@ -314,7 +299,7 @@ class Compiled:
             for i, m in enumerate(ok):
                 part = _Part(o, i * G * S, (i + 1) * G * S)
                 if plan.protocols:
-                    self._put(made[m][1][4])  # (its values back in the scene, for the protocol maps)
+                    plan.write(made[m][1][4])  # (its values back in the scene, for the protocol maps)
                 out[m] = self._finish(params[m], part, made[m][1][2], False)[0]
         return out
 

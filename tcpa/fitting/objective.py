@@ -206,6 +206,18 @@ class Objective:
             self._plan = plan_for(self, self.use_compiled) or False
         return self._plan or None
 
+    def _planned(self, ask):
+        """``ask(plan)`` on this objective's plan, or None where there is none or it gives
+        None; values the plan does not hold end its use (the present path from then on)."""
+        plan = self.plan
+        if plan is None:
+            return None
+        try:
+            return ask(plan)
+        except PlanUnavailable:
+            self._plan = False
+            return None
+
     @property
     def path(self) -> str:
         """Which path evaluates this objective: ``"compiled"`` (the plan with its rows generated,
@@ -281,17 +293,16 @@ class Objective:
     def _predict(self, params, states=None, exact: bool = True, status: bool = True):
         """:meth:`predict`; ``status=False``: without the per-row status (None)."""
         self.evaluations += 1
-        plan = self.plan if states is None else None
-        if plan is not None:
-            try:
-                if exact:
-                    return plan.predict(params, status)
-                if plan.compiled is not None:
-                    got = plan.compiled.bound(params, BOUND_MAX_ITER)
-                    if got is not None:
-                        return got
-            except PlanUnavailable:  # values the plan does not hold: the present path from now on
-                self._plan = False
+        if states is None:
+            got = self._planned(
+                lambda p: (
+                    p.predict(params, status)
+                    if exact
+                    else (p.compiled.bound(params, BOUND_MAX_ITER) if p.compiled is not None else None)
+                )
+            )
+            if got is not None:
+                return got
         model = self._model(params)
         if model is None:
             return self._no_scene()
@@ -386,14 +397,9 @@ class Objective:
         points known count their miss or the penalty, the pending ones 0. Far from the data most
         points fail, and a few thousand of them certify that, without continuing the rest."""
         self.evaluations += 1
-        compiled = self.plan.compiled if self.plan is not None else None
-        if compiled is not None:
-            try:
-                got = compiled.value_above(params, cap)
-                if got is not None:
-                    return got
-            except PlanUnavailable:  # values the plan does not hold: the present path from now on
-                self._plan = False
+        got = self._planned(lambda p: p.compiled.value_above(params, cap) if p.compiled is not None else None)
+        if got is not None:
+            return got
         model = self._model(params)
         if model is None:
             return float(sum(self._errors(self._no_scene()[0]))), True
@@ -425,17 +431,11 @@ class Objective:
         one evaluation's fixed cost, not one each."""
         us = list(us)
         self.evaluations += len(us)
-        plan = self.plan
-        if plan is not None and plan.compiled is not None:
-            try:
-                return [self._residuals(pred) for pred in plan.compiled.predict_many([self.params(u) for u in us])]
-            except PlanUnavailable:  # values the plan does not hold: the present path from now on
-                self._plan = False
         params = [self.params(u) for u in us]
-        try:
-            models = self.plan.models(params) if self.plan is not None else None
-        except PlanUnavailable:  # values the plan does not hold: the present path from now on
-            self._plan, models = False, None
+        preds = self._planned(lambda p: p.compiled.predict_many(params) if p.compiled is not None else None)
+        if preds is not None:
+            return [self._residuals(pred) for pred in preds]
+        models = self._planned(lambda p: p.models(params))
         if models is None:
             models = [self._model(p) for p in params]
         which = list(range(len(self.states)))

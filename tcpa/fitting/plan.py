@@ -106,14 +106,36 @@ class Plan:
         range, ...): a flag, never an error. The model holds the scene that the next evaluation
         writes: it is used at once."""
         scene = self.scene if scene is None else scene
-        values = self.obj.scene_values(params)
-        if values.keys() != self.keys.keys():
-            raise PlanUnavailable(f"the scene values {sorted(values)} are not those the plan holds")
-        for key, (table, name) in self.keys.items():
-            getattr(scene, table).__dict__[name] = values[key]
+        self.write(self.values(params), scene)
         if assembly.rules_broken(scene, self.effects) is not None:
             return None
         return Model(scene=scene, effects=self.effects)
+
+    def values(self, params: dict[str, float]) -> dict[str, float]:
+        """The scene values of ``params`` (:meth:`~tcpa.fitting.objective.Objective.scene_values`).
+
+        Raises
+        ------
+        PlanUnavailable
+            Values of other names than those the plan was finalized with.
+        """
+        values = self.obj.scene_values(params)
+        if values.keys() != self.keys.keys():
+            raise PlanUnavailable(f"the scene values {sorted(values)} are not those the plan holds")
+        return values
+
+    def write(self, values: dict[str, float], scene=None) -> None:
+        """Write scene values (of :meth:`values`) into the plan's scene, or into ``scene`` (one of
+        its copies): plain attribute writes."""
+        scene = self.scene if scene is None else scene
+        for key, (table, name) in self.keys.items():
+            getattr(scene, table).__dict__[name] = values[key]
+
+    def penalty(self, status: bool = True):
+        """What an evaluation gives where the parameters make no admissible scene: every row
+        missing (its penalty), with the statuses when ``status``."""
+        pred, st = self.obj._no_scene()
+        return pred, (st if status else None)
 
     def models(self, params: list[dict[str, float]]) -> list[Model | None]:
         """:meth:`model` of each of ``params``, each on a copy of the scene of its own (the
@@ -136,7 +158,7 @@ class Plan:
         self.evaluations += 1
         model = self.model(params)
         if model is None:
-            return self.obj._no_scene() if status else (self.obj._no_scene()[0], None)
+            return self.penalty(status)
         loads = self.loads if self.force_control else model.muscle_strain(self.loads)
         force, strain = (loads, None) if self.force_control else (None, loads)
         p = Problem(model)
