@@ -37,10 +37,11 @@ def _present(obj):
 
 def _same(obj, us, compiled: bool = True):
     """Assert the plan's (with its hooks, and compiled where ``compiled``) predictions, statuses
-    and residuals equal the present path's at every unit vector of ``us`` (one call each, and the
-    whole set as a Jacobian's columns); returns how many points the paths left to the present
-    path's stage 2, and whether the compiled plan ran (where its hooks can be traced and the
-    fixed inputs leave every point to the solve; else the plan with its hooks does)."""
+    and residuals equal the present path's at every unit vector of ``us`` (one call each, of every
+    state and of some states alone, and the whole set as a Jacobian's columns); returns how many
+    points the paths left to the present path's stage 2, and whether the compiled plan ran
+    (where its hooks can be traced and the fixed inputs leave every point to the solve; else the
+    plan with its hooks does)."""
     present = _twin(obj, False)
     assert present.path == "python"
     plans = [_twin(obj, True, False)] + ([_twin(obj, True, True)] if compiled else [])
@@ -58,6 +59,15 @@ def _same(obj, us, compiled: bool = True):
             b, sb = plan.predict(p, exact=False)  # a lower bound's (the paths alone)
             np.testing.assert_array_equal(b, ab)
             np.testing.assert_array_equal(sb, sab)
+        # Some states alone (the optuna route's first state, then the others).
+        for which in ([0], list(range(1, len(obj.states))), [len(obj.states) - 1]):
+            if not which:
+                continue
+            a_s, sa_s = present.predict(p, states=which)
+            for plan in plans:
+                b_s, sb_s = plan.predict(p, states=which)
+                np.testing.assert_array_equal(b_s, a_s)
+                np.testing.assert_array_equal(sb_s, sa_s)
         left += int(np.sum(sa != 0))
         v = present.value(p)
         for cap in (0.0, 0.5 * v, v, np.inf):  # a value above a cap: from the stages needed

@@ -35,6 +35,9 @@ def fit_coupling_cmd(
         None, "--worker", help="index of this process among those sharing --storage (seeds its sampler)"
     ),
     workers: int = typer.Option(1, "--workers", help="local processes on one study"),
+    case_workers: int = typer.Option(
+        1, "--case-workers", help="local processes that run the cases' studies side by side (--case all)"
+    ),
     quiet: bool = typer.Option(False, "--quiet"),
     plot: bool = PlotOpt,
     out: Path | None = OutOpt,
@@ -50,7 +53,7 @@ def fit_coupling_cmd(
     sc = guarded(lambda: scene_arg(scene, set_, reading))
     n_cases = 6 if (case or sc.fit.case) == "all" else 1
     uses_study = (method or sc.fit.method) in ("paper", "compare")
-    uses_optuna = uses_study and workers == 1
+    uses_optuna = uses_study and workers == 1 and case_workers == 1
     with Progress(
         (trials or sc.fit.trials) * n_cases,
         "paper protocol trials",
@@ -73,6 +76,7 @@ def fit_coupling_cmd(
                 storage=storage if storage is not None else (journal_beside(path) if uses_study else None),
                 shared=storage is not None,
                 workers=workers,
+                case_workers=case_workers,
                 study=study,
                 worker=worker,
                 progress=bar if uses_optuna else None,

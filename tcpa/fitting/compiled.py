@@ -35,6 +35,7 @@ from tcpa.effects import assembly
 from tcpa.effects.base import Effect
 from tcpa.effects.trace import NotTraceable, Tape, is_traced
 from tcpa.physics.model import Model, muscle_strain
+from tcpa.solver import Status
 from tcpa.solver.grid import alpha_of_sine, clean_inputs, gauge_sine, prepare_grid
 from tcpa.solver.params import GridParams, _stack
 from tcpa.solver.problem import Problem, run_kernel
@@ -210,6 +211,38 @@ class Compiled:
         o = run_kernel(self.problem, self._params(rows), self.G * self.S, self.S, True, DEFAULT_TOL, 50, stop=1)
         return self._finish(params, o, rows[2], status)
 
+    def predict_states(self, params: dict[str, float], states, status: bool = True):
+        """What :meth:`~tcpa.fitting.objective.Objective.predict` returns at ``params`` for the
+        states ``states`` alone (their paths solved, every other state's rows NaN with status
+        NO_CONVERGENCE; the optuna route's first state before the pruner's verdict), or None
+        where the statuses before a solve would flag a point (the present path computes those)."""
+        plan, obj = self.plan, self.plan.obj
+        self.evaluations += 1
+        kind, rows = self._rows(params)
+        if kind == "penalty":
+            return plan.penalty(status)
+        if kind == "plan":
+            return None
+        which = np.asarray(list(states), dtype=np.int64)
+        G, S = self.G, self.S
+        o = run_kernel(self.problem, self._params(rows, which), which.size * S, S, True, DEFAULT_TOL, 50, stop=1)
+        # Onto the whole grid: the other states' points left out (converged, never read).
+        pts = (which[:, None] * S + np.arange(S)).ravel()
+        st = np.zeros(G * S, dtype=o.status.dtype)
+        force = np.zeros(G * S)
+        st[pts], force[pts] = o.status, o.force
+        strain = np.zeros(G * S) if plan.force_control else self._strain(o, rows[2])
+        if plan.force_control:
+            strain[pts] = o.strain
+        pred, point = plan.finish(lambda: plan.model(params), rows[2], st, force, strain, status)
+        off = np.ones(len(obj.states), dtype=bool)
+        off[which] = False
+        for i in np.flatnonzero(off):
+            pred[obj.rows[i]] = np.nan
+            if status:
+                point[obj.rows[i]] = Status.NO_CONVERGENCE
+        return pred, point
+
     def bound(self, params: dict[str, float], max_iter: int):
         """What :meth:`~tcpa.fitting.objective.Objective.predict` returns with ``exact=False`` at ``params`` (the
         warm-started paths alone, at most ``max_iter`` Newton iterations a point, each path up to
@@ -249,13 +282,18 @@ class Compiled:
                 return b, not pending.size
         raise AssertionError("unreachable: the last stage leaves no point pending")  # pragma: no cover
 
-    def _params(self, rows) -> GridParams:
-        """The kernel's parameters of one evaluation's generated rows (:meth:`_rows`)."""
+    def _params(self, rows, which=None) -> GridParams:
+        """The kernel's parameters of one evaluation's generated rows (:meth:`_rows`); ``which``:
+        of those states' paths alone."""
         c, group, _, afix, _ = rows
         const = self.const.copy()
         const[self.const_at] = c
         var = self.var_fixed if afix is None else [*self.var_fixed, (self.afix_row, afix)]
-        vv, vr = _stack(var, self.G * self.S)
+        if which is not None:
+            G, S = self.G, self.S
+            group = group[:, which]
+            var = [(j, np.asarray(v).reshape(G, S)[which].ravel()) for j, v in var]
+        vv, vr = _stack(var, (self.G if which is None else len(which)) * self.S)
         return GridParams(const, group, self.group_rows, self.step, self.step_rows, vv, vr)
 
     def _finish(self, params, o, loads, status):

@@ -303,6 +303,12 @@ class Objective:
             )
             if got is not None:
                 return got
+        elif exact:  # some states alone (the optuna route's first state, then the rest)
+            got = self._planned(
+                lambda p: p.compiled.predict_states(params, states, status) if p.compiled is not None else None
+            )
+            if got is not None:
+                return got
         model = self._model(params)
         if model is None:
             return self._no_scene()

@@ -210,8 +210,9 @@ def redact(url: str) -> str:
 
 def _study(obj: Objective, storage, study_name: str, seed: int, fingerprint: str):
     optuna = _optuna()
-    sampler = optuna.samplers.TPESampler(seed=seed)
-    pruner = optuna.pruners.HyperbandPruner(min_resource=1, max_resource=2, reduction_factor=3)
+    from tcpa.fitting.tpe import paper_pruner, paper_sampler
+
+    sampler, pruner = paper_sampler(seed), paper_pruner()
     study = _retry(
         lambda: optuna.create_study(
             study_name=study_name,

@@ -170,15 +170,23 @@ def _report(run: Path, claims, ff, fc, real, figures, full: bool, wall: float, v
     return path
 
 
-def _stages(run: Path, cfg: Path, exp: Path, full: bool, say) -> dict:
-    """Every stage on the bundled data (SYNTHETIC and REAL), written into ``run``."""
+def _stages(run: Path, cfg: Path, exp: Path, full: bool, say, workers: int = 1) -> dict:
+    """Every stage on the bundled data (SYNTHETIC and REAL), written into ``run``; the paper
+    route's six studies on ``workers`` processes side by side (where the full protocol runs)."""
     trials = 5000 if full else 60
     say("fit-fiber on SYNTHETIC torsion data ...")
     ff = _saved(fit_fiber(load_scene(cfg / "torsion.toml"), exp / "synthetic-torsion.csv"), run / "fit-fiber.h5")
     say(f"fit-coupling (all six cases, fast route and paper protocol with {trials} trials) on SYNTHETIC DMA data ...")
     dma = load_scene(cfg / "dma.toml")
     fc = _saved(
-        fit_coupling(dma, exp / "synthetic-dma-B2.csv", case="all", method="compare", trials=trials),
+        fit_coupling(
+            dma,
+            exp / "synthetic-dma-B2.csv",
+            case="all",
+            method="compare",
+            trials=trials,
+            case_workers=workers if full else 1,
+        ),
         run / "fit-coupling.h5",
     )
     say("simulate-dma with the best fit ...")
@@ -291,7 +299,7 @@ def reproduce(
     with started_processes(1) if n > 1 else in_process() as ex:
         say("validate: every REAL dataset, both readings, three mechanisms (beside the other stages) ...")
         pending = ex.submit(_validate, full, n)
-        st = _stages(run, cfg, exp, full, say)
+        st = _stages(run, cfg, exp, full, say, n)
         claims = _claims(run, cfg, st, full, say)
         claims_path = _write_claims(run, claims)
         say("figures and report ...")

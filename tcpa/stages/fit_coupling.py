@@ -99,34 +99,82 @@ def two_state_data(scene, data_path, stage: str):
 
 
 def _fit_cases(
-    scene, data, data_path, cases, method, trials, seed, storage, sampler_seed, workers, local, study, progress
+    scene,
+    data,
+    data_path,
+    cases,
+    method,
+    trials,
+    seed,
+    storage,
+    sampler_seed,
+    workers,
+    local,
+    study,
+    progress,
+    case_workers: int = 1,
 ) -> dict[str, dict[str, CaseFit]]:
     """Every case by every route asked for (a second-order case's fast fit also starts from its
-    first-order optimum, so it never fits worse than the case it contains)."""
+    first-order optimum, so it never fits worse than the case it contains). With
+    ``case_workers`` > 1 the cases' optuna studies run side by side on as many worker processes,
+    while this process makes the fast fits: each study is its case's alone, so its trials are
+    those it makes one after another."""
+    paper = method in ("paper", "compare")
+    side = case_workers > 1 and paper and len(cases) > 1
+    fp = {c: f"{scene.sha256()}:{file_sha256(data_path)}:{c}:{trials}" for c in cases}
+    name = {c: f"{study or 'fit-coupling'}-{c}" for c in cases}
+    pending: dict = {}
+    ex = None
+    if side:
+        from tcpa.parallel.executors import local_processes
+
+        ex = local_processes(min(case_workers, len(cases)))
+        toml = scene.to_toml()
+        # The studies with most free parameters (the longest) first.
+        for c in sorted(cases, key=lambda c: -len(Objective(scene, data, c).names)):
+            args = (toml, str(data_path), c, str(storage), name[c], sampler_seed, trials, fp[c], local)
+            pending[c] = ex.submit(_paper_case, *args)
     fits: dict[str, dict[str, CaseFit]] = {}
-    for c in cases:
-        fits[c] = {}
-        if method in ("fast", "compare"):
-            nested = [fits[c[0] + "1"]["fast"].params] if c[1] == "2" and c[0] + "1" in fits else []
-            fits[c]["fast"] = fit_fast(
-                Objective(scene, data, c), seed=seed, starts=scene.fit.starts, extra_starts=nested
-            )
-        if method in ("paper", "compare"):
-            fp = f"{scene.sha256()}:{file_sha256(data_path)}:{c}:{trials}"
-            fits[c]["paper"] = fit_paper(
-                Objective(scene, data, c),
-                storage,
-                f"{study or 'fit-coupling'}-{c}",
-                sampler_seed,
-                trials,
-                fp,
-                workers=workers,
-                scene=scene,
-                data_path=data_path,
-                local=local,
-                progress=progress,
-            )
+    try:
+        for c in cases:
+            fits[c] = {}
+            if method in ("fast", "compare"):
+                nested = [fits[c[0] + "1"]["fast"].params] if c[1] == "2" and c[0] + "1" in fits else []
+                fits[c]["fast"] = fit_fast(
+                    Objective(scene, data, c), seed=seed, starts=scene.fit.starts, extra_starts=nested
+                )
+            if paper and not side:
+                fits[c]["paper"] = fit_paper(
+                    Objective(scene, data, c),
+                    storage,
+                    name[c],
+                    sampler_seed,
+                    trials,
+                    fp[c],
+                    workers=workers,
+                    scene=scene,
+                    data_path=data_path,
+                    local=local,
+                    progress=progress,
+                )
+        for c, fut in pending.items():
+            fits[c]["paper"] = fut.result()
+    except BaseException:
+        if ex is not None:  # (an error or an interrupt: the other studies are stopped, not awaited)
+            getattr(ex, "end", ex.close)()
+        raise
+    if ex is not None:
+        ex.close()
     return fits
+
+
+def _paper_case(scene_toml, data_path, case, storage, study_name, seed, trials, fingerprint, local) -> CaseFit:
+    """One case's optuna study on a worker process (:func:`_fit_cases`)."""
+    from tcpa.scene import scene_from_toml
+
+    scene = scene_from_toml(scene_toml)
+    obj = Objective(scene, read_tensile_csv(data_path, scene), case)
+    return fit_paper(obj, storage, study_name, seed, trials, fingerprint, local=local)
 
 
 def _case_groups(fits, unit) -> tuple[dict, list[CaseRow]]:
@@ -175,6 +223,19 @@ def _study_storage(storage, method, workers, seed, worker, local):
     return storage, seed if local else seed + (worker if worker is not None else worker_offset())
 
 
+def _check_case_workers(case_workers: int, workers: int, local: bool) -> None:
+    """``case_workers`` of :func:`fit_coupling`, checked against its other settings."""
+    if case_workers < 1:
+        raise InputError(f"case_workers = {case_workers!r}: expected a whole number >= 1")
+    if case_workers > 1 and workers > 1:
+        raise InputError("case_workers > 1 and workers > 1: give one (cases side by side, or processes on one study)")
+    if case_workers > 1 and not local:
+        raise InputError(
+            "case_workers > 1 runs each case's study in a process of its own: a shared study (storage given by "
+            "the user) is joined with workers or by other processes instead"
+        )
+
+
 def _settings(scene, case, method, trials, seed):
     """The fit's case(s), route, budget and seed (the scene's ``[fit]`` where not given), checked."""
     case = case or scene.fit.case
@@ -210,6 +271,7 @@ def fit_coupling(
     progress=None,
     study: str | None = None,
     worker: int | None = None,
+    case_workers: int = 1,
 ) -> StageResult[CouplingSummary]:
     """Fit the coupling and the stored twist of one case, or of every case, to a tensile test.
 
@@ -249,6 +311,10 @@ def fit_coupling(
     worker : int, optional
         This process's index among those sharing a study: it seeds this process's sampler
         (default: from the host name and process id).
+    case_workers : int
+        Worker processes that run the cases' studies of the paper's route side by side (each
+        case's study in one process; the fits are those made one after another). Not with
+        ``workers`` > 1, nor with a study shared with other processes.
 
     Returns
     -------
@@ -269,10 +335,10 @@ def fit_coupling(
     case, method, trials, seed, cases = _settings(scene, case, method, trials, seed)
     data = two_state_data(scene, data_path, "fit-coupling")
     local = storage is None if shared is None else not shared
+    _check_case_workers(case_workers, workers, local)
     storage, sampler_seed = _study_storage(storage, method, workers, seed, worker, local)
-    fits = _fit_cases(
-        scene, data, data_path, cases, method, trials, seed, storage, sampler_seed, workers, local, study, progress
-    )
+    route = (method, trials, seed, storage, sampler_seed, workers, local, study, progress, case_workers)
+    fits = _fit_cases(scene, data, data_path, cases, *route)
     chosen = {c: min(f.values(), key=lambda x: x.objective) for c, f in fits.items()}
     best_case = min(chosen, key=lambda c: chosen[c].objective)
     best = chosen[best_case]
