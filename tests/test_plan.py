@@ -325,3 +325,26 @@ def test_every_shipped_coil_scene_equals_the_present_path(name, control):
     }
     obj = Objective(scene, data, None, free=free)
     assert _same(obj, _units(len(free), 3, 11))[1]  # compiled
+
+
+@pytest.mark.parametrize("case", ["B2", "C2"])
+def test_a_unit_vector_maps_to_the_parameters_numpy_scalars_give(dma, case):
+    """:meth:`Objective.params` on Python floats gives the values that the same operations on
+    numpy scalars give (its earlier form), bit for bit, on the linear and the asinh scales."""
+    obj = Objective(dma, read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", dma), case)
+    assert any(n in obj._ASINH for n in obj.names)
+    us = np.random.default_rng(4).random((200, len(obj.names))) * 1.2 - 0.1
+    us[0, 0] = -0.0
+    assert obj.params_many(us) == [obj.params(u) for u in us]  # (a Jacobian's columns: as arrays)
+    for u in us:
+        got = obj.params(u)
+        uc = np.clip(u, 0.0, 1.0)
+        for j, n in enumerate(obj.names):
+            lo, hi = obj.lo[j], obj.hi[j]
+            if n in obj._ASINH:
+                c = obj._scale(j)
+                a, b = np.arcsinh(lo / c), np.arcsinh(hi / c)
+                want = float(min(max(c * np.sinh(a + uc[j] * (b - a)), lo), hi))
+            else:
+                want = float(lo + uc[j] * (hi - lo))
+            assert got[n] == want

@@ -34,7 +34,7 @@ import numpy as np
 from tcpa.effects import assembly
 from tcpa.effects.base import Effect
 from tcpa.effects.trace import NotTraceable, Tape, is_traced
-from tcpa.physics.model import Model, muscle_strain
+from tcpa.physics.model import Model, muscle_strain, recorded_force, recorded_strain
 from tcpa.solver import Status
 from tcpa.solver.grid import alpha_of_sine, clean_inputs, gauge_sine, prepare_grid
 from tcpa.solver.params import GridParams, _stack
@@ -113,6 +113,7 @@ class Compiled:
         self.n_const = len(self.const_at)
         gi = np.array(self.group_at, dtype=np.int64).reshape(-1, 2)
         self._gr, self._gk = gi[:, 0], gi[:, 1]
+        self.recorded_fixed = _recorded_fixed(plan, sc)
         self.evaluations = 0
 
     def _place(self, p: Problem, values: dict) -> list:
@@ -168,11 +169,12 @@ class Compiled:
         self.var_fixed = var_rows
         return outputs
 
-    def _rows(self, params: dict[str, float]):
+    def _rows(self, params: dict[str, float], angle: bool = True):
         """The generated rows of ``params``: ("ok", (const rows' values, group rows' values (ng,
         G), loads, the imposed angle's var row or None, the scene values)); ("penalty", None) where a
         rule is broken; ("plan", None) where the statuses before a solve would flag a point (the
-        plan computes those). The values are written into the plan's scene first."""
+        plan computes those). The values are written into the plan's scene first. ``angle=False``:
+        without the imposed angle and its check (:meth:`_angles` of many sets at once)."""
         plan = self.plan
         values = plan.values(params)
         plan.write(values)
@@ -190,10 +192,11 @@ class Compiled:
         loads, afix = plan.loads, None
         if not plan.force_control:
             loads = muscle_strain(plan.protocols, plan.scene, plan.loads)
-            s = gauge_sine(self.gauge_alpha, loads)
-            if not np.isfinite(loads).all() or ((s <= 0) | (s >= 1)).any():
-                return "plan", None
-            afix = alpha_of_sine(s).reshape(-1)  # (the grid's shape; finite: no invalid)
+            if angle:
+                s = gauge_sine(self.gauge_alpha, loads)
+                if not np.isfinite(loads).all() or ((s <= 0) | (s >= 1)).any():
+                    return "plan", None
+                afix = alpha_of_sine(s).reshape(-1)  # (the grid's shape; finite: no invalid)
         group = self.group.copy()
         group[self._gr, self._gk] = out[self.n_const : self.n_rows]
         return "ok", (out[: self.n_const], group, loads, afix, values)
@@ -305,13 +308,35 @@ class Compiled:
         (a copy: the points a path leaves are written into it)."""
         return o.strain if self.plan.force_control else np.array(loads, dtype=float).reshape(-1)
 
+    def _angles(self, made: list) -> None:
+        """The imposed angle of each set of generated rows ``made`` that is "ok" (:meth:`_rows`
+        with ``angle=False``), computed on all sets' loads at once (the same operations, element
+        by element), in place; a set whose angle is not admissible becomes ("plan", None)."""
+        ok = [m for m, (kind, _) in enumerate(made) if kind == "ok"]
+        if self.plan.force_control or not ok:
+            return
+        L = np.stack([made[m][1][2] for m in ok])
+        s = gauge_sine(self.gauge_alpha, L)
+        k = len(ok)
+        bad = ~np.isfinite(L).reshape(k, -1).all(axis=1) | ((s <= 0) | (s >= 1)).reshape(k, -1).any(axis=1)
+        A = alpha_of_sine(s).reshape(k, -1)
+        for i, m in enumerate(ok):
+            if bad[i]:
+                made[m] = ("plan", None)
+            else:
+                c, group, loads, _, values = made[m][1]
+                made[m] = ("ok", (c, group, loads, A[i], values))
+
     def predict_many(self, params: list[dict[str, float]]) -> list[np.ndarray]:
         """The prediction per data row (:meth:`predict` without the statuses) of each of
         ``params``, their warm-started paths in one call of the kernel: each set's rows held
-        per group (its paths), every path solved on its own as it is alone."""
+        per group (its paths), every path solved on its own as it is alone. What is the same
+        operation on every set (the imposed angle; the recorded quantity, where the protocol's
+        map reads no free value) is computed on all sets at once."""
         plan = self.plan
         self.evaluations += len(params)
-        made = [self._rows(p) for p in params]
+        made = [self._rows(p, angle=False) for p in params]
+        self._angles(made)
         ok = [m for m, (kind, _) in enumerate(made) if kind == "ok"]
         out: list = [None] * len(params)
         for m, (kind, _) in enumerate(made):
@@ -334,20 +359,54 @@ class Compiled:
             vv, vr = _stack(var, k * G * S)
             P = GridParams(self.const, group, group_rows, self.step, self.step_rows, vv, vr)
             o = run_kernel(self.problem, P, k * G * S, S, True, DEFAULT_TOL, 50, stop=1)
+            plain = ~o.status.reshape(k, G * S).any(axis=1)  # every point plainly converged on the paths
+            if self.recorded_fixed and plain.any():
+                rec = self._recorded_all(o, [made[m][1][2] for m in ok]).reshape(k, G * S)[:, plan.obj.gather]
             for i, m in enumerate(ok):
+                if self.recorded_fixed and plain[i]:
+                    out[m] = rec[i]  # (Plan.rows of a set whose every point converged)
+                    continue
                 part = _Part(o, i * G * S, (i + 1) * G * S)
                 if plan.protocols:
                     plan.write(made[m][1][4])  # (its values back in the scene, for the protocol maps)
                 out[m] = self._finish(params[m], part, made[m][1][2], False)[0]
         return out
 
+    def _recorded_all(self, o, loads: list) -> np.ndarray:
+        """The recorded quantity of every point of a stacked kernel call ``o`` (sets' ``loads``:
+        their imposed strains), the protocol's map called once (:attr:`recorded_fixed`)."""
+        plan = self.plan
+        if plan.force_control:
+            return recorded_strain(plan.protocols, plan.scene, o.strain)
+        return recorded_force(plan.protocols, plan.scene, o.force)
+
+
+def _recorded_fixed(plan, traced_scene) -> bool:
+    """Whether the protocol effects' map to the recorded quantity reads no free value (it gives
+    numbers on the scene whose free values are traced), so that one call maps the points of
+    many parameter sets (:meth:`Compiled.predict_many`)."""
+    if not plan.protocols:
+        return True
+    fn = recorded_strain if plan.force_control else recorded_force
+    probe = np.linspace(-0.5, 1.5, 2 * plan.shape[0] * plan.shape[1])
+    try:
+        with np.errstate(all="ignore"):
+            whole = fn(plan.protocols, traced_scene, probe)
+            halves = [fn(plan.protocols, traced_scene, h) for h in np.split(probe, 2)]
+    except Exception:  # noqa: BLE001 - a map that reads a free value as a number, or branches on it
+        return False
+    if not (isinstance(whole, np.ndarray) and whole.dtype == float and whole.shape == probe.shape):
+        return False
+    # Point by point (the halves mapped alone give the whole's numbers): no map across points.
+    return bool(np.array_equal(np.concatenate(halves), whole, equal_nan=True))
+
 
 class _Part:
     """The points ``lo`` to ``hi`` of a kernel call's outputs: the fields :meth:`Compiled._finish`
-    reads, as copies (its stage 2 writes into them)."""
+    reads, as views (its stage 2 writes the points it solves again into them: this set's own)."""
 
     def __init__(self, o, lo: int, hi: int):
-        self.status, self.force, self.strain = o.status[lo:hi].copy(), o.force[lo:hi].copy(), o.strain[lo:hi].copy()
+        self.status, self.force, self.strain = o.status[lo:hi], o.force[lo:hi], o.strain[lo:hi]
 
 
 def compile_plan(plan) -> Compiled | None:

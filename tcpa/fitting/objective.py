@@ -235,8 +235,9 @@ class Objective:
 
     def _maps(self) -> list[tuple]:
         """Per parameter: (name, lo, hi, None) for a linear one, (name, lo, hi, (c, a, b)) for one on
-        an asinh scale (numpy scalars, as :meth:`params` has always computed with them); kept
-        while the bounds are these."""
+        an asinh scale (c, a, b numpy scalars, as :meth:`params` has always computed with them;
+        lo and hi Python floats: the same IEEE operations as on numpy scalars, without their
+        cost); kept while the bounds are these."""
         key = (tuple(self.names), self.lo.tobytes(), self.hi.tobytes())
         held = getattr(self, "_maps_of", None)
         if held is None or held[0] != key:
@@ -245,22 +246,39 @@ class Objective:
                 lo, hi = self.lo[j], self.hi[j]
                 if n in self._ASINH:
                     c = self._scale(j)
-                    maps.append((n, lo, hi, (c, np.arcsinh(lo / c), np.arcsinh(hi / c))))
+                    maps.append((n, float(lo), float(hi), (c, np.arcsinh(lo / c), np.arcsinh(hi / c))))
                 else:
-                    maps.append((n, lo, hi, None))
+                    maps.append((n, float(lo), float(hi), None))
             held = self._maps_of = (key, maps)
         return held[1]
 
     def params(self, u: np.ndarray) -> dict[str, float]:
-        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
         out = {}
-        for (n, lo, hi, asinh), uj in zip(self._maps(), u, strict=True):
+        for (n, lo, hi, asinh), uj in zip(self._maps(), np.asarray(u, dtype=float).tolist(), strict=True):
+            uj = min(max(uj, 0.0), 1.0)  # (np.clip's: NaN stays NaN)
             if asinh is not None:
                 c, a, b = asinh
                 out[n] = float(min(max(c * np.sinh(a + uj * (b - a)), lo), hi))
             else:
                 out[n] = float(lo + uj * (hi - lo))
         return out
+
+    def params_many(self, us) -> list[dict[str, float]]:
+        """:meth:`params` of each of ``us`` (the same values: the linear maps as array
+        operations, element by element the same IEEE operations; the asinh ones as there)."""
+        U = np.asarray(us, dtype=float)
+        if U.ndim != 2 or U.shape[0] < 2:
+            return [self.params(u) for u in U.reshape(-1, len(self.names))]
+        U = np.minimum(np.maximum(U, 0.0), 1.0)  # (NaN stays NaN)
+        cols = []
+        for j, (_, lo, hi, asinh) in enumerate(self._maps()):
+            if asinh is None:
+                cols.append((lo + U[:, j] * (hi - lo)).tolist())
+            else:
+                c, a, b = asinh
+                cols.append([float(min(max(c * np.sinh(a + uj * (b - a)), lo), hi)) for uj in U[:, j].tolist()])
+        names = self.names
+        return [dict(zip(names, row, strict=True)) for row in zip(*cols, strict=True)]
 
     def unit(self, params: dict[str, float]) -> np.ndarray:
         """Inverse of :meth:`params` (missing names at zero, clipped to the bounds)."""
@@ -437,10 +455,10 @@ class Objective:
         one evaluation's fixed cost, not one each."""
         us = list(us)
         self.evaluations += len(us)
-        params = [self.params(u) for u in us]
+        params = self.params_many(us)
         preds = self._planned(lambda p: p.compiled.predict_many(params) if p.compiled is not None else None)
         if preds is not None:
-            return [self._residuals(pred) for pred in preds]
+            return list(self._residuals(np.stack(preds)))  # (row by row, the same operations)
         models = self._planned(lambda p: p.models(params))
         if models is None:
             models = [self._model(p) for p in params]

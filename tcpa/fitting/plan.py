@@ -86,6 +86,7 @@ class Plan:
         scene = obj.base if obj.base.boundary.axial == axial else obj.base.with_values({"boundary.axial": axial})
         self.scene = scene.model_copy(deep=True)  # the plan's own: its values are written in place
         self._copies: list = []
+        self._targets: dict[int, list] = {}  # per scene (the plan's and its copies): the tables' dicts
         self.effects = assembly.enabled_effects(self.scene)
         self.protocols = [e for e in self.effects if isinstance(e, ProtocolEffect)]
         self.force_control = axial == "force"
@@ -126,10 +127,16 @@ class Plan:
 
     def write(self, values: dict[str, float], scene=None) -> None:
         """Write scene values (of :meth:`values`) into the plan's scene, or into ``scene`` (one of
-        its copies): plain attribute writes."""
+        its copies): plain attribute writes, into the tables' own ``__dict__`` (found once per
+        scene: a plain write never replaces a table)."""
         scene = self.scene if scene is None else scene
-        for key, (table, name) in self.keys.items():
-            getattr(scene, table).__dict__[name] = values[key]
+        at = self._targets.get(id(scene))
+        if at is None:
+            at = self._targets[id(scene)] = [
+                (getattr(scene, table).__dict__, name, key) for key, (table, name) in self.keys.items()
+            ]
+        for d, name, key in at:
+            d[name] = values[key]
 
     def penalty(self, status: bool = True):
         """What an evaluation gives where the parameters make no admissible scene: every row
