@@ -88,6 +88,26 @@ def test_fit_evaluation_a_jacobians_columns(benchmark, path):
         np.testing.assert_array_equal(r, obj.residuals(u))
 
 
+@pytest.mark.parametrize("sampler", ["optuna", "cached"])
+def test_paper_route_1000_trials(benchmark, dma, sampler):
+    """The paper route on case B2 (SYNTHETIC DMA data), with optuna's own sampler and pruner or
+    the cached ones (tcpa.fitting.tpe)."""
+    from contextlib import nullcontext
+
+    from tcpa.fitting.objective import Objective
+    from tcpa.fitting.optuna_study import fit_paper
+    from tcpa.fitting.tpe import optunas_own
+    from tcpa.io.data import read_tensile_csv
+    from tcpa.io.paths import experiments_dir
+
+    data = read_tensile_csv(experiments_dir() / "synthetic-dma-B2.csv", dma)
+    with optunas_own() if sampler == "optuna" else nullcontext():
+        fit = benchmark.pedantic(
+            lambda: fit_paper(Objective(dma, data, "B2"), "memory", "b", 0, 1000, "b"), rounds=1, iterations=1
+        )
+    assert fit.trials == 1000 and np.isfinite(fit.objective)
+
+
 #: The coated thread lifting its weight at 2 W (261 steps), elastic and with its stored twist
 #: relaxing in time (one term, two terms) or its amorphous modulus lagging: what carrying a
 #: state costs a run (tcpa.thermal.state.carry).

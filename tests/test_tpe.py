@@ -14,7 +14,7 @@ from conftest import ROOT
 import tcpa
 from tcpa.fitting.objective import Objective
 from tcpa.fitting.optuna_study import fit_paper
-from tcpa.fitting.tpe import CachedHyperbandPruner, CachedTPESampler
+from tcpa.fitting.tpe import CachedHyperbandPruner, CachedTPESampler, optunas_own
 from tcpa.io.data import read_tensile_csv
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -121,25 +121,13 @@ def test_more_brackets_are_optunas_hyperband():
     assert runs[1] == runs[0]
 
 
-def test_the_paper_route_fits_as_with_optunas_classes(dma, monkeypatch):
+def test_the_paper_route_fits_as_with_optunas_classes(dma):
     """The paper route on the bundled SYNTHETIC DMA data: the cached classes give the fit that
     optuna's own give, to the last bit."""
-    from tcpa.fitting import tpe
-
     data = read_tensile_csv(ROOT / "experiments" / "synthetic-dma-B2.csv", dma)
-    fits = []
-    for plain in (True, False):
-        if plain:
-            monkeypatch.setattr(tpe, "paper_sampler", lambda seed: optuna.samplers.TPESampler(seed=seed))
-            monkeypatch.setattr(
-                tpe,
-                "paper_pruner",
-                lambda: optuna.pruners.HyperbandPruner(min_resource=1, max_resource=2, reduction_factor=3),
-            )
-        else:
-            monkeypatch.undo()
-        fits.append(fit_paper(Objective(dma, data, "B2"), "memory", "s", 0, 120, "fp"))
-    a, b = fits
+    with optunas_own():
+        a = fit_paper(Objective(dma, data, "B2"), "memory", "s", 0, 120, "fp")
+    b = fit_paper(Objective(dma, data, "B2"), "memory", "s", 0, 120, "fp")
     assert b.params == a.params
     assert b.objective == a.objective
     assert (b.trials, b.pruned) == (a.trials, a.pruned)

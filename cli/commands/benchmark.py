@@ -128,6 +128,14 @@ def _print_report(res: dict) -> None:
         "closed loop in time (PID on strain; batched against one equilibrium per step)",
         [{"quantity": k, "value": v} for k, v in res["closed_loop"].items()],
     )
+    print_table(
+        "one fit evaluation of the REAL monocoil's validate objective, and a Jacobian's columns (us)",
+        [{"quantity": k, "value": v} for k, v in res["fit_evaluation"].items()],
+    )
+    print_table(
+        "the paper route's sampler and pruner, optuna's own and the cached ones (SYNTHETIC DMA data, case B2)",
+        [{"quantity": k, "value": v} for k, v in res["paper_route"].items()],
+    )
     if res["cold_start"]:
         print_table(
             "first command on a machine (simulate-dma, empty kernel and numba caches; then cached)",

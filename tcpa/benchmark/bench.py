@@ -9,6 +9,8 @@
 - fit-coupling (fast route, case B1) on a 1,000,000-row SYNTHETIC tensile CSV, end to end;
 - one evaluation of the real monocoil's ``validate`` objective and a Jacobian's columns, on its
   compiled plan, its plan and the present path (:func:`fit_evaluation_cost`);
+- the paper route's sampler and pruner, optuna's own and the cached ones, on one case
+  (:func:`paper_route_cost`);
 - (``with_scaling``) the same sweep, bootstrap and paper fit on one and two local worker
   processes, in this process and on a Dask LocalCluster: the speed-up of two workers over one.
 
@@ -362,6 +364,38 @@ def fit_evaluation_cost(calls: int = 300, rounds: int = 5) -> dict:
     return out
 
 
+def paper_route_cost(trials: int = 2000) -> dict:
+    """The paper route (optuna, case B2 of the SYNTHETIC DMA data, ``trials`` trials) with
+    optuna's own TPE sampler and Hyperband pruner, and with the cached ones the route uses
+    (:mod:`tcpa.fitting.tpe`), one after the other: their wall times, their ratio, and whether
+    the two fits are the same (parameters, objective, trials pruned; 1 = yes)."""
+    from contextlib import nullcontext
+
+    from tcpa.fitting.objective import Objective
+    from tcpa.fitting.optuna_study import fit_paper
+    from tcpa.fitting.tpe import optunas_own
+    from tcpa.io.data import read_tensile_csv
+
+    dma = load_scene(configs_dir() / "dma.toml")
+    data = read_tensile_csv(experiments_dir() / "synthetic-dma-B2.csv", dma)
+    fits, times = {}, {}
+    for name, within in (("optuna", optunas_own), ("cached", nullcontext)):
+        with within():
+            t = time.perf_counter()
+            fits[name] = fit_paper(Objective(dma, data, "B2"), "memory", "benchmark", 0, trials, "benchmark")
+            times[name] = time.perf_counter() - t
+    a, b = fits["optuna"], fits["cached"]
+    same = a.params == b.params and a.objective == b.objective and a.pruned == b.pruned
+    return {
+        "trials": trials,
+        "optuna_s": times["optuna"],
+        "cached_s": times["cached"],
+        "speed_up": times["optuna"] / times["cached"],
+        "same_fit": float(same),
+        "pruned": b.pruned,
+    }
+
+
 def cold_start_cost() -> dict:
     """The first command on a machine: ``tcpa simulate-dma`` on the bundled DMA scene in a fresh
     interpreter with empty kernel and numba caches, then the same command again with them filled
@@ -413,8 +447,10 @@ def run_benchmark(
     loop = closed_loop_cost(1000 if quick else 10000)
     cold = cold_start_cost() if with_cold_start else {}
     evaluation = fit_evaluation_cost(100 if quick else 300)
+    paper = paper_route_cost(300 if quick else 2000)
     out = {
         "fit_evaluation": evaluation,
+        "paper_route": paper,
         "cold_start": cold,
         "throughput": thr,
         "sweep": sw,
@@ -458,6 +494,11 @@ def floors(res: dict) -> list[dict]:
     check("fit evaluation: the plan's residuals against the present path's [-]", ev["max_residual_difference"], 0.0,
           above=False)  # fmt: skip
     check("fit evaluation: the compiled plan against the present path (speed-up)", ev["evaluation_speed_up"], 1.5)
+    check("fit evaluation: a Jacobian's columns in the compiled plan's evaluations (at most)",
+          ev["compiled_jacobian_over_evaluation"], 8.0, above=False)  # fmt: skip
+    pr = res["paper_route"]
+    check("paper route: the cached sampler and pruner give optuna's fit (1 = yes)", pr["same_fit"], 1.0)
+    check("paper route: the cached sampler and pruner against optuna's (speed-up)", pr["speed_up"], 1.0)
     loop = res["closed_loop"]
     check("closed loop: batched against step by step (speed-up)", loop["speed_up"], 2.0)
     check("closed loop: batched trajectory against step by step [-]", loop["max_difference"], 1e-10, above=False)

@@ -74,6 +74,7 @@ def benchmark_report(
             "sweep": dict(res["sweep"]),
             "actuation": dict(res["actuation"]),
             "fit_evaluation": dict(res["fit_evaluation"]),
+            "paper_route": dict(res["paper_route"]),
             "fit_large": dict(res["fit_large"]),
             "fit_large_distinct": dict(res["fit_large_distinct"]),
             "fit_large_random": dict(res["fit_large_random"]),

@@ -24,6 +24,7 @@ classes do: they call them.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 
 import numpy as np
 import optuna
@@ -31,7 +32,7 @@ from optuna.pruners import HyperbandPruner
 from optuna.samplers import TPESampler
 from optuna.trial import TrialState
 
-__all__ = ["CachedHyperbandPruner", "CachedTPESampler"]
+__all__ = ["CachedHyperbandPruner", "CachedTPESampler", "optunas_own", "paper_pruner", "paper_sampler"]
 
 try:  # the internals the cached split mirrors (optuna >= 3.5)
     from optuna.pruners._successive_halving import _get_current_rung, _is_trial_promotable_to_next_rung
@@ -275,11 +276,26 @@ class CachedHyperbandPruner(HyperbandPruner):
         return out
 
 
+_OWN = [False]  # optuna's own classes in place of the cached ones (optunas_own)
+
+
 def paper_sampler(seed: int) -> TPESampler:
     """The paper route's sampler: TPE with optuna's defaults, seeded."""
-    return CachedTPESampler(seed=seed)
+    return (TPESampler if _OWN[0] else CachedTPESampler)(seed=seed)
 
 
 def paper_pruner() -> HyperbandPruner:
     """The paper route's pruner: Hyperband from the first state (step 1) to both (step 2)."""
-    return CachedHyperbandPruner(min_resource=1, max_resource=2, reduction_factor=3)
+    return (HyperbandPruner if _OWN[0] else CachedHyperbandPruner)(min_resource=1, max_resource=2, reduction_factor=3)
+
+
+@contextmanager
+def optunas_own():
+    """Within it, the paper route samples and prunes with optuna's own TPESampler and
+    HyperbandPruner (the reference the cached classes are measured and tested against)."""
+    before = _OWN[0]
+    _OWN[0] = True
+    try:
+        yield
+    finally:
+        _OWN[0] = before
