@@ -158,3 +158,15 @@ def test_case_workers_with_processes_on_one_study_is_refused(dma, tmp_path):
         tcpa.fit_coupling(
             dma, data, case="all", method="paper", trials=5, case_workers=2, storage=str(tmp_path / "j.log")
         )
+
+
+def test_an_optuna_whose_internals_differ_is_sampled_by_its_own_classes(monkeypatch):
+    """Where the internals the caches mirror are missing, the classes are optuna's own."""
+    from tcpa.fitting import tpe
+
+    monkeypatch.setattr(tpe, "_INTERNALS", False)
+    a, b = _study(False), _study(True)
+    assert not b.sampler._known and not b.pruner._known
+    a.optimize(_objective, n_trials=60)
+    b.optimize(_objective, n_trials=60)
+    assert _trace(b) == _trace(a)

@@ -109,14 +109,27 @@ class CachedTPESampler(TPESampler):
     """:class:`optuna.samplers.TPESampler` that reads each finished trial once (see the module
     docstring); the same arguments, the same proposals."""
 
+    #: The sampler's own attributes the cached split reads (optuna's; checked once).
+    _READS = (
+        "_group",
+        "_constraints_func",
+        "_constant_liar",
+        "_gamma",
+        "_parzen_estimator_cls",
+        "_parzen_estimator_parameters",
+        "_n_ei_candidates",
+        "_rng",
+    )
+
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._rows: dict[tuple[str, ...], _Rows] = {}  # per search space (one per parameter when independent)
         self._study_id: int | None = None
+        self._known = _INTERNALS and all(hasattr(self, a) for a in self._READS)
 
     def _holds(self, study) -> bool:
         return (
-            _INTERNALS
+            self._known
             and not self._group
             and self._constraints_func is None
             and not study._is_multi_objective()
@@ -215,19 +228,25 @@ class CachedHyperbandPruner(HyperbandPruner):
     the module docstring); the same arguments, the same decisions. It holds one bracket (every
     trial in it); with more it is optuna's."""
 
+    #: The successive-halving pruner's attributes the cached decision reads (optuna's).
+    _READS = ("_min_resource", "_reduction_factor", "_min_early_stopping_rate", "_bootstrap_count")
+
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._rung_values: dict[str, dict[int, float]] = {}
         self._final: set[int] = set()
         self._study_id: int | None = None
+        self._known = _INTERNALS and all(hasattr(self, a) for a in ("_pruners", "_n_brackets", "_try_initialization"))
 
     def prune(self, study, trial) -> bool:
+        if not self._known:
+            return super().prune(study, trial)
         if len(self._pruners) == 0:
             self._try_initialization(study)
             if len(self._pruners) == 0:
                 return False
         sh = self._pruners[0]
-        if not _INTERNALS or self._n_brackets != 1 or sh._min_resource is None:
+        if self._n_brackets != 1 or not all(hasattr(sh, a) for a in self._READS) or sh._min_resource is None:
             return super().prune(study, trial)
         if self._study_id != study._study_id:
             self._rung_values, self._final, self._study_id = {}, set(), study._study_id
