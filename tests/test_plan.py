@@ -144,8 +144,10 @@ def _generated(n: int, seed0: int) -> tuple[int, int, int, int]:
     return n, made, ran, left
 
 
-def test_generated_scenes_equal_the_present_path():
-    n, made, ran, left = _generated(40, 0)
+@pytest.mark.parametrize("seed0", [0, 20])
+def test_generated_scenes_equal_the_present_path(seed0):
+    """40 generated scenes in all (two halves, each under the default tier's 5 s)."""
+    n, made, ran, left = _generated(20, seed0)
     assert made >= n // 2  # most drawn scenes load
     assert ran >= made // 2  # most compile (the others have points flagged before any solve)
     assert left > 0  # and some points took the present path's stage 2 (no equilibrium on a path)
