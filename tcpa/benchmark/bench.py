@@ -447,7 +447,7 @@ def run_benchmark(
     loop = closed_loop_cost(1000 if quick else 10000)
     cold = cold_start_cost() if with_cold_start else {}
     evaluation = fit_evaluation_cost(100 if quick else 300)
-    paper = paper_route_cost(300 if quick else 2000)
+    paper = paper_route_cost(500 if quick else 2000)
     out = {
         "fit_evaluation": evaluation,
         "paper_route": paper,
