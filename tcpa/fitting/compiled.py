@@ -362,14 +362,15 @@ class Compiled:
             plain = ~o.status.reshape(k, G * S).any(axis=1)  # every point plainly converged on the paths
             if self.recorded_fixed and plain.any():
                 rec = self._recorded_all(o, [made[m][1][2] for m in ok]).reshape(k, G * S)[:, plan.obj.gather]
+            rest = []
             for i, m in enumerate(ok):
                 if self.recorded_fixed and plain[i]:
                     out[m] = rec[i]  # (Plan.rows of a set whose every point converged)
                     continue
-                part = _Part(o, i * G * S, (i + 1) * G * S)
-                if plan.protocols:
-                    plan.write(made[m][1][4])  # (its values back in the scene, for the protocol maps)
-                out[m] = self._finish(params[m], part, made[m][1][2], False)[0]
+                part, loads = _Part(o, i * G * S, (i + 1) * G * S), made[m][1][2]
+                rest.append((m, (params[m], loads, part.status, part.force, self._strain(part, loads), made[m][1][4])))
+            for (m, _), pred in zip(rest, plan.finish_many([r for _, r in rest]), strict=True):
+                out[m] = pred
         return out
 
     def _recorded_all(self, o, loads: list) -> np.ndarray:

@@ -184,6 +184,40 @@ class Plan:
         *_, (conv, st, force, strain, _) = self.stages(model_of, loads, st, force, strain)
         return self.rows(conv, force, strain), (st[self.obj.gather] if status else None)
 
+    def finish_many(self, items: list[tuple]) -> list[np.ndarray]:
+        """:meth:`finish` (without the statuses) of each ``(params, loads, statuses, forces,
+        strains, scene values)`` of ``items`` (a Jacobian's columns), the points their paths
+        left solved in one call (:func:`~tcpa.solver.many.equilibria`: each on the model of its
+        own set, on a copy of the scene, the failures continued together; each point's outcome
+        that of its own call, as in :meth:`stages`)."""
+        from tcpa.solver.many import equilibria
+
+        out: list = [None] * len(items)
+        back = []
+        for j, (_, _, st, force, strain, values) in enumerate(items):
+            if st.any():
+                back.append(j)
+                continue
+            if self.protocols:
+                self.write(values)  # (its values in the scene, for the protocol maps)
+            out[j] = self.rows(True, force, strain)
+        if not back:
+            return out
+        Tb = np.broadcast_to(self.T, self.shape).ravel()
+        todo, state = [], []
+        for j, model in zip(back, self.models([items[j][0] for j in back]), strict=True):
+            _, loads, st, force, strain, _ = items[j]
+            again = np.flatnonzero(st != _CONVERGED)
+            vb = np.broadcast_to(loads, self.shape).ravel()[again]
+            todo.append((model, Tb[again], {"force": vb} if self.force_control else {"strain": vb}))
+            state.append((j, (st == _CONVERGED) | (st == _FOLD), force, strain, again))
+        for (j, conv, force, strain, again), r2 in zip(state, equilibria(todo), strict=True):
+            force[again], strain[again], conv[again] = r2.force, r2.strain, r2.converged
+            if self.protocols:
+                self.write(items[j][5])
+            out[j] = self.rows(conv, force, strain)
+        return out
+
     def rows(self, ok, force, strain) -> np.ndarray:
         """Per data row, the recorded quantity of the points' forces and strains where ``ok``
         (NaN elsewhere), through the protocol effects on the plan's scene."""
