@@ -92,6 +92,11 @@ def _commands(out: Path, quick: bool, against: Path | None, rounds: int, overwri
         raise typer.Exit(1)
 
 
+def _quantities(title: str, values: dict) -> None:
+    """A table of one benchmark's figures, a quantity a row."""
+    print_table(title, [{"quantity": k, "value": v} for k, v in values.items()])
+
+
 def _print_report(res: dict) -> None:
     """The benchmark's tables: throughput, sweep, actuation, closed loop, cold start, fits, scaling."""
     print_table(
@@ -119,27 +124,20 @@ def _print_report(res: dict) -> None:
             for r in res["throughput"]
         ],
     )
-    print_table("design sweep", [{"quantity": k, "value": v} for k, v in res["sweep"].items()])
-    print_table(
-        "actuation in time (10 s Joule step, one equilibrium per step)",
-        [{"quantity": k, "value": v} for k, v in res["actuation"].items()],
-    )
-    print_table(
-        "closed loop in time (PID on strain; batched against one equilibrium per step)",
-        [{"quantity": k, "value": v} for k, v in res["closed_loop"].items()],
-    )
-    print_table(
+    _quantities("design sweep", res["sweep"])
+    _quantities("actuation in time (10 s Joule step, one equilibrium per step)", res["actuation"])
+    _quantities("closed loop in time (PID on strain; batched against one equilibrium per step)", res["closed_loop"])
+    _quantities(
         "one fit evaluation of the REAL monocoil's validate objective, and a Jacobian's columns (us)",
-        [{"quantity": k, "value": v} for k, v in res["fit_evaluation"].items()],
+        res["fit_evaluation"],
     )
-    print_table(
+    _quantities(
         "the paper route's sampler and pruner, optuna's own and the cached ones (SYNTHETIC DMA data, case B2)",
-        [{"quantity": k, "value": v} for k, v in res["paper_route"].items()],
+        res["paper_route"],
     )
     if res["cold_start"]:
-        print_table(
-            "first command on a machine (simulate-dma, empty kernel and numba caches; then cached)",
-            [{"quantity": k, "value": v} for k, v in res["cold_start"].items()],
+        _quantities(
+            "first command on a machine (simulate-dma, empty kernel and numba caches; then cached)", res["cold_start"]
         )
     print_table("fits (SYNTHETIC DMA data, six cases)", res["fits"])
     for key, what in (
@@ -147,9 +145,8 @@ def _print_report(res: dict) -> None:
         ("fit_large_distinct", "every force distinct"),
         ("fit_large_random", "random distinct forces"),
     ):
-        print_table(
-            f"fit-coupling on a large SYNTHETIC tensile CSV, {what} (fast route, case B1, end to end)",
-            [{"quantity": k, "value": v} for k, v in res[key].items()],
+        _quantities(
+            f"fit-coupling on a large SYNTHETIC tensile CSV, {what} (fast route, case B1, end to end)", res[key]
         )
     if res["scaling"]:
         print_table(

@@ -207,10 +207,10 @@ class Plan:
         todo, state = [], []
         for j, model in zip(back, self.models([items[j][0] for j in back]), strict=True):
             _, loads, st, force, strain, _ = items[j]
-            again = np.flatnonzero(st != _CONVERGED)
+            conv, again = _unsettled(st)
             vb = np.broadcast_to(loads, self.shape).ravel()[again]
             todo.append((model, Tb[again], {"force": vb} if self.force_control else {"strain": vb}))
-            state.append((j, (st == _CONVERGED) | (st == _FOLD), force, strain, again))
+            state.append((j, conv, force, strain, again))
         for (j, conv, force, strain, again), r2 in zip(state, equilibria(todo), strict=True):
             force[again], strain[again], conv[again] = r2.force, r2.strain, r2.converged
             if self.protocols:
@@ -231,8 +231,7 @@ class Plan:
         present path's stage 2, :func:`~tcpa.fitting.objective.path_stages`, on the model
         ``model_of()`` gives): yields ``(converged, statuses, forces, strains, pending)`` after
         the paths and after each chunk (``pending``: the points not yet final)."""
-        conv = (st == _CONVERGED) | (st == _FOLD)
-        again = np.flatnonzero(st != _CONVERGED)
+        conv, again = _unsettled(st)
         yield conv, st, force, strain, again
         if not again.size:
             return
@@ -289,6 +288,12 @@ class Plan:
                 levels[2].append((j, np.broadcast_to(a, (G, S)).ravel()))
         (gv, gr), (sv, sr), (vv, vr) = (_stack(x, w) for x, w in zip(levels, (G, S, G * S), strict=True))
         return GridParams(const, gv, gr, sv, sr, vv, vr)
+
+
+def _unsettled(st) -> tuple[np.ndarray, np.ndarray]:
+    """From the paths' statuses ``st``: which points count as converged (plainly, or past a fold)
+    and the flat indices of those not plainly converged (the present path solves them again)."""
+    return (st == _CONVERGED) | (st == _FOLD), np.flatnonzero(st != _CONVERGED)
 
 
 def plan_for(obj, compile: bool = True) -> Plan | None:

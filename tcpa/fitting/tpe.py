@@ -51,19 +51,30 @@ _COMPLETE, _PRUNED, _RUNNING = TrialState.COMPLETE, TrialState.PRUNED, TrialStat
 
 class _Rows:
     """What the sampler reads of each finished trial, by trial number: its kind (0 complete, 1
-    pruned), its sort keys and its parameters' internal values (NaN row: a parameter missing)."""
+    pruned), its sort keys and its parameters' internal values (NaN row: a parameter missing),
+    in arrays that grow by doubling (a trial added is one row written)."""
 
     def __init__(self, names: tuple[str, ...]):
         self.names = names
         self.at: dict[int, int] = {}
-        self.number: list[int] = []
-        self.kind: list[int] = []
-        self.value: list[float] = []  # a complete trial's value
-        self.step: list[float] = []  # a pruned trial's key: (-last step, its value or inf)
-        self.last: list[float] = []
-        self.params: list[list[float]] = []
-        self.whole: list[bool] = []  # every parameter of the search space present
-        self._arrays: tuple | None = None
+        self.n = 0
+        self._grow(64)
+
+    def _grow(self, cap: int) -> None:
+        old = getattr(self, "_cols", None)
+        cols = (
+            np.empty(cap, dtype=np.int64),  # number
+            np.empty(cap, dtype=np.int8),  # kind
+            np.empty(cap),  # a complete trial's value
+            np.empty(cap),  # a pruned trial's key: (-last step, its value or inf)
+            np.empty(cap),
+            np.empty((cap, len(self.names))),  # the parameters' internal values
+            np.empty(cap, dtype=bool),  # every parameter of the search space present
+        )
+        if old is not None:
+            for a, b in zip(cols, old, strict=True):
+                a[: self.n] = b[: self.n]
+        self._cols = cols
 
     def add(self, sampler, study, t, space) -> bool:
         """Keep finished trial ``t``; False where it is one the cache does not hold (infeasible)."""
@@ -81,28 +92,16 @@ class _Rows:
         params = sampler._get_params(t, study)
         whole = space.keys() <= params.keys()
         row = [space[n].to_internal_repr(params[n]) if whole else math.nan for n in self.names]
-        self.at[t.number] = len(self.number)
-        for lst, x in zip(
-            (self.number, self.kind, self.value, self.step, self.last, self.params, self.whole),
-            (t.number, kind, value, step, last, row, whole),
-            strict=True,
-        ):
-            lst.append(x)
-        self._arrays = None
+        if self.n == self._cols[0].size:
+            self._grow(2 * self.n)
+        i = self.at[t.number] = self.n
+        for col, x in zip(self._cols, (t.number, kind, value, step, last, row, whole), strict=True):
+            col[i] = x
+        self.n += 1
         return True
 
     def arrays(self):
-        if self._arrays is None:
-            self._arrays = (
-                np.array(self.number, dtype=np.int64),
-                np.array(self.kind, dtype=np.int8),
-                np.array(self.value, dtype=float),
-                np.array(self.step, dtype=float),
-                np.array(self.last, dtype=float),
-                np.array(self.params, dtype=float).reshape(len(self.number), len(self.names)),
-                np.array(self.whole, dtype=bool),
-            )
-        return self._arrays
+        return tuple(c[: self.n] for c in self._cols)
 
 
 class CachedTPESampler(TPESampler):
